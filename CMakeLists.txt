@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.22)
+project(n3dmm VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(N3DMM_WERROR "Treat warnings in project code as errors" OFF)
+option(N3DMM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(N3DMM_BUILD_GUI "Build the renderer, UI and explorer (needs GLFW and OpenGL)" ON)
+
+# Warnings apply to our targets only; system headers (LibTorch, ImGui) are included as SYSTEM.
+add_library(n3dmm_warnings INTERFACE)
+target_compile_options(n3dmm_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion-null
+  -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual)
+if(N3DMM_WERROR)
+  target_compile_options(n3dmm_warnings INTERFACE -Werror)
+endif()
+
+find_package(Threads REQUIRED)
+
+add_subdirectory(model)
+if(N3DMM_BUILD_GUI)
+  add_subdirectory(renderer)
+endif()
+add_subdirectory(app)
+
+if(N3DMM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,49 @@
+#pragma once
+// Command-line options for the n3dmm subcommands: declared once, parsed strictly, documented by --help.
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace n3dmm::cli {
+
+struct OptionSpec {
+  std::string name;         // without the leading dashes
+  std::string valueName;    // empty for a flag without value
+  std::string help;
+  std::string defaultValue; // shown in --help; empty when none
+};
+
+// Thrown for bad command lines; main prints the message and exits with status 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+class Arguments {
+ public:
+  // Parses "--name value", "--name=value" and "--flag". Throws UsageError for unknown options, missing
+  // values and stray positional words.
+  Arguments(std::string command, const std::vector<OptionSpec>& specs, const std::vector<std::string>& words);
+
+  bool has(const std::string& name) const;
+  std::string text(const std::string& name) const;  // the value, or the spec's default
+  std::string requiredText(const std::string& name) const;
+  long long integer(const std::string& name, long long minimum, long long maximum) const;
+  double number(const std::string& name, double minimum, double maximum) const;
+  std::vector<int> integerList(const std::string& name, int minimum, int maximum) const;
+
+ private:
+  const OptionSpec& spec(const std::string& name) const;
+  std::string command_;
+  std::vector<OptionSpec> specs_;
+  std::map<std::string, std::string> values_;
+};
+
+// True (after printing the usage) when the words ask for --help.
+bool printHelpIfAsked(const std::vector<std::string>& words, const std::string& command, const std::string& summary,
+                      const std::vector<OptionSpec>& specs);
+
+// "Usage: n3dmm <command> ..." followed by one line per option.
+std::string usageText(const std::string& command, const std::string& summary, const std::vector<OptionSpec>& specs);
+
+}  // namespace n3dmm::cli

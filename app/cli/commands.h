@@ -1,0 +1,27 @@
+#pragma once
+// The n3dmm subcommands. Each takes the words after its name, prints its results to stdout and returns
+// the exit status; library errors propagate as exceptions to main, which prints them in one line.
+#include <string>
+#include <vector>
+
+namespace n3dmm { struct DatasetSource; }
+
+namespace n3dmm::cli {
+
+struct Command {
+  std::string name;
+  std::string summary;
+  int (*run)(const std::vector<std::string>& words);
+};
+
+const std::vector<Command>& commands();
+
+class Arguments;
+// The dataset named by --data or by --train, --test and --template (shared by every command that loads one).
+n3dmm::DatasetSource datasetSourceFrom(const Arguments& arguments);
+
+int runSynth(const std::vector<std::string>& words);
+int runDataset(const std::vector<std::string>& words);
+int runHierarchy(const std::vector<std::string>& words);
+
+}  // namespace n3dmm::cli

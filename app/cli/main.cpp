@@ -1,0 +1,60 @@
+// n3dmm: the command-line tool. Thin: parses the command and reports errors at the boundary.
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "app/cli/arguments.h"
+#include "app/cli/commands.h"
+
+namespace n3dmm::cli {
+
+const std::vector<Command>& commands() {
+  static const std::vector<Command> list = {
+      {"synth", "generate the default procedural face dataset (Neural3DMM layout)", runSynth},
+      {"dataset", "summarise a dataset: counts, vertices, faces, components, bounding box", runDataset},
+      {"hierarchy", "build the mesh hierarchy and spirals of a template and report each level", runHierarchy},
+  };
+  return list;
+}
+
+}  // namespace n3dmm::cli
+
+namespace {
+
+void printOverview() {
+  std::cout << "n3dmm " << N3DMM_VERSION << ": Neural 3D Morphable Models on the CPU\n\n"
+            << "Usage: n3dmm <command> [options]    (n3dmm <command> --help for its options)\n\nCommands:\n";
+  for (const auto& command : n3dmm::cli::commands()) {
+    std::cout << "  " << command.name << std::string(12 - command.name.size(), ' ') << command.summary << "\n";
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> words(argv + 1, argv + argc);
+  if (words.empty() || words[0] == "--help" || words[0] == "-h" || words[0] == "help") {
+    printOverview();
+    return words.empty() ? 2 : 0;
+  }
+  if (words[0] == "--version") {
+    std::cout << "n3dmm " << N3DMM_VERSION << "\n";
+    return 0;
+  }
+  for (const auto& command : n3dmm::cli::commands()) {
+    if (command.name != words[0]) continue;
+    try {
+      return command.run(std::vector<std::string>(words.begin() + 1, words.end()));
+    } catch (const n3dmm::cli::UsageError& error) {
+      std::cerr << error.what() << "\n";
+      return 2;
+    } catch (const std::exception& error) {
+      std::cerr << "n3dmm " << command.name << ": " << error.what() << "\n";
+      return 1;
+    }
+  }
+  std::cerr << "n3dmm: unknown command '" << words[0] << "' (see n3dmm --help)\n";
+  return 2;
+}

@@ -1,0 +1,19 @@
+#pragma once
+// Crash-safe file writing: content goes to a temporary file beside the target, is flushed to disk,
+// then renamed over the target, so readers see either the complete old or the complete new file.
+#include <filesystem>
+#include <functional>
+#include <ostream>
+#include <string>
+
+namespace n3dmm {
+
+// Calls write(stream) on a temporary file next to path and renames it into place. Throws
+// std::runtime_error naming the path if the directory is not writable, the disk is full or write()
+// throws; the temporary file is removed and any existing file at path is left untouched.
+void writeFileAtomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);
+
+// Reads a whole file into a string; throws std::runtime_error naming the path when it can't.
+std::string readFileBytes(const std::filesystem::path& path);
+
+}  // namespace n3dmm

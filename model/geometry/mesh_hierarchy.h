@@ -1,0 +1,31 @@
+#pragma once
+// The multi-resolution hierarchy of a template: decimated levels with sparse down- and up-sampling.
+#include <cstdint>
+#include <vector>
+
+#include "model/geometry/mesh.h"
+#include "model/geometry/sparse_matrix.h"
+
+namespace n3dmm {
+
+struct HierarchyLevel {
+  Mesh mesh;                               // positions are the template's at the kept vertices
+  std::vector<int32_t> componentOfVertex;  // the template component each vertex belongs to
+};
+
+struct MeshHierarchy {
+  std::vector<HierarchyLevel> levels;                // levels[0] is the template itself
+  std::vector<std::vector<int32_t>> keptVertices;    // keptVertices[i][j]: level-i index of level-(i+1) vertex j
+  std::vector<SparseMatrix> down;                    // down[i]: V(i+1) x V(i), one 1 per row (selects kept)
+  std::vector<SparseMatrix> up;                      // up[i]: V(i) x V(i+1), barycentric rows (<= 3 weights)
+  int32_t componentCount = 0;
+};
+
+// Builds one level per factor by quadric-error edge collapse (keeping about 1/factor of each component's
+// vertices), D as a selection of the kept vertices, and U placing every finer vertex by barycentric
+// coordinates on its nearest coarser triangle of the same component (kept vertices map to themselves).
+// Deterministic: the same template gives the same hierarchy bit for bit. Throws std::invalid_argument
+// for factors < 1 and triangles with repeated or out-of-range indices.
+MeshHierarchy buildMeshHierarchy(const Mesh& templateMesh, const std::vector<int>& factors);
+
+}  // namespace n3dmm
