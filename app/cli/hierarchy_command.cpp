@@ -8,6 +8,7 @@
 #include "model/geometry/hierarchy_spirals.h"
 #include "model/geometry/mesh_hierarchy.h"
 #include "model/geometry/mesh_io.h"
+#include "model/geometry/subdivision.h"
 
 namespace n3dmm::cli {
 namespace {
@@ -18,6 +19,7 @@ const std::vector<OptionSpec> kHierarchyOptions = {
     {"hops", "H[,H...]", "spiral rings per level (one value, or one per level including level 0)", "1"},
     {"dilation", "D[,D...]", "spiral dilation per level (one value, or one per level)", "1"},
     {"reference", "I[,J...]", "reference vertex per connected component (default: largest z of each)", ""},
+    {"subdivide", "K", "subdivide the template K times first (midpoint, 4x the triangles each), for benchmarks", "0"},
     {"json", "", "print JSON instead of a table", ""},
 };
 
@@ -39,7 +41,8 @@ int runHierarchy(const std::vector<std::string>& words) {
   spiralOptions.dilation = arguments.integerList("dilation", 1, 16);
   for (int reference : arguments.integerList("reference", 0, 1 << 30)) spiralOptions.references.push_back(reference);
 
-  const Mesh templateMesh = readMesh(templatePath);
+  Mesh templateMesh = readMesh(templatePath);
+  for (long long k = arguments.integer("subdivide", 0, 4); k > 0; --k) templateMesh = subdivideMidpoint(templateMesh);
   const auto hierarchyStart = std::chrono::steady_clock::now();
   const MeshHierarchy hierarchy = buildMeshHierarchy(templateMesh, factors);
   const double hierarchyMs = millisecondsSince(hierarchyStart);
@@ -52,7 +55,7 @@ int runHierarchy(const std::vector<std::string>& words) {
   if (json) {
     out << "{\n  \"template\": \"" << templatePath << "\",\n  \"levels\": [\n";
   } else {
-    out << "template " << templatePath << "\n";
+    out << "template " << templatePath << " (" << templateMesh.vertexCount() << " vertices)\n";
     out << "level  vertices     faces  components  hops  dilation   L  padded  truncated\n";
   }
   for (size_t level = 0; level < hierarchy.levels.size(); ++level) {

@@ -17,7 +17,9 @@ struct MeshSet {
   std::vector<float> attributes;       // count * attributeNames.size(), empty when the dataset has none
   size_t count = 0;
 
-  const float* mesh(size_t index, size_t vertexCount) const { return positions.data() + index * vertexCount * 3; }
+  const float* mesh(size_t index, size_t vertexCount) const {
+    return positions.data() + index * vertexCount * 3;
+  }
 };
 
 struct Dataset {
