@@ -1,0 +1,1005 @@
+#include "model/geometry/mesh_io.h"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <system_error>
+
+#include "model/core/atomic_file.h"
+
+namespace n3dmm {
+namespace {
+
+// Mesh indices are int32_t, so no format may declare more vertices than that.
+constexpr uint64_t kMaxVertexCount = static_cast<uint64_t>(std::numeric_limits<int32_t>::max());
+
+[[noreturn]] void fail(const std::filesystem::path& path, const std::string& where, const std::string& what) {
+  throw std::runtime_error(path.string() + ": " + where + ": " + what);
+}
+
+std::string lineLabel(size_t line) {
+  return "line " + std::to_string(line);
+}
+
+std::string quoted(std::string_view text) {
+  constexpr size_t kMaxShown = 40;
+  if (text.size() > kMaxShown) return "'" + std::string(text.substr(0, kMaxShown)) + "...'";
+  return "'" + std::string(text) + "'";
+}
+
+// Shortest text that reads back as the same double ("3" rather than std::to_string's "3.000000").
+std::string numberText(double value) {
+  char buffer[32];
+  const std::to_chars_result result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  return std::string(buffer, result.ptr);
+}
+
+bool isBlank(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+
+// Splits a line into whitespace-separated tokens without allocating.
+class Tokens {
+ public:
+  explicit Tokens(std::string_view text) : text_(text) {}
+
+  bool next(std::string_view& token) {
+    while (pos_ < text_.size() && isBlank(text_[pos_])) ++pos_;
+    if (pos_ == text_.size()) return false;
+    const size_t start = pos_;
+    while (pos_ < text_.size() && !isBlank(text_[pos_])) ++pos_;
+    token = text_.substr(start, pos_ - start);
+    return true;
+  }
+
+ private:
+  std::string_view text_;
+  size_t pos_ = 0;
+};
+
+// Parses a whole token as a float. Decimal text is rounded straight to float (not via double, whose
+// double rounding could change the last bit), so values written with shortest round-trip digits
+// read back bit-exact. Magnitudes beyond float range give infinity so callers report them as
+// non-finite; ones below it flush towards zero as a float cast would. Text beyond even double
+// range is not a usable number.
+bool parseFloat(std::string_view token, float& value) {
+  const char* first = token.data();
+  const char* last = token.data() + token.size();
+  if (first != last && *first == '+') ++first;  // from_chars rejects a leading '+', which some writers emit
+  std::from_chars_result result = std::from_chars(first, last, value);
+  if (result.ec == std::errc::result_out_of_range) {
+    double wide = 0;
+    result = std::from_chars(first, last, wide);
+    constexpr float kInfinity = std::numeric_limits<float>::infinity();
+    value = std::fabs(wide) > std::numeric_limits<float>::max() ? (wide > 0 ? kInfinity : -kInfinity)
+                                                                : static_cast<float>(wide);
+  }
+  return result.ec == std::errc() && result.ptr == last;
+}
+
+bool parseInteger(std::string_view token, int64_t& value) {
+  const char* first = token.data();
+  const char* last = token.data() + token.size();
+  if (first != last && *first == '+') ++first;
+  const std::from_chars_result result = std::from_chars(first, last, value);
+  return result.ec == std::errc() && result.ptr == last;
+}
+
+std::string polygonText(const std::vector<int32_t>& polygon, int32_t base) {
+  std::string text;
+  for (size_t i = 0; i < polygon.size() && i < 12; ++i)
+    text += (i ? " " : "") + std::to_string(polygon[i] + base);
+  if (polygon.size() > 12) text += " ...";
+  return text;
+}
+
+// A face whose polygon names one vertex twice yields a zero-area triangle or a non-manifold fan,
+// which breaks the fixed-topology assumptions (spiral orderings, hierarchy) downstream. Returns the
+// repeated index, or -1 when all differ.
+int32_t repeatedIndex(const std::vector<int32_t>& polygon) {
+  if (polygon.size() <= 16) {
+    for (size_t i = 0; i < polygon.size(); ++i) {
+      for (size_t j = i + 1; j < polygon.size(); ++j) {
+        if (polygon[i] == polygon[j]) return polygon[i];
+      }
+    }
+    return -1;
+  }
+  std::vector<int32_t> sorted = polygon;
+  std::sort(sorted.begin(), sorted.end());
+  const auto repeated = std::adjacent_find(sorted.begin(), sorted.end());
+  return repeated == sorted.end() ? -1 : *repeated;
+}
+
+// Fan-triangulates a polygon after the checks every format shares; base is the file's first index.
+// where() names the face for messages and is only called on failure, keeping the common path cheap.
+template <typename Where>
+void addPolygon(const std::filesystem::path& path, const Where& where, const std::vector<int32_t>& polygon,
+                int32_t base, std::vector<Triangle>& triangles) {
+  if (polygon.size() < 3) {
+    fail(path, where(), "expected a face with at least 3 vertices, found " + std::to_string(polygon.size()));
+  }
+  const int32_t repeated = repeatedIndex(polygon);
+  if (repeated >= 0) {
+    fail(path, where(),
+         "face (vertices " + polygonText(polygon, base) + ") uses vertex " + std::to_string(repeated + base) +
+             " more than once; degenerate faces break the fixed mesh topology");
+  }
+  for (size_t i = 1; i + 1 < polygon.size(); ++i) {
+    triangles.push_back({polygon[0], polygon[i], polygon[i + 1]});
+  }
+}
+
+// where() names the vertex for the message; it is only called on failure.
+template <typename Where>
+void requireFinite(const std::filesystem::path& path, const Where& where, const float* xyz) {
+  for (int axis = 0; axis < 3; ++axis) {
+    if (!std::isfinite(xyz[axis])) {
+      fail(path, where(),
+           std::string("expected a finite ") + "xyz"[axis] + " coordinate, found " + numberText(xyz[axis]));
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------- OBJ
+
+Mesh readObj(const std::filesystem::path& path, const std::string& bytes) {
+  Mesh mesh;
+  std::vector<int32_t> polygon;
+  std::string joined;  // only used for the rare lines continued with a trailing backslash
+  // Positive indices may legally refer to vertices declared later, so those beyond the vertices read
+  // so far are kept and checked at the end; negative ones are relative and are checked at once.
+  struct ForwardReference {
+    int64_t index;
+    size_t line;
+  };
+  std::vector<ForwardReference> forwardReferences;
+  size_t faceCount = 0;
+
+  size_t lineNumber = 0;
+  size_t pos = 0;
+  const auto nextLine = [&] {
+    ++lineNumber;
+    size_t end = bytes.find('\n', pos);
+    if (end == std::string::npos) end = bytes.size();
+    std::string_view line(bytes.data() + pos, end - pos);
+    pos = end + 1;
+    while (!line.empty() && isBlank(line.back())) line.remove_suffix(1);
+    return line;
+  };
+  while (pos < bytes.size()) {
+    std::string_view line = nextLine();
+    const size_t statementLine = lineNumber;
+    if (!line.empty() && line.back() == '\\') {
+      joined.assign(line.substr(0, line.size() - 1));
+      bool continues = true;
+      while (continues && pos < bytes.size()) {
+        const std::string_view next = nextLine();
+        continues = !next.empty() && next.back() == '\\';
+        joined += ' ';
+        joined.append(next.substr(0, next.size() - (continues ? 1 : 0)));
+      }
+      line = joined;
+    }
+    const size_t hash = line.find('#');
+    if (hash != std::string_view::npos) line = line.substr(0, hash);
+
+    Tokens tokens(line);
+    std::string_view keyword;
+    if (!tokens.next(keyword)) continue;
+
+    if (keyword == "v") {
+      float xyz[3];
+      for (int axis = 0; axis < 3; ++axis) {
+        std::string_view token;
+        if (!tokens.next(token)) {
+          fail(path, lineLabel(statementLine),
+               "expected 3 coordinates after 'v', found " + std::to_string(axis));
+        }
+        if (!parseFloat(token, xyz[axis])) {
+          fail(path, lineLabel(statementLine),
+               "expected a number for the vertex coordinate, found " + quoted(token));
+        }
+      }
+      const auto where = [&] { return lineLabel(statementLine); };
+      requireFinite(path, where, xyz);
+      if (mesh.vertexCount() >= kMaxVertexCount) {
+        fail(path, lineLabel(statementLine), "more than " + std::to_string(kMaxVertexCount) + " vertices");
+      }
+      mesh.positions.insert(mesh.positions.end(), xyz, xyz + 3);
+    } else if (keyword == "f") {
+      ++faceCount;
+      polygon.clear();
+      std::string_view token;
+      while (tokens.next(token)) {
+        // Only the position index matters; texture and normal indices after '/' are ignored.
+        const std::string_view vertexPart = token.substr(0, token.find('/'));
+        int64_t index = 0;
+        if (!parseInteger(vertexPart, index)) {
+          fail(path, lineLabel(statementLine), "expected a vertex index in face corner " + quoted(token));
+        }
+        const int64_t vertexCount = static_cast<int64_t>(mesh.vertexCount());
+        if (index == 0)
+          fail(path, lineLabel(statementLine), "vertex index 0 is invalid (OBJ indices start at 1)");
+        if (index < 0) {
+          if (index < -vertexCount) {
+            fail(path, lineLabel(statementLine),
+                 "relative vertex index " + std::to_string(index) + " is out of range: only " +
+                     std::to_string(vertexCount) + " vertices so far");
+          }
+          index += vertexCount;
+        } else {
+          if (index > static_cast<int64_t>(kMaxVertexCount)) {
+            fail(path, lineLabel(statementLine),
+                 "vertex index " + std::to_string(index) + " is out of range (beyond 32-bit indices)");
+          }
+          if (index > vertexCount) forwardReferences.push_back({index, statementLine});
+          index -= 1;
+        }
+        polygon.push_back(static_cast<int32_t>(index));
+      }
+      const auto where = [&] { return lineLabel(statementLine) + ", face " + std::to_string(faceCount); };
+      addPolygon(path, where, polygon, 1, mesh.triangles);
+    }
+    // Every other statement (vt, vn, g, o, s, usemtl, mtllib, l, p, curves) carries nothing we keep.
+  }
+
+  if (mesh.positions.empty()) fail(path, "vertices", "expected at least one 'v' line, found none");
+  for (const ForwardReference& reference : forwardReferences) {
+    if (reference.index > static_cast<int64_t>(mesh.vertexCount())) {
+      fail(path, lineLabel(reference.line),
+           "vertex index " + std::to_string(reference.index) + " is out of range: the file has " +
+               std::to_string(mesh.vertexCount()) + " vertices");
+    }
+  }
+  return mesh;
+}
+
+// ---------------------------------------------------------------------------------------------- PLY
+
+enum class PlyFormat { ascii, binaryLittleEndian, binaryBigEndian };
+enum class PlyScalar { int8, uint8, int16, uint16, int32, uint32, float32, float64 };
+
+struct PlyProperty {
+  std::string name;
+  PlyScalar type = PlyScalar::float32;  // for a list: the item type
+  bool isList = false;
+  PlyScalar countType = PlyScalar::uint8;
+};
+
+struct PlyElement {
+  std::string name;
+  uint64_t count = 0;
+  std::vector<PlyProperty> properties;
+  size_t headerLine = 0;
+};
+
+struct PlyHeader {
+  PlyFormat format = PlyFormat::ascii;
+  std::vector<PlyElement> elements;
+  size_t dataOffset = 0;
+};
+
+bool parsePlyScalar(std::string_view name, PlyScalar& type) {
+  static const std::pair<std::string_view, PlyScalar> kNames[] = {
+      {"char", PlyScalar::int8},      {"int8", PlyScalar::int8},       {"uchar", PlyScalar::uint8},
+      {"uint8", PlyScalar::uint8},    {"short", PlyScalar::int16},     {"int16", PlyScalar::int16},
+      {"ushort", PlyScalar::uint16},  {"uint16", PlyScalar::uint16},   {"int", PlyScalar::int32},
+      {"int32", PlyScalar::int32},    {"uint", PlyScalar::uint32},     {"uint32", PlyScalar::uint32},
+      {"float", PlyScalar::float32},  {"float32", PlyScalar::float32}, {"double", PlyScalar::float64},
+      {"float64", PlyScalar::float64}};
+  for (const auto& [text, value] : kNames) {
+    if (name == text) {
+      type = value;
+      return true;
+    }
+  }
+  return false;
+}
+
+size_t plyScalarSize(PlyScalar type) {
+  switch (type) {
+    case PlyScalar::int8:
+    case PlyScalar::uint8:
+      return 1;
+    case PlyScalar::int16:
+    case PlyScalar::uint16:
+      return 2;
+    case PlyScalar::int32:
+    case PlyScalar::uint32:
+    case PlyScalar::float32:
+      return 4;
+    case PlyScalar::float64:
+      return 8;
+  }
+  return 8;
+}
+
+bool isPlyFloat(PlyScalar type) {
+  return type == PlyScalar::float32 || type == PlyScalar::float64;
+}
+
+PlyHeader readPlyHeader(const std::filesystem::path& path, const std::string& bytes) {
+  PlyHeader header;
+  bool sawFormat = false;
+  size_t lineNumber = 0;
+  size_t pos = 0;
+  while (true) {
+    if (pos >= bytes.size()) {
+      fail(path, "header",
+           lineNumber == 0
+               ? "expected 'ply' on line 1, found an empty file"
+               : "expected an 'end_header' line, found end of file after line " + std::to_string(lineNumber));
+    }
+    ++lineNumber;
+    size_t end = bytes.find('\n', pos);
+    const bool lastLine = end == std::string::npos;
+    if (lastLine) end = bytes.size();
+    std::string_view line(bytes.data() + pos, end - pos);
+    pos = lastLine ? end : end + 1;
+
+    Tokens tokens(line);
+    std::string_view keyword;
+    if (lineNumber == 1) {
+      if (!tokens.next(keyword) || keyword != "ply") {
+        fail(path, lineLabel(1), "expected the 'ply' magic word, found " + quoted(line));
+      }
+      continue;
+    }
+    if (!tokens.next(keyword)) continue;
+    if (keyword == "end_header") break;
+    if (keyword == "format") {
+      std::string_view name, version;
+      tokens.next(name);
+      tokens.next(version);
+      if (name == "ascii") {
+        header.format = PlyFormat::ascii;
+      } else if (name == "binary_little_endian") {
+        header.format = PlyFormat::binaryLittleEndian;
+      } else if (name == "binary_big_endian") {
+        header.format = PlyFormat::binaryBigEndian;
+      } else {
+        fail(path, lineLabel(lineNumber),
+             "expected format ascii, binary_little_endian or binary_big_endian, found " + quoted(name));
+      }
+      if (version != "1.0")
+        fail(path, lineLabel(lineNumber), "expected format version 1.0, found " + quoted(version));
+      sawFormat = true;
+    } else if (keyword == "element") {
+      PlyElement element;
+      std::string_view name, count;
+      int64_t parsedCount = -1;
+      if (!tokens.next(name) || !tokens.next(count) || !parseInteger(count, parsedCount) || parsedCount < 0) {
+        fail(path, lineLabel(lineNumber),
+             "expected 'element <name> <count>' with a count >= 0, found " + quoted(line));
+      }
+      element.name = std::string(name);
+      element.count = static_cast<uint64_t>(parsedCount);
+      element.headerLine = lineNumber;
+      header.elements.push_back(std::move(element));
+    } else if (keyword == "property") {
+      if (header.elements.empty()) {
+        fail(path, lineLabel(lineNumber), "expected an 'element' line before the first 'property'");
+      }
+      PlyProperty property;
+      std::string_view type, name;
+      tokens.next(type);
+      if (type == "list") {
+        property.isList = true;
+        std::string_view countType;
+        tokens.next(countType);
+        if (!parsePlyScalar(countType, property.countType) || isPlyFloat(property.countType)) {
+          fail(path, lineLabel(lineNumber),
+               "expected an integer list count type, found " + quoted(countType));
+        }
+        tokens.next(type);
+      }
+      if (!parsePlyScalar(type, property.type)) {
+        fail(path, lineLabel(lineNumber),
+             "expected a property type (char, uchar, short, ushort, int, uint, float, "
+             "double or int8..float64), found " +
+                 quoted(type));
+      }
+      if (!tokens.next(name)) fail(path, lineLabel(lineNumber), "expected a property name after the type");
+      property.name = std::string(name);
+      header.elements.back().properties.push_back(std::move(property));
+    }
+    // comment, obj_info and free text (old Blender exporters wrote unprefixed lines) carry nothing we use.
+  }
+  if (!sawFormat) fail(path, "header", "expected a 'format' line, found none");
+  header.dataOffset = pos;
+  return header;
+}
+
+// Reads PLY element data from either encoding; every read is bounds-checked and reports the element
+// and its index when the data ends early.
+class PlyData {
+ public:
+  PlyData(const std::filesystem::path& path, const std::string& bytes, const PlyHeader& header)
+      : path_(path),
+        bytes_(bytes),
+        format_(header.format),
+        swapBytes_(format_ != PlyFormat::ascii &&
+                   (format_ == PlyFormat::binaryLittleEndian) != hostIsLittleEndian()),
+        pos_(header.dataOffset) {}
+
+  void beginElement(const PlyElement& element, uint64_t index) {
+    element_ = &element;
+    index_ = index;
+    property_ = nullptr;
+  }
+
+  void beginProperty(const PlyProperty& property) { property_ = &property; }
+
+  size_t remainingBytes() const { return bytes_.size() - pos_; }
+
+  // Smallest number of bytes an element can take, used to reject counts the file cannot hold.
+  size_t minimumElementBytes(const PlyElement& element, const std::string* listNeedingThree) const {
+    size_t total = 0;
+    for (const PlyProperty& property : element.properties) {
+      const bool needsThree = listNeedingThree && property.isList && property.name == *listNeedingThree;
+      if (format_ == PlyFormat::ascii) {
+        total += property.isList ? 1 + (needsThree ? 3 : 0) : 1;  // at least one character per value
+      } else {
+        total += property.isList
+                     ? plyScalarSize(property.countType) + (needsThree ? 3 * plyScalarSize(property.type) : 0)
+                     : plyScalarSize(property.type);
+      }
+    }
+    return total;
+  }
+
+  double readScalar(PlyScalar type) {
+    if (format_ == PlyFormat::ascii) {
+      const std::string_view token = nextToken();
+      if (isPlyFloat(type)) {
+        float value = 0;
+        if (!parseFloat(token, value)) failHere("expected a number, found " + quoted(token));
+        return value;
+      }
+      int64_t value = 0;
+      if (!parseInteger(token, value)) failHere("expected an integer, found " + quoted(token));
+      return static_cast<double>(value);
+    }
+    const size_t size = plyScalarSize(type);
+    if (remainingBytes() < size) failHere("data ends early (truncated file)");
+    unsigned char raw[8];
+    std::memcpy(raw, bytes_.data() + pos_, size);
+    pos_ += size;
+    if (swapBytes_) std::reverse(raw, raw + size);
+    return decode(type, raw);
+  }
+
+  // Reads a list count, rejecting negative ones and ones the remaining data cannot hold.
+  uint64_t readCount(const PlyProperty& property) {
+    const double count = readScalar(property.countType);
+    if (count < 0)
+      failHere("expected a list count >= 0, found " + std::to_string(static_cast<int64_t>(count)));
+    const uint64_t itemBytes = format_ == PlyFormat::ascii ? 2 : plyScalarSize(property.type);
+    if (count > static_cast<double>(remainingBytes() / itemBytes)) {
+      failHere("list count " + std::to_string(static_cast<uint64_t>(count)) + " cannot fit: only " +
+               std::to_string(remainingBytes()) + " bytes of data remain (corrupt count or truncated file)");
+    }
+    return static_cast<uint64_t>(count);
+  }
+
+  void skip(const PlyProperty& property) {
+    if (!property.isList) {
+      skipValues(property.type, 1);
+      return;
+    }
+    skipValues(property.type, readCount(property));
+  }
+
+  [[noreturn]] void failHere(const std::string& what) const {
+    std::string where = "element '" + element_->name + "' " + std::to_string(index_) + " of " +
+                        std::to_string(element_->count);
+    if (property_) where += ", property '" + property_->name + "'";
+    fail(path_, where, what);
+  }
+
+ private:
+  std::string_view nextToken() {
+    while (pos_ < bytes_.size() && (isBlank(bytes_[pos_]) || bytes_[pos_] == '\n')) ++pos_;
+    if (pos_ == bytes_.size()) failHere("data ends early (truncated file)");
+    const size_t start = pos_;
+    while (pos_ < bytes_.size() && !isBlank(bytes_[pos_]) && bytes_[pos_] != '\n') ++pos_;
+    return std::string_view(bytes_.data() + start, pos_ - start);
+  }
+
+  void skipValues(PlyScalar type, uint64_t count) {
+    if (format_ == PlyFormat::ascii) {
+      for (uint64_t i = 0; i < count; ++i) nextToken();
+      return;
+    }
+    const uint64_t size = plyScalarSize(type);
+    if (count > remainingBytes() / size) failHere("data ends early (truncated file)");
+    pos_ += static_cast<size_t>(count * size);
+  }
+
+  static double decode(PlyScalar type, const unsigned char* raw) {
+    switch (type) {
+      case PlyScalar::int8:
+        return load<int8_t>(raw);
+      case PlyScalar::uint8:
+        return load<uint8_t>(raw);
+      case PlyScalar::int16:
+        return load<int16_t>(raw);
+      case PlyScalar::uint16:
+        return load<uint16_t>(raw);
+      case PlyScalar::int32:
+        return load<int32_t>(raw);
+      case PlyScalar::uint32:
+        return load<uint32_t>(raw);
+      case PlyScalar::float32:
+        return static_cast<double>(load<float>(raw));
+      case PlyScalar::float64:
+        return load<double>(raw);
+    }
+    return 0;
+  }
+
+  static bool hostIsLittleEndian() {
+    const uint16_t one = 1;
+    unsigned char first = 0;
+    std::memcpy(&first, &one, 1);
+    return first == 1;
+  }
+
+  // The raw bytes are already in host order here.
+  template <typename T>
+  static double load(const unsigned char* raw) {
+    T value;
+    std::memcpy(&value, raw, sizeof(T));
+    return static_cast<double>(value);
+  }
+
+  const std::filesystem::path& path_;
+  const std::string& bytes_;
+  PlyFormat format_;
+  bool swapBytes_;
+  size_t pos_;
+  const PlyElement* element_ = nullptr;
+  uint64_t index_ = 0;
+  const PlyProperty* property_ = nullptr;
+};
+
+Mesh readPly(const std::filesystem::path& path, const std::string& bytes) {
+  const PlyHeader header = readPlyHeader(path, bytes);
+  const PlyElement* vertexElement = nullptr;
+  const PlyElement* faceElement = nullptr;
+  for (const PlyElement& element : header.elements) {
+    const PlyElement** slot = element.name == "vertex" ? &vertexElement
+                              : element.name == "face" ? &faceElement
+                                                       : nullptr;
+    if (!slot) continue;
+    if (*slot) fail(path, lineLabel(element.headerLine), "element '" + element.name + "' is declared twice");
+    *slot = &element;
+  }
+  if (!vertexElement) fail(path, "header", "expected an 'element vertex' declaration, found none");
+  if (vertexElement->count == 0)
+    fail(path, lineLabel(vertexElement->headerLine), "expected at least one vertex, found 0");
+  if (vertexElement->count > kMaxVertexCount) {
+    fail(path, lineLabel(vertexElement->headerLine),
+         "vertex count " + std::to_string(vertexElement->count) + " exceeds the supported " +
+             std::to_string(kMaxVertexCount));
+  }
+  int axisProperty[3] = {-1, -1, -1};
+  for (size_t p = 0; p < vertexElement->properties.size(); ++p) {
+    const PlyProperty& property = vertexElement->properties[p];
+    for (int axis = 0; axis < 3; ++axis) {
+      if (property.name != std::string(1, "xyz"[axis])) continue;
+      if (property.isList) {
+        fail(path, lineLabel(vertexElement->headerLine),
+             "vertex property '" + property.name + "' must be a scalar, found a list");
+      }
+      axisProperty[axis] = static_cast<int>(p);
+    }
+  }
+  for (int axis = 0; axis < 3; ++axis) {
+    if (axisProperty[axis] < 0) {
+      fail(path, lineLabel(vertexElement->headerLine),
+           std::string("expected a vertex property '") + "xyz"[axis] + "', found none");
+    }
+  }
+  int indexProperty = -1;
+  if (faceElement) {
+    for (size_t p = 0; p < faceElement->properties.size(); ++p) {
+      const PlyProperty& property = faceElement->properties[p];
+      if (property.isList && (property.name == "vertex_indices" || property.name == "vertex_index")) {
+        indexProperty = static_cast<int>(p);
+      }
+    }
+    if (indexProperty < 0 && faceElement->count > 0) {
+      fail(path, lineLabel(faceElement->headerLine),
+           "expected a face list property 'vertex_indices' or 'vertex_index', found none");
+    }
+  }
+  const std::string indexName =
+      indexProperty >= 0 ? faceElement->properties[static_cast<size_t>(indexProperty)].name : "";
+
+  Mesh mesh;
+  PlyData data(path, bytes, header);
+  std::vector<int32_t> polygon;
+  const int64_t vertexCount = static_cast<int64_t>(vertexElement->count);
+  for (const PlyElement& element : header.elements) {
+    const bool isVertex = &element == vertexElement;
+    const bool isFace = &element == faceElement;
+    const size_t minimumBytes = data.minimumElementBytes(element, isFace ? &indexName : nullptr);
+    if (minimumBytes == 0) continue;  // no properties: nothing stored, whatever the count
+    if (element.count > data.remainingBytes() / minimumBytes) {
+      fail(path, lineLabel(element.headerLine),
+           "element '" + element.name + "' declares " + std::to_string(element.count) +
+               " entries of at least " + std::to_string(minimumBytes) + " bytes, but only " +
+               std::to_string(data.remainingBytes()) +
+               " bytes of data remain (truncated file or corrupt count)");
+    }
+    if (isVertex) mesh.positions.resize(static_cast<size_t>(element.count) * 3);
+    if (isFace) mesh.triangles.reserve(static_cast<size_t>(element.count));
+    for (uint64_t index = 0; index < element.count; ++index) {
+      data.beginElement(element, index);
+      if (!isVertex && !isFace) {
+        for (const PlyProperty& property : element.properties) {
+          data.beginProperty(property);
+          data.skip(property);
+        }
+        continue;
+      }
+      for (size_t p = 0; p < element.properties.size(); ++p) {
+        const PlyProperty& property = element.properties[p];
+        data.beginProperty(property);
+        if (isVertex) {
+          const int axis =
+              static_cast<int>(std::find(axisProperty, axisProperty + 3, static_cast<int>(p)) - axisProperty);
+          if (axis == 3) {
+            data.skip(property);
+            continue;
+          }
+          const double value = data.readScalar(property.type);
+          if (!std::isfinite(value) || std::fabs(value) > std::numeric_limits<float>::max()) {
+            data.failHere(std::string("expected a finite ") + "xyz"[axis] + " coordinate, found " +
+                          numberText(value));
+          }
+          mesh.positions[static_cast<size_t>(index) * 3 + static_cast<size_t>(axis)] =
+              static_cast<float>(value);
+        } else if (static_cast<int>(p) != indexProperty) {
+          data.skip(property);
+        } else {
+          const uint64_t count = data.readCount(property);
+          polygon.clear();
+          for (uint64_t corner = 0; corner < count; ++corner) {
+            const double vertex = data.readScalar(property.type);
+            if (vertex < 0 || vertex >= static_cast<double>(vertexCount) || vertex != std::floor(vertex)) {
+              data.failHere("expected vertex indices in [0, " + std::to_string(vertexCount) + "), found " +
+                            numberText(vertex));
+            }
+            polygon.push_back(static_cast<int32_t>(vertex));
+          }
+          const auto where = [&] { return "element 'face' " + std::to_string(index); };
+          addPolygon(path, where, polygon, 0, mesh.triangles);
+        }
+      }
+    }
+  }
+  return mesh;
+}
+
+// ---------------------------------------------------------------------------------------------- OFF
+
+// Yields the significant lines of a text file: '#' comments removed, blank lines skipped.
+class TextLines {
+ public:
+  explicit TextLines(const std::string& bytes, size_t start = 0) : bytes_(bytes), pos_(start) {}
+
+  bool next(std::string_view& line) {
+    while (pos_ < bytes_.size()) {
+      ++lineNumber_;
+      size_t end = bytes_.find('\n', pos_);
+      if (end == std::string::npos) end = bytes_.size();
+      line = std::string_view(bytes_.data() + pos_, end - pos_);
+      pos_ = end + 1;
+      line = line.substr(0, line.find('#'));
+      Tokens probe(line);
+      std::string_view token;
+      if (probe.next(token)) return true;
+    }
+    return false;
+  }
+
+  size_t lineNumber() const { return lineNumber_; }
+  size_t remainingBytes() const { return pos_ < bytes_.size() ? bytes_.size() - pos_ : 0; }
+
+ private:
+  const std::string& bytes_;
+  size_t pos_;
+  size_t lineNumber_ = 0;
+};
+
+Mesh readOff(const std::filesystem::path& path, const std::string& bytes) {
+  TextLines lines(bytes);
+  std::string_view line;
+  if (!lines.next(line))
+    fail(path, "header", "expected 'OFF' and the vertex and face counts, found an empty file");
+
+  // The header keyword is [ST][C][N][4][n]OFF; each prefix adds values to every vertex line, which
+  // are ignored because only the first coordinates of a line are read. The keyword is optional.
+  Tokens headerTokens(line);
+  std::string_view keyword;
+  headerTokens.next(keyword);
+  bool homogeneous = false;
+  Tokens countTokens(line);
+  int64_t leadingCount = 0;
+  if (!parseInteger(keyword, leadingCount)) {  // a keyword, not a headerless file's vertex count
+    const size_t headerLine = lines.lineNumber();
+    std::string_view prefix = keyword;
+    if (prefix.size() < 3 || prefix.substr(prefix.size() - 3) != "OFF") {
+      fail(path, lineLabel(headerLine),
+           "expected an OFF header keyword such as 'OFF' or 'COFF', found " + quoted(keyword));
+    }
+    prefix.remove_suffix(3);
+    for (std::string_view option : {"ST", "C", "N", "4", "n"}) {
+      if (prefix.substr(0, option.size()) == option) {
+        if (option == "n") fail(path, lineLabel(headerLine), "n-dimensional OFF ('nOFF') is not supported");
+        if (option == "4") homogeneous = true;
+        prefix.remove_prefix(option.size());
+      }
+    }
+    if (!prefix.empty()) fail(path, lineLabel(headerLine), "unknown OFF header keyword " + quoted(keyword));
+    std::string_view token;
+    Tokens rest = headerTokens;
+    if (rest.next(token)) {
+      if (token == "BINARY") fail(path, lineLabel(headerLine), "binary OFF is not supported, only text");
+      countTokens = headerTokens;  // counts on the header line itself
+    } else {
+      if (!lines.next(line)) fail(path, "header", "expected the vertex and face counts, found end of file");
+      countTokens = Tokens(line);
+    }
+  }
+  const size_t countLine = lines.lineNumber();
+  std::string_view vertexToken, faceToken;
+  int64_t vertexCount = -1, faceCount = -1;
+  if (!countTokens.next(vertexToken) || !countTokens.next(faceToken) ||
+      !parseInteger(vertexToken, vertexCount) || !parseInteger(faceToken, faceCount) || vertexCount < 0 ||
+      faceCount < 0) {
+    fail(path, lineLabel(countLine), "expected '<vertices> <faces> [<edges>]' as non-negative integers");
+  }
+  if (vertexCount == 0) fail(path, lineLabel(countLine), "expected at least one vertex, found 0");
+  if (static_cast<uint64_t>(vertexCount) > kMaxVertexCount) {
+    fail(path, lineLabel(countLine),
+         "vertex count " + std::to_string(vertexCount) + " exceeds the supported " +
+             std::to_string(kMaxVertexCount));
+  }
+  // A vertex line takes at least 6 bytes ("0 0 0\n") and a face line 8 ("3 0 1 2\n"), so counts the
+  // rest of the file cannot hold are rejected before anything is allocated.
+  const uint64_t available = lines.remainingBytes() + 1;
+  if (static_cast<uint64_t>(vertexCount) > available / 6 ||
+      static_cast<uint64_t>(faceCount) > available / 8 ||
+      static_cast<uint64_t>(vertexCount) * 6 + static_cast<uint64_t>(faceCount) * 8 > available) {
+    fail(path, lineLabel(countLine),
+         "declares " + std::to_string(vertexCount) + " vertices and " + std::to_string(faceCount) +
+             " faces, but only " + std::to_string(lines.remainingBytes()) +
+             " bytes follow (truncated file or corrupt counts)");
+  }
+
+  Mesh mesh;
+  mesh.positions.resize(static_cast<size_t>(vertexCount) * 3);
+  const int components = homogeneous ? 4 : 3;
+  for (int64_t v = 0; v < vertexCount; ++v) {
+    if (!lines.next(line)) {
+      fail(path, "vertex " + std::to_string(v),
+           "expected " + std::to_string(vertexCount) + " vertex lines, found end of file (truncated)");
+    }
+    Tokens tokens(line);
+    float values[4] = {0, 0, 0, 1};
+    for (int c = 0; c < components; ++c) {
+      std::string_view token;
+      if (!tokens.next(token)) {
+        fail(path, lineLabel(lines.lineNumber()),
+             "expected " + std::to_string(components) + " coordinates for vertex " + std::to_string(v) +
+                 ", found " + std::to_string(c));
+      }
+      if (!parseFloat(token, values[c])) {
+        fail(
+            path, lineLabel(lines.lineNumber()),
+            "expected a number for a coordinate of vertex " + std::to_string(v) + ", found " + quoted(token));
+      }
+    }
+    float* xyz = &mesh.positions[static_cast<size_t>(v) * 3];
+    for (int axis = 0; axis < 3; ++axis) xyz[axis] = homogeneous ? values[axis] / values[3] : values[axis];
+    const auto where = [&] { return lineLabel(lines.lineNumber()) + ", vertex " + std::to_string(v); };
+    requireFinite(path, where, xyz);
+  }
+
+  mesh.triangles.reserve(static_cast<size_t>(faceCount));
+  std::vector<int32_t> polygon;
+  for (int64_t f = 0; f < faceCount; ++f) {
+    if (!lines.next(line)) {
+      fail(path, "face " + std::to_string(f),
+           "expected " + std::to_string(faceCount) + " face lines, found end of file (truncated)");
+    }
+    const size_t faceLine = lines.lineNumber();
+    const auto where = [&] { return lineLabel(faceLine) + ", face " + std::to_string(f); };
+    Tokens tokens(line);
+    std::string_view token;
+    int64_t corners = -1;
+    tokens.next(token);
+    if (!parseInteger(token, corners) || corners < 0) {
+      fail(path, where(), "expected the face's vertex count, found " + quoted(token));
+    }
+    if (static_cast<uint64_t>(corners) > line.size()) {
+      fail(path, where(), "face vertex count " + std::to_string(corners) + " exceeds what the line holds");
+    }
+    polygon.clear();
+    for (int64_t c = 0; c < corners; ++c) {
+      int64_t index = -1;
+      if (!tokens.next(token)) {
+        fail(path, where(),
+             "expected " + std::to_string(corners) + " vertex indices, found " + std::to_string(c));
+      }
+      if (!parseInteger(token, index) || index < 0 || index >= vertexCount) {
+        fail(path, where(),
+             "expected vertex indices in [0, " + std::to_string(vertexCount) + "), found " + quoted(token));
+      }
+      polygon.push_back(static_cast<int32_t>(index));
+    }
+    // Anything after the indices is a face colour, which is ignored.
+    addPolygon(path, where, polygon, 0, mesh.triangles);
+  }
+  return mesh;
+}
+
+// --------------------------------------------------------------------------------------- writers
+
+void requireWritable(const std::filesystem::path& path, const Mesh& mesh) {
+  if (mesh.positions.size() % 3 != 0) {
+    fail(path, "positions",
+         "expected a multiple of 3 floats, found " + std::to_string(mesh.positions.size()));
+  }
+  for (size_t v = 0; v < mesh.vertexCount(); ++v) {
+    const auto where = [&] { return "vertex " + std::to_string(v); };
+    requireFinite(path, where, &mesh.positions[3 * v]);
+  }
+  const int64_t vertexCount = static_cast<int64_t>(mesh.vertexCount());
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    for (int32_t index : mesh.triangles[t]) {
+      if (index < 0 || index >= vertexCount) {
+        fail(path, "triangle " + std::to_string(t),
+             "expected vertex indices in [0, " + std::to_string(vertexCount) + "), found " +
+                 std::to_string(index));
+      }
+    }
+  }
+}
+
+// Shortest digits that read back to the identical float (at most 9 significant digits, like %.9g).
+void appendFloat(std::string& out, float value) {
+  char buffer[32];
+  const std::to_chars_result result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  out.append(buffer, result.ptr);
+}
+
+void appendInteger(std::string& out, int64_t value) {
+  char buffer[24];
+  const std::to_chars_result result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  out.append(buffer, result.ptr);
+}
+
+std::string objText(const Mesh& mesh) {
+  std::string out;
+  out.reserve(mesh.positions.size() * 12 + mesh.triangles.size() * 24 + 64);
+  out += "# n3dmm mesh: ";
+  appendInteger(out, static_cast<int64_t>(mesh.vertexCount()));
+  out += " vertices, ";
+  appendInteger(out, static_cast<int64_t>(mesh.triangleCount()));
+  out += " triangles\n";
+  for (size_t v = 0; v < mesh.vertexCount(); ++v) {
+    out += 'v';
+    for (int axis = 0; axis < 3; ++axis) {
+      out += ' ';
+      appendFloat(out, mesh.positions[3 * v + static_cast<size_t>(axis)]);
+    }
+    out += '\n';
+  }
+  for (const Triangle& triangle : mesh.triangles) {
+    out += 'f';
+    for (int32_t index : triangle) {
+      out += ' ';
+      appendInteger(out, int64_t{index} + 1);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+void appendLittleEndian(std::string& out, uint32_t bits) {
+  for (int shift = 0; shift < 32; shift += 8) out += static_cast<char>((bits >> shift) & 0xffu);
+}
+
+std::string plyBytes(const Mesh& mesh) {
+  std::string out = "ply\nformat binary_little_endian 1.0\ncomment written by n3dmm\nelement vertex " +
+                    std::to_string(mesh.vertexCount()) +
+                    "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+                    std::to_string(mesh.triangleCount()) +
+                    "\nproperty list uchar int vertex_indices\nend_header\n";
+  out.reserve(out.size() + mesh.positions.size() * 4 + mesh.triangles.size() * 13);
+  for (float value : mesh.positions) {
+    uint32_t bits = 0;
+    std::memcpy(&bits, &value, sizeof(bits));
+    appendLittleEndian(out, bits);
+  }
+  for (const Triangle& triangle : mesh.triangles) {
+    out += static_cast<char>(3);
+    for (int32_t index : triangle) appendLittleEndian(out, static_cast<uint32_t>(index));
+  }
+  return out;
+}
+
+std::string offText(const Mesh& mesh) {
+  std::string out =
+      "OFF\n" + std::to_string(mesh.vertexCount()) + " " + std::to_string(mesh.triangleCount()) + " 0\n";
+  out.reserve(out.size() + mesh.positions.size() * 12 + mesh.triangles.size() * 24);
+  for (size_t v = 0; v < mesh.vertexCount(); ++v) {
+    for (int axis = 0; axis < 3; ++axis) {
+      if (axis) out += ' ';
+      appendFloat(out, mesh.positions[3 * v + static_cast<size_t>(axis)]);
+    }
+    out += '\n';
+  }
+  for (const Triangle& triangle : mesh.triangles) {
+    out += '3';
+    for (int32_t index : triangle) {
+      out += ' ';
+      appendInteger(out, index);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+std::string lowercaseExtension(const std::filesystem::path& path) {
+  std::string extension = path.extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return extension;
+}
+
+[[noreturn]] void failUnsupported(const std::filesystem::path& path, const std::string& extension) {
+  fail(path, "format", "unsupported mesh file extension '" + extension + "' (supported: .obj, .ply, .off)");
+}
+
+}  // namespace
+
+Mesh readMesh(const std::filesystem::path& path) {
+  const std::string extension = lowercaseExtension(path);
+  if (extension != ".obj" && extension != ".ply" && extension != ".off") failUnsupported(path, extension);
+  std::string bytes = readFileBytes(path);
+  if (bytes.size() >= 2 &&
+      ((bytes[0] == '\xfe' && bytes[1] == '\xff') || (bytes[0] == '\xff' && bytes[1] == '\xfe'))) {
+    fail(path, "encoding", "expected ASCII or UTF-8 text, found a UTF-16 byte order mark");
+  }
+  // Some Windows tools start text files with a UTF-8 byte order mark; the parsers never see it.
+  if (bytes.compare(0, 3, "\xef\xbb\xbf") == 0) bytes.erase(0, 3);
+  if (extension == ".obj") return readObj(path, bytes);
+  if (extension == ".ply") return readPly(path, bytes);
+  return readOff(path, bytes);
+}
+
+void writeMesh(const std::filesystem::path& path, const Mesh& mesh) {
+  const std::string extension = lowercaseExtension(path);
+  if (extension != ".obj" && extension != ".ply" && extension != ".off") failUnsupported(path, extension);
+  requireWritable(path, mesh);
+  const std::string content = extension == ".obj"   ? objText(mesh)
+                              : extension == ".ply" ? plyBytes(mesh)
+                                                    : offText(mesh);
+  writeFileAtomically(path, [&](std::ostream& stream) {
+    stream.write(content.data(), static_cast<std::streamsize>(content.size()));
+  });
+}
+
+}  // namespace n3dmm
