@@ -1,0 +1,52 @@
+#pragma once
+// A triangle mesh on the GPU: positions, smooth normals and optional per-vertex colours in dynamic vertex
+// buffers, triangles in an index buffer. Built for the explorer, which decodes a new shape every frame:
+// updatePositions() recomputes normals and overwrites the buffers in place (glBufferSubData).
+#include <cstddef>
+#include <vector>
+
+#include "model/geometry/mesh.h"
+#include "renderer/gl_objects.h"
+
+namespace n3dmm {
+
+class GpuMesh {
+ public:
+  GpuMesh();  // an empty mesh; needs a current context
+
+  // Uploads positions and triangles and drops any vertex colours. Buffers are reused in place when the
+  // vertex or triangle count is unchanged. Throws std::runtime_error for an out-of-range index.
+  void upload(const Mesh& mesh);
+  // Replaces the positions of the uploaded topology (vertexCount() * 3 floats) and its normals. Throws
+  // std::runtime_error when vertexCount differs from the uploaded mesh's.
+  void updatePositions(const float* positions, size_t vertexCount);
+  // Per-vertex RGB in [0, 1] (vertexCount() * 3 floats, sRGB like every colour the renderer takes).
+  void setVertexColours(const float* rgb, size_t vertexCount);
+  void clearVertexColours();
+
+  size_t vertexCount() const { return vertexCount_; }
+  size_t triangleCount() const { return triangles_.size(); }
+  bool hasVertexColours() const { return hasColours_; }
+  const BoundingBox& bounds() const { return bounds_; }  // of the current positions
+
+  // Draws the triangles with the currently bound program; leaves its own vertex array bound, so callers
+  // go through SceneRenderer, which restores the caller's state.
+  void draw() const;
+
+ private:
+  void writePositions(const float* positions, bool reallocate);
+
+  GlVertexArray vertexArray_;
+  GlBuffer positionBuffer_;
+  GlBuffer normalBuffer_;
+  GlBuffer colourBuffer_;
+  GlBuffer indexBuffer_;
+  std::vector<Triangle> triangles_;
+  std::vector<float> normals_;  // scratch reused by every update
+  size_t vertexCount_ = 0;
+  size_t colourCapacity_ = 0;  // vertices the colour buffer was allocated for
+  bool hasColours_ = false;
+  BoundingBox bounds_;
+};
+
+}  // namespace n3dmm
