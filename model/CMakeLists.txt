@@ -1,11 +1,16 @@
 # n3dmm::model: geometry, data and learning. Links no GL and no ImGui: the CLI and the GUI share it.
 # Sources are globbed per concern folder so that new concept files need no list edits.
+find_package(Torch REQUIRED)
+
 file(GLOB_RECURSE N3DMM_MODEL_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/geometry/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/data/*.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/nn/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/training/*.cpp)
 
 add_library(n3dmm_model STATIC ${N3DMM_MODEL_SOURCES})
 add_library(n3dmm::model ALIAS n3dmm_model)
 target_include_directories(n3dmm_model PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(n3dmm_model PUBLIC Threads::Threads PRIVATE n3dmm_warnings)
+# Torch's imported targets carry its include folders, so its headers count as system headers.
+target_link_libraries(n3dmm_model PUBLIC ${TORCH_LIBRARIES} Threads::Threads PRIVATE n3dmm_warnings)
