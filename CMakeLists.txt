@@ -22,6 +22,8 @@ if(N3DMM_WERROR)
 endif()
 
 find_package(Threads REQUIRED)
+# Imported targets are directory-scoped: find LibTorch here so that every folder sees them.
+find_package(Torch REQUIRED)
 
 add_subdirectory(model)
 if(N3DMM_BUILD_GUI)

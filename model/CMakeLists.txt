@@ -1,6 +1,5 @@
 # n3dmm::model: geometry, data and learning. Links no GL and no ImGui: the CLI and the GUI share it.
 # Sources are globbed per concern folder so that new concept files need no list edits.
-find_package(Torch REQUIRED)
 
 file(GLOB_RECURSE N3DMM_MODEL_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp
