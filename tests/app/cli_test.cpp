@@ -1,0 +1,123 @@
+// End-to-end tests of the n3dmm command line: real processes, real files.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "model/data/dataset.h"
+#include "model/geometry/mesh_io.h"
+
+namespace {
+
+struct Result {
+  int status = -1;
+  std::string output;  // stdout and stderr together
+};
+
+Result run(const std::string& arguments) {
+  Result result;
+  const std::string command = std::string(N3DMM_CLI) + " " + arguments + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return result;
+  std::array<char, 4096> buffer{};
+  size_t read = 0;
+  while ((read = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), read);
+  const int status = pclose(pipe);
+  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    directory_ = std::filesystem::temp_directory_path() /
+                 ("n3dmm-cli-" + std::to_string(::getpid()) + "-" +
+                  ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(directory_);
+    std::filesystem::create_directories(directory_);
+  }
+  void TearDown() override { std::filesystem::remove_all(directory_); }
+  std::string path(const std::string& name) const { return (directory_ / name).string(); }
+  std::filesystem::path directory_;
+};
+
+TEST_F(CliTest, HelpAndVersion) {
+  const Result overview = run("--help");
+  EXPECT_EQ(overview.status, 0);
+  for (const char* command : {"synth", "dataset", "hierarchy"}) {
+    EXPECT_NE(overview.output.find(command), std::string::npos) << command;
+    const Result help = run(std::string(command) + " --help");
+    EXPECT_EQ(help.status, 0) << command;
+    EXPECT_NE(help.output.find("Usage: n3dmm " + std::string(command)), std::string::npos);
+  }
+  const Result version = run("--version");
+  EXPECT_EQ(version.status, 0);
+  EXPECT_EQ(version.output.rfind("n3dmm ", 0), 0u);
+}
+
+TEST_F(CliTest, BadCommandLinesFailWithOneClearLine) {
+  const Result unknown = run("frobnicate");
+  EXPECT_EQ(unknown.status, 2);
+  EXPECT_NE(unknown.output.find("unknown command 'frobnicate'"), std::string::npos);
+  const Result badOption = run("hierarchy --template x.obj --factorz 4");
+  EXPECT_EQ(badOption.status, 2);
+  EXPECT_NE(badOption.output.find("unknown option --factorz"), std::string::npos);
+  const Result badNumber = run("hierarchy --template x.obj --factors 4,zero");
+  EXPECT_EQ(badNumber.status, 2);
+  EXPECT_NE(badNumber.output.find("--factors"), std::string::npos);
+  const Result missing = run("hierarchy --template " + path("missing.obj"));
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_NE(missing.output.find("missing.obj"), std::string::npos);
+  EXPECT_EQ(std::count(missing.output.begin(), missing.output.end(), '\n'), 1) << missing.output;
+  const Result noTemplate = run("hierarchy");
+  EXPECT_EQ(noTemplate.status, 2);
+  EXPECT_NE(noTemplate.output.find("--template"), std::string::npos);
+}
+
+TEST_F(CliTest, SynthThenDatasetThenHierarchy) {
+  const Result synth = run("synth --out " + path("faces") + " --count 24 --test-count 6 --seed 3");
+  ASSERT_EQ(synth.status, 0) << synth.output;
+  const n3dmm::Dataset dataset = n3dmm::loadDataset({path("faces"), {}, {}, {}, 10});
+  EXPECT_EQ(dataset.train.count, 24u);
+  EXPECT_EQ(dataset.test.count, 6u);
+  EXPECT_GE(dataset.vertexCount(), 5000u);
+  EXPECT_GE(dataset.attributeNames.size(), 8u);
+
+  const Result summary = run("dataset --data " + path("faces"));
+  ASSERT_EQ(summary.status, 0) << summary.output;
+  EXPECT_NE(summary.output.find("24 meshes"), std::string::npos) << summary.output;
+  EXPECT_NE(summary.output.find("3 connected components"), std::string::npos) << summary.output;
+
+  const Result table = run("hierarchy --template " + path("faces/template.obj") + " --factors 4,4,4,4 --json");
+  ASSERT_EQ(table.status, 0) << table.output;
+  EXPECT_NE(table.output.find("\"level\": 4"), std::string::npos);
+  EXPECT_NE(table.output.find("\"components\": 3"), std::string::npos);
+  EXPECT_NE(table.output.find("\"total_ms\""), std::string::npos);
+
+  // The same seed gives the same files.
+  ASSERT_EQ(run("synth --out " + path("again") + " --count 24 --test-count 6 --seed 3").status, 0);
+  auto bytes = [](const std::string& file) {
+    std::ifstream stream(file, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(stream), {});
+  };
+  EXPECT_EQ(bytes(path("faces/train.npy")), bytes(path("again/train.npy")));
+}
+
+TEST_F(CliTest, HierarchyReportsEveryLevelWithPerLevelHops) {
+  const Result synth = run("synth --out " + path("faces") + " --count 2 --test-count 1");
+  ASSERT_EQ(synth.status, 0) << synth.output;
+  const Result table = run("hierarchy --template " + path("faces/template.obj") + " --hops 2,2,1,1,1 --dilation 2,1,1,1,1");
+  ASSERT_EQ(table.status, 0) << table.output;
+  for (const char* level : {"\n    0 ", "\n    1 ", "\n    2 ", "\n    3 ", "\n    4 "}) {
+    EXPECT_NE(table.output.find(level), std::string::npos) << table.output;
+  }
+  const Result wrongCount = run("hierarchy --template " + path("faces/template.obj") + " --hops 1,1");
+  EXPECT_EQ(wrongCount.status, 1);
+  EXPECT_NE(wrongCount.output.find("one per level"), std::string::npos) << wrongCount.output;
+}
+
+}  // namespace
