@@ -41,7 +41,8 @@ class SyntheticFaceModel {
   size_t parameterCount() const { return parameterNames_.size(); }
   // Index of a named parameter; throws std::runtime_error naming the unknown parameter.
   size_t parameterIndex(const std::string& name) const;
-  // The prior's support for parameter `index`: [-2.5 sigma, 2.5 sigma] for identity, the range for expressions.
+  // The prior's support for parameter `index`: [-2.5 sigma, 2.5 sigma] for identity, the range for
+  // expressions.
   std::pair<float, float> parameterRange(size_t index) const;
   // All zeros: generate() then gives the template exactly.
   std::vector<float> neutralParameters() const { return std::vector<float>(parameterCount(), 0.0f); }
@@ -82,7 +83,7 @@ class SyntheticFaceModel {
   std::array<WeightedVertices, 2> upperLids_, lowerLids_;  // weight: closing angle (radians) at blink 1
   std::array<WeightedVertices, 2> eyeballs_;
   std::array<WeightedVertices, 2> smiles_;
-  std::array<Vec3d, 2> smileOffsets_;                     // arc centre relative to the mouth corner
+  std::array<Vec3d, 2> smileOffsets_;  // arc centre relative to the mouth corner
   std::array<Vec3d, 2> smileAxes_;
   WeightedVertices pucker_, puckerPush_;
   WeightedVertices brow_;
