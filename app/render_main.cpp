@@ -45,9 +45,26 @@ const char* const usage =
     "  --columns N        tiles per row (default: the layout with the largest tiles)\n"
     "  --wireframe        draw triangle edges over the surface\n"
     "  --flat             flat shading (one normal per triangle)\n"
+    "  --part-colours     colour every connected component but the largest off-white (eyeballs)\n"
     "  --help             show this text\n"
     "\n"
     "Rendering needs an OpenGL 3.3 display; on a machine without one run it under xvfb-run -a.\n";
+
+// The largest connected component keeps the surface colour; the others (eyeballs, teeth) turn off-white.
+std::vector<float> partColours(const Mesh& mesh, const glm::vec3& surface) {
+  const Components components = connectedComponents(mesh.vertexCount(), mesh.triangles);
+  std::vector<size_t> sizes(static_cast<size_t>(components.count), 0);
+  for (int32_t label : components.labelOfVertex) ++sizes[static_cast<size_t>(label)];
+  const auto largest = static_cast<int32_t>(std::max_element(sizes.begin(), sizes.end()) - sizes.begin());
+  const glm::vec3 part{0.93f, 0.92f, 0.88f};
+  std::vector<float> colours;
+  colours.reserve(mesh.vertexCount() * 3);
+  for (int32_t label : components.labelOfVertex) {
+    const glm::vec3& c = label == largest ? surface : part;
+    colours.insert(colours.end(), {c.x, c.y, c.z});
+  }
+  return colours;
+}
 
 struct Options {
   std::vector<std::string> meshPaths;
@@ -61,6 +78,7 @@ struct Options {
   int columns = 0;  // 0: choose
   bool wireframe = false;
   bool flat = false;
+  bool partColours = false;
   bool help = false;
 };
 
@@ -117,6 +135,8 @@ Options parseOptions(int argc, char** argv) {
       options.wireframe = true;
     } else if (option == "--flat") {
       options.flat = true;
+    } else if (option == "--part-colours") {
+      options.partColours = true;
     } else {
       throw std::runtime_error("unknown argument '" + option + "' (see --help)");
     }
@@ -208,16 +228,23 @@ void render(const Options& options) {
   OffscreenContext context;
   SceneRenderer renderer;
   std::vector<GpuMesh> gpuMeshes(meshes.size());
-  for (size_t i = 0; i < meshes.size(); ++i) gpuMeshes[i].upload(meshes[i]);
+  MeshStyle style;
+  style.flatShading = options.flat;
+  style.wireframe = options.wireframe;
+  for (size_t i = 0; i < meshes.size(); ++i) {
+    gpuMeshes[i].upload(meshes[i]);
+    if (options.partColours) {
+      const std::vector<float> colours = partColours(meshes[i], style.colour);
+      gpuMeshes[i].setVertexColours(colours.data(), meshes[i].vertexCount());
+    }
+  }
+  style.useVertexColours = options.partColours;
   // One camera for every tile: the same framing makes sizes comparable.
   OrbitCamera camera;
   camera.setYaw(glm::radians(options.yawDegrees));
   camera.setPitch(glm::radians(options.pitchDegrees));
   camera.frame(unionBox(meshes), tiles.front().aspect());
 
-  MeshStyle style;
-  style.flatShading = options.flat;
-  style.wireframe = options.wireframe;
   OffscreenTarget target(options.width, options.height);
   const Image image = target.render([&] {
     renderer.drawBackground(Background{}, Viewport{0, 0, options.width, options.height});
