@@ -23,5 +23,9 @@ n3dmm::DatasetSource datasetSourceFrom(const Arguments& arguments);
 int runSynth(const std::vector<std::string>& words);
 int runDataset(const std::vector<std::string>& words);
 int runHierarchy(const std::vector<std::string>& words);
+int runTrain(const std::vector<std::string>& words);
+int runEval(const std::vector<std::string>& words);
+int runEncode(const std::vector<std::string>& words);
+int runDecode(const std::vector<std::string>& words);
 
 }  // namespace n3dmm::cli

@@ -15,6 +15,10 @@ const std::vector<Command>& commands() {
       {"synth", "generate the default procedural face dataset (Neural3DMM layout)", runSynth},
       {"dataset", "summarise a dataset: counts, vertices, faces, components, bounding box", runDataset},
       {"hierarchy", "build the mesh hierarchy and spirals of a template and report each level", runHierarchy},
+      {"train", "train a spiral autoencoder and the PCA baseline; write a model file", runTrain},
+      {"eval", "test error of a model's network and PCA on a dataset", runEval},
+      {"encode", "print the latent code of a mesh", runEncode},
+      {"decode", "decode a latent code into a mesh file", runDecode},
   };
   return list;
 }

@@ -24,6 +24,7 @@ constexpr char kGenerator[] = "generator";
 constexpr char kPcaMean[] = "pca/mean";
 constexpr char kPcaComponents[] = "pca/components";
 constexpr char kPcaVariances[] = "pca/variances";
+constexpr char kPcaTotalVariance[] = "pca/total_variance";
 constexpr char kMetadataPrefix[] = "metadata/";
 constexpr char kSamplePositions[] = "samples/positions";
 constexpr char kSampleLabels[] = "samples/labels";
@@ -499,6 +500,7 @@ ArchiveWriter encodeCheckpoint(const Checkpoint& checkpoint, const std::string& 
     writer.addTensor(kPcaMean, checkpoint.pca->mean);
     writer.addTensor(kPcaComponents, checkpoint.pca->components);
     writer.addTensor(kPcaVariances, checkpoint.pca->variances);
+    writer.addDoubles(kPcaTotalVariance, {1}, {checkpoint.pca->totalVariance});
   }
   for (const auto& [key, value] : checkpoint.metadata) writer.addText(kMetadataPrefix + key, value);
 
@@ -690,6 +692,7 @@ Checkpoint decodeCheckpoint(const ArchiveReader& archive) {
     pca.mean = archive.tensor(kPcaMean);
     pca.components = archive.tensor(kPcaComponents);
     pca.variances = archive.tensor(kPcaVariances);
+    pca.totalVariance = archive.doubles(kPcaTotalVariance, Shape{1}).at(0);
     checkpoint.pca = std::move(pca);
   }
   const size_t metadataPrefixLength = std::strlen(kMetadataPrefix);

@@ -16,6 +16,7 @@
 #include "model/geometry/mesh_hierarchy.h"
 #include "model/geometry/spiral_ordering.h"
 #include "model/nn/architecture.h"
+#include "model/nn/pca.h"
 #include "model/training/archive.h"
 
 namespace n3dmm {
@@ -63,13 +64,6 @@ struct GeneratorPart {
   NamedTensors weights;  // at least one; generator and discriminator, as the GAN names them
   TrainingState training;
   LatentPrior prior;  // d = architecture.latentSize
-};
-
-// Linear baseline on flattened meshes (D = 3 V): mean [D], components [d, D] (rows), variances [d].
-struct PcaModel {
-  torch::Tensor mean;
-  torch::Tensor components;
-  torch::Tensor variances;
 };
 
 struct Checkpoint {

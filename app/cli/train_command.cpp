@@ -1,0 +1,157 @@
+#include <csignal>
+#include <thread>
+#include <cstdio>
+#include <iostream>
+
+#include "app/cli/arguments.h"
+#include "app/cli/commands.h"
+#include "app/cli/progress_bar.h"
+#include "model/data/dataset.h"
+#include "model/training/autoencoder_trainer.h"
+#include "model/training/checkpoint.h"
+#include "model/training/model_export.h"
+
+namespace n3dmm::cli {
+namespace {
+
+const std::vector<OptionSpec> kTrainOptions = {
+    {"data", "DIR", "dataset folder (or --train, --test and --template)", ""},
+    {"train", "FILE.npy", "explicit training array", ""},
+    {"test", "FILE.npy", "explicit test array", ""},
+    {"template", "FILE", "explicit template mesh", ""},
+    {"test-every", "K", "folder trees without train/ and test/: every K-th mesh is a test mesh", "10"},
+    {"out", "M.n3dmm", "model file to write", ""},
+    {"arch", "NAME", "architecture preset: simple, large or dilated", "simple"},
+    {"latent", "D", "latent size", "16"},
+    {"encoder-filters", "F,...", "custom encoder filters, one per level (overrides the preset's)", ""},
+    {"decoder-filters", "F,...", "custom decoder filters, one more than levels (overrides the preset's)", ""},
+    {"epochs", "E", "epochs in total (with --resume: the new total)", "100"},
+    {"batch", "B", "batch size", "16"},
+    {"lr", "RATE", "initial learning rate (x0.99 after every epoch)", "1e-3"},
+    {"weight-decay", "W", "Adam weight decay", "5e-5"},
+    {"validation", "FRACTION", "share of the training split held out for validation", "0.05"},
+    {"seed", "S", "seed for initialisation, validation split and shuffling", "1"},
+    {"threads", "N", "CPU threads (0: all cores)", "0"},
+    {"save-every", "K", "also save the model every K epochs (0: only at the end)", "10"},
+    {"samples", "N", "test meshes stored in the model file for the explorer", "32"},
+    {"resume", "", "continue the run saved in --out (optimiser and schedule included)", ""},
+};
+
+std::atomic<bool> interrupted{false};
+void onInterrupt(int) { interrupted.store(true); }
+
+std::string commandLineOf(const std::vector<std::string>& words) {
+  std::string text = "n3dmm train";
+  for (const auto& word : words) text += " " + word;
+  return text;
+}
+
+}  // namespace
+
+int runTrain(const std::vector<std::string>& words) {
+  if (printHelpIfAsked(words, "train",
+                       "Trains a spiral autoencoder (and the PCA baseline) and writes a self-contained model file.\n"
+                       "Ctrl+C stops between steps and saves; --resume continues exactly where it stopped.",
+                       kTrainOptions)) {
+    return 0;
+  }
+  const Arguments arguments("train", kTrainOptions, words);
+  const std::filesystem::path out = arguments.requiredText("out");
+  const bool resume = arguments.has("resume");
+  const int threads = static_cast<int>(arguments.integer("threads", 0, 256));
+  torch::set_num_threads(threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+
+  TrainingOptions options;
+  options.epochs = static_cast<int>(arguments.integer("epochs", 1, 100000));
+  options.batchSize = static_cast<int>(arguments.integer("batch", 1, 4096));
+  options.learningRate = arguments.number("lr", 1e-8, 10.0);
+  options.weightDecay = arguments.number("weight-decay", 0.0, 1.0);
+  options.seed = static_cast<uint64_t>(arguments.integer("seed", 0, 1LL << 62));
+  const double validationFraction = arguments.number("validation", 0.0, 0.5);
+  const auto saveEvery = arguments.integer("save-every", 0, 100000);
+  const auto sampleCount = static_cast<size_t>(arguments.integer("samples", 0, 1000));
+
+  std::optional<Checkpoint> previous;
+  Architecture architecture;
+  if (resume) {
+    if (!std::filesystem::exists(out)) throw std::runtime_error(out.string() + ": nothing to resume (no such file)");
+    previous = loadCheckpoint(out);
+    if (!previous->autoencoder) throw std::runtime_error(out.string() + ": holds no autoencoder to resume");
+    architecture = previous->autoencoder->architecture;
+    options.seed = previous->autoencoder->training.seed;
+  } else {
+    architecture = Architecture::fromPreset(arguments.text("arch"), static_cast<int>(arguments.integer("latent", 1, 4096)));
+    if (arguments.has("encoder-filters")) {
+      architecture.preset = "custom";
+      architecture.encoderFilters = arguments.integerList("encoder-filters", 1, 4096);
+    }
+    if (arguments.has("decoder-filters")) {
+      architecture.preset = "custom";
+      architecture.decoderFilters = arguments.integerList("decoder-filters", 1, 4096);
+    }
+    architecture.validate();
+  }
+
+  Dataset dataset = loadDataset(datasetSourceFrom(arguments));
+  if (validationFraction > 0 && dataset.train.count >= 2) splitValidation(dataset, validationFraction, options.seed);
+  std::printf("dataset: %s; %zu train, %zu validation, %zu test meshes of %zu vertices\n",
+              dataset.description.c_str(), dataset.train.count, dataset.validation.count, dataset.test.count,
+              dataset.vertexCount());
+
+  AutoencoderTrainer trainer(dataset, architecture, options);
+  if (previous) {
+    if (previous->templateMesh.triangles != dataset.templateMesh.triangles) {
+      throw std::runtime_error(out.string() + ": was trained on a different template than " + dataset.description);
+    }
+    trainer.resumeFrom(previous->autoencoder->training);
+    std::printf("resuming at epoch %lld of %d\n", static_cast<long long>(trainer.schedule().epoch + 1), options.epochs);
+  }
+  std::printf("network: %s preset, latent %d, %lld parameters; %d threads\n", architecture.preset.c_str(),
+              architecture.latentSize, static_cast<long long>(parameterCount(*trainer.network())),
+              torch::get_num_threads());
+
+  const PcaModel pca = previous && previous->pca ? *previous->pca
+                                                 : fitPcaBaseline(dataset, trainer.normalisation(), architecture.latentSize);
+  const std::vector<std::pair<std::string, std::string>> extra = {{"command_line", commandLineOf(words)},
+                                                                  {"n3dmm_version", N3DMM_VERSION}};
+  auto save = [&] {
+    auto [checkpoint, evaluation] = exportModel(trainer, dataset, pca, sampleCount, extra);
+    saveCheckpoint(out, checkpoint);
+    return evaluation;
+  };
+
+  interrupted.store(false);
+  std::signal(SIGINT, onInterrupt);
+  std::signal(SIGTERM, onInterrupt);
+  ProgressBar bar(stdout);
+  TrainingOutcome outcome = TrainingOutcome::Finished;
+  // Train in stretches of save-every epochs so that a crash loses at most that much.
+  const int finalEpochs = options.epochs;
+  while (trainer.schedule().epoch < finalEpochs) {
+    const int stretchEnd = saveEvery > 0 ? std::min<int>(finalEpochs, static_cast<int>(trainer.schedule().epoch + saveEvery))
+                                         : finalEpochs;
+    outcome = trainer.run(interrupted, [&](const TrainingProgress& progress) { bar.update(progress); }, stretchEnd);
+    if (outcome != TrainingOutcome::Finished) break;
+    if (trainer.schedule().epoch < finalEpochs) save();
+  }
+  bar.finish();
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+
+  const ModelEvaluation evaluation = save();
+  std::printf("test error (mean per-vertex euclidean, data units): network %.4f (median %.4f), PCA %.4f (median %.4f)\n",
+              evaluation.network.mean, evaluation.network.median, evaluation.pca.mean, evaluation.pca.median);
+  if (outcome == TrainingOutcome::Cancelled) {
+    std::printf("interrupted: saved %s at epoch %lld (continue with --resume)\n", out.c_str(),
+                static_cast<long long>(trainer.schedule().epoch + 1));
+    return 130;
+  }
+  if (outcome == TrainingOutcome::NonFinite) {
+    std::fprintf(stderr, "n3dmm train: %s; saved %s\n", trainer.lastError().c_str(), out.c_str());
+    return 1;
+  }
+  std::printf("saved %s\n", out.c_str());
+  return 0;
+}
+
+}  // namespace n3dmm::cli

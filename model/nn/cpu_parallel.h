@@ -1,0 +1,62 @@
+#pragma once
+// How the network's CPU kernels run: torch's intra-op threads, per-thread scratch, single-threaded BLAS.
+#include <ATen/Parallel.h>
+#include <ATen/ThreadLocalState.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <type_traits>
+#include <vector>
+
+namespace n3dmm {
+
+// Runs f(begin, end) over chunks of [0, count) on torch's intra-op threads. The workers take the caller's
+// thread-local state (grad and inference mode, dispatch keys), so torch calls inside behave as in the caller.
+template <typename F>
+void parallelChunks(int64_t count, int64_t grain, const F& f) {
+  const at::ThreadLocalState state;
+  at::parallel_for(0, count, grain, [&](int64_t begin, int64_t end) {
+    const at::ThreadLocalStateGuard guard(state);
+    f(begin, end);
+  });
+}
+
+// Calls f(std::integral_constant<int64_t, C>) with C = channels for the network's usual widths and C = 0
+// (read the width at run time) otherwise: the per-vertex row loops then compile to fixed vector moves
+// instead of a library call per row.
+template <typename F>
+void withChannelCount(int64_t channels, const F& f) {
+  switch (channels) {
+    case 3:
+      return f(std::integral_constant<int64_t, 3>());
+    case 16:
+      return f(std::integral_constant<int64_t, 16>());
+    case 32:
+      return f(std::integral_constant<int64_t, 32>());
+    case 64:
+      return f(std::integral_constant<int64_t, 64>());
+    case 128:
+      return f(std::integral_constant<int64_t, 128>());
+    default:
+      return f(std::integral_constant<int64_t, 0>());
+  }
+}
+
+// Memory owned by the calling thread that outlives the call: the kernels' per-block buffers never reach
+// the allocator (fresh pages cost more than the arithmetic on them). Slots are independent buffers.
+template <typename T>
+T* threadScratch(size_t slot, size_t count) {
+  thread_local std::vector<std::vector<double>> buffers;
+  if (buffers.size() <= slot) buffers.resize(slot + 1);
+  std::vector<double>& buffer = buffers[slot];
+  const size_t doubles = (count * sizeof(T) + sizeof(double) - 1) / sizeof(double);
+  if (buffer.size() < doubles) buffer.resize(doubles);
+  return reinterpret_cast<T*>(buffer.data());
+}
+
+// Makes OpenBLAS (when it is the BLAS torch uses) run every call on the calling thread. The kernels
+// parallelise over samples and vertex blocks themselves; BLAS threads inside those loops would fight
+// them for the cores. Idempotent and cheap after the first call.
+void useSingleThreadedBlas();
+
+}  // namespace n3dmm

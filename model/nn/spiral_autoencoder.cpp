@@ -1,0 +1,106 @@
+#include "model/nn/spiral_autoencoder.h"
+
+#include <stdexcept>
+#include <string>
+
+namespace n3dmm {
+namespace {
+
+void checkOperators(const Architecture& architecture, const MeshOperators& operators) {
+  architecture.validate();
+  const size_t levels = architecture.levelCount();
+  if (operators.levelCount() != levels || operators.spirals.size() != levels ||
+      operators.spiralLengths.size() != levels || operators.downIndices.size() + 1 != levels ||
+      operators.upIndices.size() + 1 != levels || operators.upWeights.size() + 1 != levels) {
+    throw std::invalid_argument("spiral network: the architecture has " + std::to_string(levels) +
+                                " levels, the mesh operators " + std::to_string(operators.levelCount()));
+  }
+}
+
+void checkInput(const torch::Tensor& x, int64_t vertices, int64_t channels, const char* what) {
+  if (x.dim() != 3 || x.size(1) != vertices || x.size(2) != channels) {
+    throw std::invalid_argument(std::string(what) + ": expected input [B, " + std::to_string(vertices) +
+                                ", " + std::to_string(channels) + "], got " + c10::str(x.sizes()));
+  }
+}
+
+SpiralConv levelConv(const MeshOperators& operators, size_t level, int64_t in, int64_t out, bool elu) {
+  return SpiralConv(in, out, operators.spirals[level], operators.vertexCounts[level],
+                    operators.spiralLengths[level], elu);
+}
+
+}  // namespace
+
+SpiralEncoderImpl::SpiralEncoderImpl(const Architecture& architecture, const MeshOperators& operators,
+                                     int64_t outputSize) {
+  checkOperators(architecture, operators);
+  const size_t levels = architecture.levelCount();
+  int64_t channels = 3;
+  for (size_t level = 0; level + 1 < levels; ++level) {
+    convs_->push_back(levelConv(operators, level, channels, architecture.encoderFilters[level], true));
+    downs_->push_back(DownSample(operators.downIndices[level], operators.vertexCounts[level]));
+    channels = architecture.encoderFilters[level];
+  }
+  inputVertices_ = operators.vertexCounts.front();
+  coarseFeatures_ = operators.vertexCounts.back() * channels;
+  register_module("convs", convs_);
+  register_module("downs", downs_);
+  output_ = register_module("output", torch::nn::Linear(coarseFeatures_, outputSize));
+}
+
+torch::Tensor SpiralEncoderImpl::forward(const torch::Tensor& x) {
+  checkInput(x, inputVertices_, 3, "SpiralEncoder");
+  torch::Tensor h = x;
+  for (size_t level = 0; level < convs_->size(); ++level) {
+    h = downs_[level]->as<DownSample>()->forward(convs_[level]->as<SpiralConv>()->forward(h));
+  }
+  return output_->forward(h.reshape({h.size(0), coarseFeatures_}));
+}
+
+SpiralDecoderImpl::SpiralDecoderImpl(const Architecture& architecture, const MeshOperators& operators) {
+  checkOperators(architecture, operators);
+  const size_t levels = architecture.levelCount();
+  latentSize_ = architecture.latentSize;
+  coarseVertices_ = operators.vertexCounts.back();
+  coarseChannels_ = architecture.decoderFilters.front();
+  input_ = register_module("input", torch::nn::Linear(latentSize_, coarseVertices_ * coarseChannels_));
+  int64_t channels = coarseChannels_;
+  for (size_t step = 0; step + 1 < levels; ++step) {
+    const size_t level = levels - 2 - step;
+    ups_->push_back(
+        UpSample(operators.upIndices[level], operators.upWeights[level], operators.vertexCounts[level + 1]));
+    convs_->push_back(levelConv(operators, level, channels, architecture.decoderFilters[step + 1], true));
+    channels = architecture.decoderFilters[step + 1];
+  }
+  register_module("ups", ups_);
+  register_module("convs", convs_);
+  output_ = register_module("output", levelConv(operators, 0, channels, 3, false));
+}
+
+torch::Tensor SpiralDecoderImpl::forward(const torch::Tensor& z) {
+  if (z.dim() != 2 || z.size(1) != latentSize_) {
+    throw std::invalid_argument("SpiralDecoder: expected latent codes [B, " + std::to_string(latentSize_) +
+                                "], got " + c10::str(z.sizes()));
+  }
+  torch::Tensor h = input_->forward(z).view({z.size(0), coarseVertices_, coarseChannels_});
+  for (size_t step = 0; step < convs_->size(); ++step) {
+    h = convs_[step]->as<SpiralConv>()->forward(ups_[step]->as<UpSample>()->forward(h));
+  }
+  return output_->forward(h);
+}
+
+SpiralAutoencoderImpl::SpiralAutoencoderImpl(const Architecture& architecture, const MeshOperators& operators)
+    : architecture_(architecture) {
+  checkOperators(architecture, operators);
+  vertexCount_ = operators.vertexCounts.front();
+  encoder_ = register_module("encoder", SpiralEncoder(architecture, operators, architecture.latentSize));
+  decoder_ = register_module("decoder", SpiralDecoder(architecture, operators));
+}
+
+int64_t parameterCount(const torch::nn::Module& module) {
+  int64_t count = 0;
+  for (const torch::Tensor& parameter : module.parameters()) count += parameter.numel();
+  return count;
+}
+
+}  // namespace n3dmm

@@ -1,0 +1,284 @@
+#include "model/nn/spiral_conv.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "model/nn/cpu_parallel.h"
+
+namespace n3dmm {
+namespace {
+
+using torch::autograd::AutogradContext;
+using torch::autograd::tensor_list;
+
+// Gathered rows per block: enough for BLAS to run at full speed, few enough (about 256 KB) that the block
+// stays in the core's cache between the gather and the product. The [B, V, L * Cin] matrix never exists.
+int64_t blockRows(int64_t width, int64_t vertexCount) {
+  return std::min(vertexCount, std::max<int64_t>(16, 65536 / width));
+}
+
+struct SpiralShape {
+  int64_t batch, vertices, length, in, out, width, rows, blocks;
+};
+
+SpiralShape shapeOf(const torch::Tensor& x, const torch::Tensor& weight, int64_t length) {
+  SpiralShape s{};
+  s.batch = x.size(0);
+  s.vertices = x.size(1);
+  s.length = length;
+  s.in = x.size(2);
+  s.out = weight.size(0);
+  s.width = length * s.in;
+  s.rows = blockRows(s.width, s.vertices);
+  s.blocks = (s.vertices + s.rows - 1) / s.rows;
+  return s;
+}
+
+// Row copies and sums over restrict parameters, so that the compiler knows source and target do not
+// overlap. Fully unrolled, a fixed-width row would be left to the straight-line vectoriser, which loses
+// that knowledge and falls back to scalar code: "unroll 1" keeps the loop for the loop vectoriser.
+template <int64_t kChannels, typename T>
+inline void copyRow(const T* __restrict source, T* __restrict target, int64_t channels) {
+#pragma GCC unroll 1
+  for (int64_t c = 0; c < (kChannels ? kChannels : channels); ++c) target[c] = source[c];
+}
+
+template <int64_t kChannels, typename T>
+inline void addRow(const T* __restrict source, T* __restrict target, int64_t channels) {
+#pragma GCC unroll 1
+  for (int64_t c = 0; c < (kChannels ? kChannels : channels); ++c) target[c] += source[c];
+}
+
+// block[r] = the spiral of vertex row0 + r, neighbour after neighbour; the padding index reads zeros.
+// kChannels: the input width when known at compile time, 0 otherwise.
+template <int64_t kChannels, typename T>
+void gatherBlock(const T* x, const int64_t* spiral, const SpiralShape& s, int64_t row0, int64_t rows,
+                 T* block) {
+  const int64_t channels = kChannels ? kChannels : s.in;
+  for (int64_t r = 0; r < rows; ++r) {
+    const int64_t* neighbours = spiral + (row0 + r) * s.length;
+    T* target = block + r * s.width;
+    for (int64_t l = 0; l < s.length; ++l, target += channels) {
+      const int64_t v = neighbours[l];
+      if (v == s.vertices) {
+        std::fill(target, target + channels, T(0));
+      } else {
+        copyRow<kChannels>(x + v * channels, target, channels);
+      }
+    }
+  }
+}
+
+// The gather's adjoint: every block entry adds into the vertex it was read from; padding reads drop out.
+template <int64_t kChannels, typename T>
+void scatterBlock(const T* block, const int64_t* spiral, const SpiralShape& s, int64_t row0, int64_t rows,
+                  T* x) {
+  const int64_t channels = kChannels ? kChannels : s.in;
+  for (int64_t r = 0; r < rows; ++r) {
+    const int64_t* neighbours = spiral + (row0 + r) * s.length;
+    const T* source = block + r * s.width;
+    for (int64_t l = 0; l < s.length; ++l, source += channels) {
+      const int64_t v = neighbours[l];
+      if (v != s.vertices) addRow<kChannels>(source, x + v * channels, channels);
+    }
+  }
+}
+
+// out = grad * ELU'(pre-activation), written with the ELU's output y: 1 where y > 0, y + 1 (= exp(pre))
+// elsewhere, that is min(y + 1, 1): branch-free, so that it vectorises.
+template <typename T>
+void eluGradient(const T* __restrict grad, const T* __restrict y, int64_t count, T* __restrict out) {
+  for (int64_t i = 0; i < count; ++i) {
+    T slope = y[i] + T(1);
+    slope = std::min(slope, T(1));  // on a local: a min instruction, where a select on memory would branch
+    out[i] = grad[i] * slope;
+  }
+}
+
+// bias[o] += sum over rows of grad[r, o].
+template <typename T>
+void addColumnSums(const T* __restrict grad, int64_t rows, int64_t columns, T* __restrict bias) {
+  for (int64_t r = 0; r < rows; ++r) {
+    for (int64_t o = 0; o < columns; ++o) bias[o] += grad[r * columns + o];
+  }
+}
+
+torch::Tensor blockTensor(void* data, int64_t rows, int64_t columns, const torch::Tensor& like) {
+  return torch::from_blob(data, {rows, columns}, like.options());
+}
+
+torch::Tensor spiralForward(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
+                            const torch::Tensor& spiral, int64_t length, bool elu) {
+  const SpiralShape s = shapeOf(x, weight, length);
+  torch::Tensor y = torch::empty({s.batch, s.vertices, s.out}, x.options());
+  const torch::Tensor weightT = weight.t();
+  AT_DISPATCH_FLOATING_TYPES(x.scalar_type(), "SpiralConv forward", [&] {
+    const scalar_t* xData = x.data_ptr<scalar_t>();
+    const int64_t* spiralData = spiral.data_ptr<int64_t>();
+    withChannelCount(s.in, [&](auto channels) {
+      parallelChunks(s.batch * s.blocks, 1, [&](int64_t begin, int64_t end) {
+        scalar_t* block = threadScratch<scalar_t>(0, static_cast<size_t>(s.rows * s.width));
+        for (int64_t task = begin; task < end; ++task) {
+          const int64_t b = task / s.blocks, row0 = (task % s.blocks) * s.rows;
+          const int64_t rows = std::min(s.rows, s.vertices - row0);
+          gatherBlock<decltype(channels)::value>(xData + b * s.vertices * s.in, spiralData, s, row0, rows,
+                                                 block);
+          torch::Tensor out = y.select(0, b).narrow(0, row0, rows);
+          at::addmm_out(out, bias, blockTensor(block, rows, s.width, x), weightT);
+          if (elu) at::elu_(out);
+        }
+      });
+    });
+  });
+  return y;
+}
+
+// Returns {grad x (undefined unless wanted), grad weight, grad bias}.
+tensor_list spiralBackward(const torch::Tensor& gradY, const torch::Tensor& x, const torch::Tensor& weight,
+                           const torch::Tensor& y, const torch::Tensor& spiral, int64_t length, bool elu,
+                           bool wantInputGrad) {
+  const SpiralShape s = shapeOf(x, weight, length);
+  const int threads = at::get_num_threads();
+  torch::Tensor gradX = wantInputGrad ? torch::zeros_like(x) : torch::Tensor();
+  // One weight and bias gradient per thread, summed at the end: threads own whole samples, so the
+  // scatter into gradX never races and the sum order is fixed for a given thread count.
+  torch::Tensor gradWeights = torch::zeros({threads, s.out, s.width}, x.options());
+  torch::Tensor gradBiases = torch::zeros({threads, s.out}, x.options());
+  AT_DISPATCH_FLOATING_TYPES(x.scalar_type(), "SpiralConv backward", [&] {
+    const scalar_t* xData = x.data_ptr<scalar_t>();
+    const scalar_t* gradData = gradY.data_ptr<scalar_t>();
+    const scalar_t* yData = y.data_ptr<scalar_t>();
+    const int64_t* spiralData = spiral.data_ptr<int64_t>();
+    withChannelCount(s.in, [&](auto channels) {
+      parallelChunks(s.batch, 1, [&](int64_t begin, int64_t end) {
+        const int thread = at::get_thread_num();
+        scalar_t* block = threadScratch<scalar_t>(0, static_cast<size_t>(s.rows * s.width));
+        scalar_t* gradPre = threadScratch<scalar_t>(1, static_cast<size_t>(s.rows * s.out));
+        torch::Tensor gradWeight = gradWeights.select(0, thread);
+        scalar_t* gradBias = gradBiases.select(0, thread).data_ptr<scalar_t>();
+        for (int64_t b = begin; b < end; ++b) {
+          for (int64_t k = 0; k < s.blocks; ++k) {
+            const int64_t row0 = k * s.rows, rows = std::min(s.rows, s.vertices - row0);
+            const int64_t offset = (b * s.vertices + row0) * s.out;
+            const scalar_t* gradOut = gradData + offset;
+            if (elu) {
+              eluGradient(gradOut, yData + offset, rows * s.out, gradPre);
+              gradOut = gradPre;
+            }
+            addColumnSums(gradOut, rows, s.out, gradBias);
+            const torch::Tensor g = blockTensor(const_cast<scalar_t*>(gradOut), rows, s.out, x);
+            gatherBlock<decltype(channels)::value>(xData + b * s.vertices * s.in, spiralData, s, row0, rows,
+                                                   block);
+            gradWeight.addmm_(g.t(), blockTensor(block, rows, s.width, x));
+            if (wantInputGrad) {
+              torch::Tensor gradBlock = blockTensor(block, rows, s.width, x);
+              at::mm_out(gradBlock, g, weight);
+              scatterBlock<decltype(channels)::value>(block, spiralData, s, row0, rows,
+                                                      gradX.data_ptr<scalar_t>() + b * s.vertices * s.in);
+            }
+          }
+        }
+      });
+    });
+  });
+  return {gradX, gradWeights.sum(0), gradBiases.sum(0)};
+}
+
+// The same convolution composed of differentiable torch operations (with the [B, V, L * Cin] gather it
+// otherwise avoids): backward uses it when the gradients must be differentiable themselves.
+torch::Tensor composedSpiralConv(const torch::Tensor& x, const torch::Tensor& weight,
+                                 const torch::Tensor& bias, const torch::Tensor& spiral, int64_t length,
+                                 bool elu) {
+  const int64_t batch = x.size(0), vertices = x.size(1), channels = x.size(2);
+  const torch::Tensor gathered = torch::constant_pad_nd(x, {0, 0, 0, 1}).index_select(1, spiral);
+  const torch::Tensor y = torch::linear(gathered.reshape({batch, vertices, length * channels}), weight, bias);
+  return elu ? torch::elu(y) : y;
+}
+
+class SpiralConvFunction : public torch::autograd::Function<SpiralConvFunction> {
+ public:
+  static torch::Tensor forward(AutogradContext* context, const torch::Tensor& x, const torch::Tensor& weight,
+                               const torch::Tensor& bias, const torch::Tensor& spiral, int64_t length,
+                               bool elu) {
+    torch::Tensor y = spiralForward(x.contiguous(), weight.detach(), bias.detach(), spiral, length, elu);
+    context->save_for_backward({x, weight, bias, y, spiral});
+    context->saved_data["length"] = length;
+    context->saved_data["elu"] = elu;
+    return y;
+  }
+
+  static tensor_list backward(AutogradContext* context, tensor_list gradOutputs) {
+    const auto saved = context->get_saved_variables();
+    const torch::Tensor &x = saved[0], &weight = saved[1], &bias = saved[2], &y = saved[3],
+                        &spiral = saved[4];
+    const int64_t length = context->saved_data["length"].toInt();
+    const bool elu = context->saved_data["elu"].toBool();
+    if (torch::GradMode::is_enabled()) {
+      return differentiableBackward(context, gradOutputs[0], x, weight, bias, spiral, length, elu);
+    }
+    tensor_list grads = spiralBackward(gradOutputs[0].contiguous(), x.contiguous(), weight.detach(), y,
+                                       spiral, length, elu, context->needs_input_grad(0));
+    return {grads[0], grads[1], grads[2], torch::Tensor(), torch::Tensor(), torch::Tensor()};
+  }
+
+ private:
+  // Under create_graph (a gradient penalty differentiates the gradients again): the gradients of the
+  // composed convolution, recomputed with their own graph. Slower, but exact to any order.
+  static tensor_list differentiableBackward(AutogradContext* context, const torch::Tensor& gradY,
+                                            const torch::Tensor& x, const torch::Tensor& weight,
+                                            const torch::Tensor& bias, const torch::Tensor& spiral,
+                                            int64_t length, bool elu) {
+    std::vector<torch::Tensor> inputs;
+    std::vector<size_t> slots;
+    const torch::Tensor* candidates[] = {&x, &weight, &bias};
+    for (size_t i = 0; i < 3; ++i) {
+      if (context->needs_input_grad(i) && candidates[i]->requires_grad()) {
+        inputs.push_back(*candidates[i]);
+        slots.push_back(i);
+      }
+    }
+    tensor_list result(6);
+    if (inputs.empty()) return result;
+    const torch::Tensor y = composedSpiralConv(x, weight, bias, spiral, length, elu);
+    const tensor_list grads = torch::autograd::grad({y}, inputs, {gradY}, true, true, true);
+    for (size_t k = 0; k < slots.size(); ++k) result[slots[k]] = grads[k];
+    return result;
+  }
+};
+
+}  // namespace
+
+SpiralConvImpl::SpiralConvImpl(int64_t inChannels, int64_t outChannels, torch::Tensor spiral,
+                               int64_t vertexCount, int64_t spiralLength, bool elu)
+    : inChannels_(inChannels),
+      outChannels_(outChannels),
+      vertexCount_(vertexCount),
+      spiralLength_(spiralLength),
+      elu_(elu) {
+  if (inChannels < 1 || outChannels < 1 || vertexCount < 1 || spiralLength < 1 ||
+      spiral.numel() != vertexCount * spiralLength || spiral.scalar_type() != torch::kInt64) {
+    throw std::invalid_argument("SpiralConv: expected int64 spirals of " + std::to_string(vertexCount) +
+                                " x " + std::to_string(spiralLength) + " and positive channels, got " +
+                                std::to_string(spiral.numel()) + " indices");
+  }
+  if (spiral.min().item<int64_t>() < 0 || spiral.max().item<int64_t>() > vertexCount) {
+    throw std::invalid_argument("SpiralConv: spiral indices must lie in 0.." + std::to_string(vertexCount));
+  }
+  useSingleThreadedBlas();
+  spiral_ = spiral.reshape({-1}).clone();
+  linear_ = register_module("linear", torch::nn::Linear(spiralLength * inChannels, outChannels));
+}
+
+torch::Tensor SpiralConvImpl::forward(const torch::Tensor& x) {
+  if (x.dim() != 3 || x.size(1) != vertexCount_ || x.size(2) != inChannels_ || !x.device().is_cpu() ||
+      x.scalar_type() != linear_->weight.scalar_type()) {
+    throw std::invalid_argument("SpiralConv: expected a CPU input [B, " + std::to_string(vertexCount_) + ", " +
+                                std::to_string(inChannels_) + "] of the weights' type, got " +
+                                c10::str(x.sizes()) + " " + c10::toString(x.scalar_type()));
+  }
+  return SpiralConvFunction::apply(x, linear_->weight, linear_->bias, spiral_, spiralLength_, elu_);
+}
+
+}  // namespace n3dmm

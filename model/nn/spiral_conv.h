@@ -1,0 +1,39 @@
+#pragma once
+// Spiral convolution (Neural 3D Morphable Models, section 3.1): one linear map of each vertex's spiral.
+#include <torch/torch.h>
+
+#include <cstdint>
+
+namespace n3dmm {
+
+// x [B, V, Cin] -> [B, V, Cout]: every vertex's L spiral neighbours' features, concatenated in spiral
+// order (index V reads the zero dummy vertex), go through one Linear(L * Cin, Cout), then optionally ELU.
+// The kernels gather and multiply cache-sized blocks of vertices (the [B, V, L * Cin] matrix is never
+// formed) on torch's intra-op threads, float or double, CPU only. Gradients of any order: under
+// create_graph (gradient penalties) backward switches to differentiable torch operations.
+class SpiralConvImpl : public torch::nn::Module {
+ public:
+  // spiral: int64 [V * L] as in MeshOperators::spirals.
+  SpiralConvImpl(int64_t inChannels, int64_t outChannels, torch::Tensor spiral, int64_t vertexCount,
+                 int64_t spiralLength, bool elu);
+
+  torch::Tensor forward(const torch::Tensor& x);
+
+  int64_t inChannels() const { return inChannels_; }
+  int64_t outChannels() const { return outChannels_; }
+  int64_t vertexCount() const { return vertexCount_; }
+  int64_t spiralLength() const { return spiralLength_; }
+  // weight [Cout, L * Cin] (spiral slot major, channel minor) and bias [Cout].
+  torch::nn::Linear& linear() { return linear_; }
+
+ private:
+  int64_t inChannels_, outChannels_, vertexCount_, spiralLength_;
+  bool elu_;
+  // Held by value, not as a buffer: the mesh's structure, rebuilt from the hierarchy, must keep its int64
+  // type through module.to(dtype) and cannot be replaced by a state dict (the kernels trust its range).
+  torch::Tensor spiral_;
+  torch::nn::Linear linear_{nullptr};
+};
+TORCH_MODULE(SpiralConv);
+
+}  // namespace n3dmm

@@ -1,0 +1,107 @@
+#pragma once
+// Training a spiral autoencoder the paper's way: L1 on normalised data, Adam with weight decay and a
+// per-epoch learning-rate decay, seeded shuffling, best-by-validation weights. Runs on the calling
+// thread; a background trainer (the explorer) calls it from its own thread with its own copy of the data.
+#include <torch/torch.h>
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "model/data/dataset.h"
+#include "model/geometry/mesh_hierarchy.h"
+#include "model/geometry/spiral_ordering.h"
+#include "model/nn/architecture.h"
+#include "model/nn/mesh_operators.h"
+#include "model/nn/spiral_autoencoder.h"
+#include "model/training/checkpoint.h"
+
+namespace n3dmm {
+
+struct TrainingOptions {
+  int epochs = 100;
+  int batchSize = 16;
+  double learningRate = 1e-3;
+  double learningRateDecay = 0.99;  // multiplied in after every epoch
+  double weightDecay = 5e-5;
+  uint64_t seed = 1;
+};
+
+struct TrainingProgress {
+  int epoch = 0;
+  int epochs = 0;
+  int64_t stepInEpoch = 0;
+  int64_t stepsPerEpoch = 0;
+  double trainLoss = 0;            // running mean of this epoch
+  double validationError = -1;     // the last epoch's, data units
+  double meshesPerSecond = 0;
+  double etaSeconds = 0;
+  bool epochFinished = false;      // once per epoch, after validation
+};
+
+enum class TrainingOutcome { Finished, Cancelled, NonFinite };
+
+// The network, the data it needs and its optimiser. Construct fresh or from a checkpoint's parts.
+class AutoencoderTrainer {
+ public:
+  // Fits the normalisation on dataset.train, builds the hierarchy and spirals of the template as the
+  // architecture asks, and initialises the network from options.seed.
+  AutoencoderTrainer(const Dataset& dataset, const Architecture& architecture, const TrainingOptions& options);
+
+  // Runs epochs until options.epochs, cancel, or a non-finite loss (then the weights of the last finished
+  // epoch are restored and lastError() says what happened). onProgress is called after every step and
+  // once more after each epoch's validation. cancel is polled between steps.
+  // untilEpoch >= 0 pauses after that many epochs in total (for periodic saves); progress and ETA still
+  // count toward options.epochs.
+  TrainingOutcome run(const std::atomic<bool>& cancel, const std::function<void(const TrainingProgress&)>& onProgress,
+                      int untilEpoch = -1);
+
+  // Mean per-vertex euclidean error (data units) of the given meshes through the network.
+  double meanError(const MeshSet& meshes);
+  // Reconstructions in data units (count * V * 3), batched, without gradients.
+  std::vector<float> reconstruct(const MeshSet& meshes);
+
+  // Replaces the weights with the best validation epoch's (done by the caller when training ends).
+  void restoreBestWeights();
+  // The best validation epoch's weights, or the current ones before the first validation.
+  NamedTensors bestOrCurrentWeights() const { return bestWeights_.empty() ? copyOfWeights() : bestWeights_; }
+
+  // The schedule with the optimiser state, current and best weights as its opaque blob, and back
+  // (for --resume; the blob must come from a trainer of the same architecture and template).
+  TrainingState trainingState();
+  void resumeFrom(const TrainingState& state);
+
+  SpiralAutoencoder& network() { return network_; }
+  const Architecture& architecture() const { return architecture_; }
+  const Normalisation& normalisation() const { return normalisation_; }
+  const MeshHierarchy& hierarchy() const { return hierarchy_; }
+  const std::vector<SpiralSet>& spirals() const { return spirals_; }
+  const TrainingState& schedule() const { return schedule_; }
+  const TrainingOptions& options() const { return options_; }
+  const std::string& lastError() const { return lastError_; }
+
+ private:
+  torch::Tensor normalisedTensor(const MeshSet& meshes) const;
+  NamedTensors copyOfWeights() const;
+  void loadWeights(const NamedTensors& weights);
+  void setLearningRate(double rate);
+
+  const Dataset& dataset_;
+  Architecture architecture_;
+  TrainingOptions options_;
+  Normalisation normalisation_;
+  MeshHierarchy hierarchy_;
+  std::vector<SpiralSet> spirals_;
+  MeshOperators operators_;
+  SpiralAutoencoder network_{nullptr};
+  std::unique_ptr<torch::optim::Adam> optimizer_;
+  torch::Tensor trainData_;       // [N, V, 3] normalised
+  TrainingState schedule_;  // optimizerState stays empty here: trainingState() fills it
+  NamedTensors bestWeights_;
+  std::string lastError_;
+};
+
+}  // namespace n3dmm

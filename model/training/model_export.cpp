@@ -1,0 +1,108 @@
+#include "model/training/model_export.h"
+
+#include <cstdio>
+
+#include "model/training/morphable_model.h"
+
+namespace n3dmm {
+namespace {
+
+std::string formatted(double value) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.6f", value);
+  return text;
+}
+
+MeshSet evenlySpacedSamples(const MeshSet& from, size_t wanted, size_t vertexCount, size_t attributeCount) {
+  MeshSet samples;
+  const size_t count = std::min(wanted, from.count);
+  for (size_t k = 0; k < count; ++k) {
+    const size_t index = k * from.count / count;
+    const float* mesh = from.mesh(index, vertexCount);
+    samples.positions.insert(samples.positions.end(), mesh, mesh + vertexCount * 3);
+    samples.labels.push_back(from.labels[index]);
+    if (attributeCount > 0 && !from.attributes.empty()) {
+      const auto begin = from.attributes.begin() + static_cast<std::ptrdiff_t>(index * attributeCount);
+      samples.attributes.insert(samples.attributes.end(), begin, begin + static_cast<std::ptrdiff_t>(attributeCount));
+    }
+  }
+  samples.count = count;
+  return samples;
+}
+
+}  // namespace
+
+ModelEvaluation evaluateModel(const Checkpoint& checkpoint, const MeshSet& meshes) {
+  MorphableModel model(checkpoint);
+  const size_t v = model.vertexCount();
+  ModelEvaluation evaluation;
+  const std::vector<float> codes = model.encode(meshes.positions.data(), meshes.count);
+  const std::vector<float> network = model.decode(codes.data(), meshes.count);
+  evaluation.network = reconstructionErrors(meshes.positions.data(), network.data(), meshes.count, v);
+  if (checkpoint.pca) {
+    const std::vector<float> pcaCodes = model.pcaEncode(meshes.positions.data(), meshes.count);
+    const std::vector<float> pca = model.pcaDecode(pcaCodes.data(), meshes.count);
+    evaluation.pca = reconstructionErrors(meshes.positions.data(), pca.data(), meshes.count, v);
+  }
+  return evaluation;
+}
+
+std::pair<Checkpoint, ModelEvaluation> exportModel(AutoencoderTrainer& trainer, const Dataset& dataset,
+                                                   const PcaModel& pca, size_t sampleCount,
+                                                   const std::vector<std::pair<std::string, std::string>>& extraMetadata) {
+  Checkpoint checkpoint;
+  checkpoint.templateMesh = dataset.templateMesh;
+  checkpoint.hierarchy = trainer.hierarchy();
+  checkpoint.spirals = trainer.spirals();
+  checkpoint.normalisation = trainer.normalisation();
+  AutoencoderPart part;
+  part.architecture = trainer.architecture();
+  part.weights = trainer.bestOrCurrentWeights();
+  part.training = trainer.trainingState();
+  const int d = part.architecture.latentSize;
+  part.latentStatistics.mean = torch::zeros({d}, torch::kFloat64);
+  part.latentStatistics.covariance = torch::eye(d, torch::kFloat64);
+  checkpoint.autoencoder = part;
+  checkpoint.pca = pca;
+
+  // Latent statistics of the training codes: the sliders' sigma units and the Gaussian for sampling.
+  {
+    MorphableModel model(checkpoint);
+    const std::vector<float> codes = model.encode(dataset.train.positions.data(), dataset.train.count);
+    const torch::Tensor z = torch::from_blob(const_cast<float*>(codes.data()),
+                                             {static_cast<int64_t>(dataset.train.count), d})
+                                .to(torch::kFloat64);
+    const torch::Tensor mean = z.mean(0);
+    const torch::Tensor centred = z - mean;
+    const double denominator = std::max<double>(1.0, static_cast<double>(dataset.train.count) - 1.0);
+    checkpoint.autoencoder->latentStatistics.mean = mean;
+    checkpoint.autoencoder->latentStatistics.covariance = torch::matmul(centred.t(), centred) / denominator;
+  }
+
+  const ModelEvaluation evaluation = evaluateModel(checkpoint, dataset.test);
+  checkpoint.metadata = {
+      {"dataset", dataset.description},
+      {"epochs", std::to_string(part.training.epoch)},
+      {"best_epoch", std::to_string(part.training.bestEpoch + 1)},
+      {"validation_error", formatted(part.training.bestValidationError)},
+      {"test_error_network", formatted(evaluation.network.mean)},
+      {"test_error_pca", formatted(evaluation.pca.mean)},
+      {"training_seconds", formatted(part.training.secondsTrained)},
+  };
+  for (const auto& entry : extraMetadata) checkpoint.metadata.push_back(entry);
+  checkpoint.sampleMeshes =
+      evenlySpacedSamples(dataset.test, sampleCount, dataset.vertexCount(), dataset.attributeNames.size());
+  if (!checkpoint.sampleMeshes.attributes.empty()) checkpoint.sampleAttributeNames = dataset.attributeNames;
+  return {std::move(checkpoint), evaluation};
+}
+
+PcaModel fitPcaBaseline(const Dataset& dataset, const Normalisation& normalisation, int components) {
+  std::vector<float> normalised = dataset.train.positions;
+  normalisation.normalise(normalised.data(), dataset.train.count);
+  const torch::Tensor x = torch::from_blob(normalised.data(), {static_cast<int64_t>(dataset.train.count),
+                                                               static_cast<int64_t>(dataset.vertexCount() * 3)});
+  const int64_t usable = std::min<int64_t>(components, std::max<int64_t>(1, x.size(0) - 1));
+  return PcaModel::fit(x, usable);
+}
+
+}  // namespace n3dmm

@@ -1,0 +1,33 @@
+#pragma once
+// Turning a training run into a self-contained .n3dmm model: best weights, latent statistics of the
+// training set, the PCA baseline, test errors of both, and a handful of test meshes to show.
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "model/data/dataset.h"
+#include "model/training/autoencoder_trainer.h"
+#include "model/training/checkpoint.h"
+#include "model/training/reconstruction_error.h"
+
+namespace n3dmm {
+
+struct ModelEvaluation {
+  ReconstructionErrors network;  // on the test split, data units
+  ReconstructionErrors pca;
+};
+
+// The PCA baseline with `components` components, fitted on the normalised training meshes.
+PcaModel fitPcaBaseline(const Dataset& dataset, const Normalisation& normalisation, int components);
+
+// Network and PCA reconstructions of meshes, with their errors against them.
+ModelEvaluation evaluateModel(const Checkpoint& checkpoint, const MeshSet& meshes);
+
+// Builds the checkpoint of a run: the best weights so far (the current ones before the first validation),
+// the trainer's resume state, latent mean and covariance of the training codes, the given PCA, test errors
+// in the metadata (plus extraMetadata) and sampleCount evenly spaced test meshes. Returns the test errors.
+std::pair<Checkpoint, ModelEvaluation> exportModel(AutoencoderTrainer& trainer, const Dataset& dataset,
+                                                   const PcaModel& pca, size_t sampleCount,
+                                                   const std::vector<std::pair<std::string, std::string>>& extraMetadata);
+
+}  // namespace n3dmm

@@ -1,0 +1,252 @@
+#include "model/nn/spiral_autoencoder.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "model/geometry/mesh_hierarchy.h"
+#include "model/geometry/subdivision.h"
+
+namespace n3dmm {
+namespace {
+
+// An octahedron subdivided `times` times and blown up to the unit sphere: 6, 18, 66, 258, 1026 vertices.
+Mesh unitSphere(int times) {
+  Mesh mesh;
+  mesh.positions = {1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1};
+  mesh.triangles = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+  for (int i = 0; i < times; ++i) mesh = subdivideMidpoint(mesh);
+  for (size_t v = 0; v < mesh.vertexCount(); ++v) {
+    float* p = mesh.positions.data() + 3 * v;
+    const float norm = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+    for (int k = 0; k < 3; ++k) p[k] /= norm;
+  }
+  return mesh;
+}
+
+// 1,026 vertices: enough for the presets' four decimations by 4 (down to 5 vertices).
+const MeshHierarchy& presetHierarchy() {
+  static const MeshHierarchy hierarchy = buildMeshHierarchy(unitSphere(4), {4, 4, 4, 4});
+  return hierarchy;
+}
+
+// Two levels below a 258-vertex sphere, 16 channels: small enough to train in a test.
+Architecture tinyArchitecture() {
+  Architecture a;
+  a.preset = "custom";
+  a.factors = {4, 4};
+  a.encoderFilters = {16, 16};
+  a.decoderFilters = {16, 16, 16};
+  a.hops = {1, 1, 1};
+  a.dilation = {1, 1, 1};
+  a.latentSize = 8;
+  a.validate();
+  return a;
+}
+
+struct TinySetup {
+  Mesh mesh = unitSphere(3);
+  Architecture architecture = tinyArchitecture();
+  MeshOperators operators = buildMeshOperators(buildMeshHierarchy(mesh, architecture.factors), architecture);
+};
+
+std::vector<int64_t> sizesOf(const torch::Tensor& t) {
+  return t.sizes().vec();
+}
+
+TEST(SpiralAutoencoder, EveryLayerHasThePresetsShape) {
+  for (const std::string preset : {"simple", "large", "dilated"}) {
+    SCOPED_TRACE(preset);
+    const Architecture a = Architecture::fromPreset(preset, 16);
+    const MeshOperators operators = buildMeshOperators(presetHierarchy(), a);
+    SpiralAutoencoder network(a, operators);
+    const auto parameters = network->named_parameters();
+    const std::vector<int64_t>& v = operators.vertexCounts;
+    const std::vector<int64_t>& l = operators.spiralLengths;
+    int64_t expectedCount = 0;
+    size_t expectedTensors = 0;
+    auto expectLinear = [&](const std::string& name, int64_t out, int64_t in) {
+      ASSERT_NE(parameters.find(name + ".weight"), nullptr) << name;
+      EXPECT_EQ(sizesOf(parameters[name + ".weight"]), (std::vector<int64_t>{out, in})) << name;
+      EXPECT_EQ(sizesOf(parameters[name + ".bias"]), (std::vector<int64_t>{out})) << name;
+      expectedCount += out * in + out;
+      expectedTensors += 2;
+    };
+    int64_t channels = 3;
+    for (size_t level = 0; level < 4; ++level) {
+      expectLinear("encoder.convs." + std::to_string(level) + ".linear", a.encoderFilters[level],
+                   l[level] * channels);
+      channels = a.encoderFilters[level];
+    }
+    expectLinear("encoder.output", 16, v[4] * channels);
+    expectLinear("decoder.input", v[4] * a.decoderFilters[0], 16);
+    channels = a.decoderFilters[0];
+    for (size_t step = 0; step < 4; ++step) {
+      const size_t level = 3 - step;
+      expectLinear("decoder.convs." + std::to_string(step) + ".linear", a.decoderFilters[step + 1],
+                   l[level] * channels);
+      channels = a.decoderFilters[step + 1];
+    }
+    expectLinear("decoder.output.linear", 3, l[0] * channels);
+    EXPECT_EQ(parameters.size(), expectedTensors);
+    EXPECT_EQ(parameterCount(*network), expectedCount);
+
+    const torch::Tensor x = torch::randn({2, v[0], 3});
+    const torch::Tensor z = network->encode(x);
+    EXPECT_EQ(sizesOf(z), (std::vector<int64_t>{2, 16}));
+    EXPECT_EQ(sizesOf(network->decode(z)), (std::vector<int64_t>{2, v[0], 3}));
+    EXPECT_EQ(sizesOf(network->forward(x)), (std::vector<int64_t>{2, v[0], 3}));
+  }
+}
+
+TEST(SpiralAutoencoder, EncoderServesAsACriticWithOneOutput) {
+  const Architecture a = Architecture::fromPreset("simple", 16);
+  const MeshOperators operators = buildMeshOperators(presetHierarchy(), a);
+  SpiralEncoder critic(a, operators, 1);
+  EXPECT_EQ(sizesOf(critic->forward(torch::randn({3, operators.vertexCounts[0], 3}))),
+            (std::vector<int64_t>{3, 1}));
+}
+
+TEST(SpiralAutoencoder, GradientsReachEveryParameter) {
+  const Architecture a = Architecture::fromPreset("simple", 16);
+  const MeshOperators operators = buildMeshOperators(presetHierarchy(), a);
+  torch::manual_seed(1);
+  SpiralAutoencoder network(a, operators);
+  const torch::Tensor x = torch::randn({2, operators.vertexCounts[0], 3});
+  torch::l1_loss(network->forward(x), x).backward();
+  for (const auto& item : network->named_parameters()) {
+    const torch::Tensor& grad = item.value().grad();
+    ASSERT_TRUE(grad.defined()) << item.key();
+    EXPECT_TRUE(torch::isfinite(grad).all().item<bool>()) << item.key();
+    EXPECT_EQ(grad.eq(0).sum().item<int64_t>(), 0) << item.key() << " has entries without gradient";
+  }
+}
+
+TEST(SpiralAutoencoder, OverfitsFourMeshes) {
+  const TinySetup setup;
+  const int64_t v = setup.operators.vertexCounts[0];
+  // Four smooth shapes: the sphere stretched along each axis differently and given a bump, centred on
+  // their mean and scaled to unit spread like normalised data.
+  const torch::Tensor base =
+      torch::from_blob(const_cast<float*>(setup.mesh.positions.data()), {v, 3}).clone();
+  std::vector<torch::Tensor> shapes;
+  for (int i = 0; i < 4; ++i) {
+    const torch::Tensor stretch = torch::tensor({1.0f + 0.3f * i, 1.2f - 0.2f * i, 0.8f + 0.1f * (i % 2)});
+    const torch::Tensor bump = torch::exp(-4 * (base - base[i * 20]).pow(2).sum(1, true)) * base * 0.5;
+    shapes.push_back(base * stretch + bump);
+  }
+  torch::Tensor data = torch::stack(shapes);
+  data = (data - data.mean(0)) / data.std();
+
+  torch::manual_seed(2);
+  SpiralAutoencoder network(setup.architecture, setup.operators);
+  torch::optim::Adam optimiser(network->parameters(), torch::optim::AdamOptions(1e-3));
+  double first = 0, last = 0;
+  for (int step = 0; step < 400; ++step) {
+    optimiser.zero_grad();
+    torch::Tensor loss = torch::l1_loss(network->forward(data), data);
+    loss.backward();
+    optimiser.step();
+    if (step == 0) first = loss.item<double>();
+    last = loss.item<double>();
+  }
+  EXPECT_LT(last, first / 10) << "first loss " << first << ", last " << last;
+}
+
+// A WGAN-GP critic differentiates its input gradient again: the penalty's weight gradients must match
+// central differences of the penalty itself (double precision, a few weights of every kind).
+TEST(SpiralAutoencoder, CriticGradientPenaltyIsDifferentiable) {
+  Architecture a = tinyArchitecture();
+  a.encoderFilters = {4, 4};
+  const Mesh mesh = unitSphere(2);
+  const MeshOperators operators = buildMeshOperators(buildMeshHierarchy(mesh, a.factors), a);
+  torch::manual_seed(8);
+  SpiralEncoder critic(a, operators, 1);
+  critic->to(torch::kFloat64);
+  const torch::Tensor x = torch::randn({2, operators.vertexCounts[0], 3}, torch::kFloat64);
+  auto penalty = [&] {
+    const torch::Tensor input = x.clone().requires_grad_(true);
+    const torch::Tensor gradient =
+        torch::autograd::grad({critic->forward(input).sum()}, {input}, {}, true, true)[0];
+    return (gradient.pow(2).sum(2).sum(1) - 1).pow(2).sum();
+  };
+  critic->zero_grad();
+  penalty().backward();
+  const double eps = 1e-6;
+  for (const auto& item : critic->named_parameters()) {
+    torch::Tensor values = item.value().view({-1});
+    // The output bias does not enter the input gradient: no gradient is the right answer there.
+    const torch::Tensor& grad = item.value().grad();
+    const torch::Tensor analytic = grad.defined() ? grad.view({-1}).clone() : torch::zeros_like(values);
+    for (const int64_t i : {int64_t{0}, values.numel() / 2, values.numel() - 1}) {
+      double saved = 0, plus = 0, minus = 0;
+      {
+        torch::NoGradGuard noGrad;
+        saved = values[i].item<double>();
+        values[i] = saved + eps;
+      }
+      plus = penalty().item<double>();
+      {
+        torch::NoGradGuard noGrad;
+        values[i] = saved - eps;
+      }
+      minus = penalty().item<double>();
+      {
+        torch::NoGradGuard noGrad;
+        values[i] = saved;
+      }
+      const double expected = (plus - minus) / (2 * eps);
+      EXPECT_NEAR(analytic[i].item<double>(), expected, 1e-6 * std::max(1.0, std::abs(expected)))
+          << item.key() << "[" << i << "]";
+    }
+  }
+}
+
+TEST(SpiralAutoencoder, SameSeedGivesTheSameWeightsAndOutputs) {
+  const TinySetup setup;
+  torch::manual_seed(42);
+  SpiralAutoencoder a(setup.architecture, setup.operators);
+  torch::manual_seed(42);
+  SpiralAutoencoder b(setup.architecture, setup.operators);
+  torch::manual_seed(43);
+  SpiralAutoencoder c(setup.architecture, setup.operators);
+  const auto pa = a->named_parameters(), pb = b->named_parameters(), pc = c->named_parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (const auto& item : pa) EXPECT_TRUE(torch::equal(item.value(), pb[item.key()])) << item.key();
+  EXPECT_FALSE(torch::equal(pa["decoder.output.linear.weight"], pc["decoder.output.linear.weight"]));
+  const torch::Tensor x = torch::randn({3, setup.operators.vertexCounts[0], 3});
+  EXPECT_TRUE(torch::equal(a->forward(x), b->forward(x)));
+  EXPECT_TRUE(torch::equal(a->forward(x), a->forward(x)));
+}
+
+TEST(SpiralAutoencoder, SavedWeightsDecodeBitIdentically) {
+  const TinySetup setup;
+  torch::manual_seed(5);
+  SpiralAutoencoder original(setup.architecture, setup.operators);
+  std::stringstream stream;
+  torch::save(original, stream);
+  torch::manual_seed(6);
+  SpiralAutoencoder restored(setup.architecture, setup.operators);
+  torch::load(restored, stream);
+  const torch::Tensor z = torch::randn({4, setup.architecture.latentSize});
+  c10::InferenceMode inference;
+  EXPECT_TRUE(torch::equal(original->decode(z), restored->decode(z)));
+}
+
+TEST(SpiralAutoencoder, RejectsOperatorsOfAnotherArchitectureAndWrongInputs) {
+  const TinySetup setup;
+  EXPECT_THROW(SpiralAutoencoder(Architecture::fromPreset("simple", 16), setup.operators),
+               std::invalid_argument);
+  SpiralAutoencoder network(setup.architecture, setup.operators);
+  EXPECT_THROW(network->encode(torch::zeros({1, setup.operators.vertexCounts[0] + 1, 3})),
+               std::invalid_argument);
+  EXPECT_THROW(network->decode(torch::zeros({1, setup.architecture.latentSize + 1})), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace n3dmm
