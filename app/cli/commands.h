@@ -27,5 +27,6 @@ int runTrain(const std::vector<std::string>& words);
 int runEval(const std::vector<std::string>& words);
 int runEncode(const std::vector<std::string>& words);
 int runDecode(const std::vector<std::string>& words);
+int runBench(const std::vector<std::string>& words);
 
 }  // namespace n3dmm::cli

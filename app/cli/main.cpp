@@ -19,6 +19,7 @@ const std::vector<Command>& commands() {
       {"eval", "test error of a model's network and PCA on a dataset", runEval},
       {"encode", "print the latent code of a mesh", runEncode},
       {"decode", "decode a latent code into a mesh file", runDecode},
+      {"bench", "time decoding and training steps of a network", runBench},
   };
   return list;
 }
