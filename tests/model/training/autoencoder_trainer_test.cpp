@@ -1,0 +1,172 @@
+// GCC 12 reports a false -Wstringop-overflow inside std::vector<float> copies here (GCC bug 106199).
+#pragma GCC diagnostic ignored "-Wstringop-overflow"
+
+#include "model/training/autoencoder_trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+
+#include "model/core/random.h"
+#include "model/training/model_export.h"
+#include "model/training/morphable_model.h"
+#include "tests/model/geometry/test_meshes.h"
+
+namespace n3dmm {
+namespace {
+
+// A small three-part template (a head-like sphere and two "eyes") and meshes made from it by smooth,
+// seeded deformations: real meshes in correspondence, small enough to train in a test.
+Dataset smallDataset(size_t trainCount, size_t testCount, uint64_t seed) {
+  Dataset dataset;
+  dataset.templateMesh = testing::sphereMesh(14, 20, 50.0f);
+  testing::appendMesh(dataset.templateMesh, testing::sphereMesh(6, 8, 6.0f, -18, 10, 46));
+  testing::appendMesh(dataset.templateMesh, testing::sphereMesh(6, 8, 6.0f, 18, 10, 46));
+  const size_t v = dataset.templateMesh.vertexCount();
+  Random random(seed);
+  auto fill = [&](MeshSet& set, size_t count, const std::string& prefix) {
+    set.count = count;
+    set.positions.resize(count * v * 3);
+    for (size_t m = 0; m < count; ++m) {
+      float* out = set.positions.data() + m * v * 3;
+      const double sx = 1 + 0.15 * random.normal(), sy = 1 + 0.15 * random.normal();
+      const double bump = 8 * random.normal(), angle = 0.4 * random.uniform();
+      for (size_t i = 0; i < v; ++i) {
+        const float* p = &dataset.templateMesh.positions[3 * i];
+        const double y = p[1] < 0 ? p[1] * std::cos(angle) - p[2] * std::sin(angle) : p[1];
+        const double z = p[1] < 0 ? p[1] * std::sin(angle) + p[2] * std::cos(angle) : p[2];
+        out[3 * i] = static_cast<float>(sx * p[0]);
+        out[3 * i + 1] = static_cast<float>(sy * y);
+        out[3 * i + 2] = static_cast<float>(z + bump * std::exp(-(p[0] * p[0] + y * y) / 400.0));
+      }
+      set.labels.push_back(prefix + std::to_string(m));
+    }
+  };
+  fill(dataset.train, trainCount, "train/");
+  fill(dataset.test, testCount, "test/");
+  dataset.description = "test spheres";
+  return dataset;
+}
+
+Architecture tinyArchitecture() {
+  Architecture architecture = Architecture::fromPreset("simple", 8);
+  architecture.factors = {4, 4};
+  architecture.encoderFilters = {16, 16};
+  architecture.decoderFilters = {16, 16, 16};
+  architecture.hops = {1, 1, 1};
+  architecture.dilation = {1, 1, 1};
+  architecture.preset = "custom";
+  return architecture;
+}
+
+class SingleThread : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    threads_ = torch::get_num_threads();
+    torch::set_num_threads(1);
+  }
+  void TearDown() override { torch::set_num_threads(threads_); }
+  int threads_ = 1;
+};
+
+using AutoencoderTrainerTest = SingleThread;
+
+TEST_F(AutoencoderTrainerTest, OverfitsSixteenMeshesToNearZeroError) {
+  const Dataset dataset = smallDataset(16, 2, 7);
+  TrainingOptions options;
+  options.epochs = 1200;
+  options.learningRateDecay = 1.0;
+  AutoencoderTrainer trainer(dataset, tinyArchitecture(), options);
+  const double before = trainer.meanError(dataset.train);
+  const std::atomic<bool> cancel{false};
+  ASSERT_EQ(trainer.run(cancel, nullptr), TrainingOutcome::Finished);
+  trainer.restoreBestWeights();
+  const double after = trainer.meanError(dataset.train);
+  EXPECT_LT(after, 0.05 * before) << "before " << before << " mm, after " << after << " mm";
+  EXPECT_LT(after, 0.5);  // millimetres on a 100 mm wide shape
+}
+
+TEST_F(AutoencoderTrainerTest, ResumingGivesTheSameWeightsAsTrainingStraightThrough) {
+  const Dataset dataset = smallDataset(40, 4, 3);
+  TrainingOptions options;
+  options.epochs = 3;
+  const std::atomic<bool> cancel{false};
+  AutoencoderTrainer straight(dataset, tinyArchitecture(), options);
+  ASSERT_EQ(straight.run(cancel, nullptr), TrainingOutcome::Finished);
+
+  AutoencoderTrainer first(dataset, tinyArchitecture(), options);
+  ASSERT_EQ(first.run(cancel, nullptr, 1), TrainingOutcome::Finished);
+  const TrainingState state = first.trainingState();
+  EXPECT_EQ(state.epoch, 1);
+  AutoencoderTrainer second(dataset, tinyArchitecture(), options);
+  second.resumeFrom(state);
+  ASSERT_EQ(second.run(cancel, nullptr), TrainingOutcome::Finished);
+
+  auto a = straight.network()->named_parameters();
+  auto b = second.network()->named_parameters();
+  for (const auto& item : a) EXPECT_TRUE(torch::equal(item.value(), b[item.key()])) << item.key();
+  EXPECT_EQ(straight.schedule().validationErrorPerEpoch, second.schedule().validationErrorPerEpoch);
+  EXPECT_DOUBLE_EQ(straight.schedule().learningRate, second.schedule().learningRate);
+}
+
+TEST_F(AutoencoderTrainerTest, CancelStopsBetweenStepsAndNonFiniteLossKeepsGoodWeights) {
+  const Dataset dataset = smallDataset(32, 2, 5);
+  TrainingOptions options;
+  options.epochs = 2;
+  AutoencoderTrainer trainer(dataset, tinyArchitecture(), options);
+  const std::atomic<bool> cancelled{true};
+  EXPECT_EQ(trainer.run(cancelled, nullptr), TrainingOutcome::Cancelled);
+  EXPECT_EQ(trainer.schedule().globalStep, 0);
+
+  TrainingOptions explosive = options;
+  explosive.learningRate = 1e12;
+  AutoencoderTrainer unstable(dataset, tinyArchitecture(), explosive);
+  const std::atomic<bool> cancel{false};
+  const TrainingOutcome outcome = unstable.run(cancel, nullptr);
+  if (outcome == TrainingOutcome::NonFinite) {
+    EXPECT_NE(unstable.lastError().find("loss became"), std::string::npos);
+  }
+  for (const auto& item : unstable.network()->named_parameters()) {
+    EXPECT_TRUE(torch::isfinite(item.value()).all().item<bool>()) << item.key();
+  }
+}
+
+TEST_F(AutoencoderTrainerTest, SavedModelDecodesBitIdenticallyAfterLoading) {
+  const Dataset dataset = smallDataset(24, 6, 11);
+  TrainingOptions options;
+  options.epochs = 2;
+  AutoencoderTrainer trainer(dataset, tinyArchitecture(), options);
+  const std::atomic<bool> cancel{false};
+  ASSERT_EQ(trainer.run(cancel, nullptr), TrainingOutcome::Finished);
+  const PcaModel pca = fitPcaBaseline(dataset, trainer.normalisation(), 8);
+  auto [checkpoint, evaluation] = exportModel(trainer, dataset, pca, 4, {{"note", "test"}});
+  EXPECT_GT(evaluation.network.mean, 0.0);
+  EXPECT_GT(evaluation.pca.mean, 0.0);
+  EXPECT_EQ(checkpoint.sampleMeshes.count, 4u);
+
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() / ("n3dmm-trainer-" + std::to_string(::getpid()) + ".n3dmm");
+  saveCheckpoint(path, checkpoint);
+  MorphableModel before(checkpoint);
+  MorphableModel after = MorphableModel::load(path);
+  std::filesystem::remove(path);
+
+  Random random(2);
+  std::vector<float> codes(3 * 8);
+  for (float& z : codes) z = static_cast<float>(random.normal());
+  const std::vector<float> a = before.decode(codes.data(), 3);
+  const std::vector<float> b = after.decode(codes.data(), 3);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0);
+  EXPECT_EQ(after.encode(dataset.test.positions.data(), 2), before.encode(dataset.test.positions.data(), 2));
+  // The latent statistics describe the training codes.
+  const auto& stats = after.checkpoint().autoencoder->latentStatistics;
+  EXPECT_EQ(stats.mean.numel(), 8);
+  EXPECT_EQ(stats.covariance.sizes(), (std::vector<int64_t>{8, 8}));
+  EXPECT_TRUE(torch::allclose(stats.covariance, stats.covariance.t()));
+}
+
+}  // namespace
+}  // namespace n3dmm
