@@ -24,6 +24,8 @@ endif()
 find_package(Threads REQUIRED)
 # Imported targets are directory-scoped: find LibTorch here so that every folder sees them.
 find_package(Torch REQUIRED)
+# ATen's parallel_for is a header template: without OpenMP in our own code it runs on one thread.
+find_package(OpenMP REQUIRED)
 
 add_subdirectory(model)
 if(N3DMM_BUILD_GUI)

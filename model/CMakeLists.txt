@@ -12,4 +12,4 @@ add_library(n3dmm_model STATIC ${N3DMM_MODEL_SOURCES})
 add_library(n3dmm::model ALIAS n3dmm_model)
 target_include_directories(n3dmm_model PUBLIC ${PROJECT_SOURCE_DIR})
 # Torch's imported targets carry its include folders, so its headers count as system headers.
-target_link_libraries(n3dmm_model PUBLIC ${TORCH_LIBRARIES} Threads::Threads PRIVATE n3dmm_warnings)
+target_link_libraries(n3dmm_model PUBLIC ${TORCH_LIBRARIES} OpenMP::OpenMP_CXX Threads::Threads PRIVATE n3dmm_warnings)

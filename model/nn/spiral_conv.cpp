@@ -1,6 +1,7 @@
 #include "model/nn/spiral_conv.h"
 
 #include <algorithm>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -37,12 +38,16 @@ SpiralShape shapeOf(const torch::Tensor& x, const torch::Tensor& weight, int64_t
 }
 
 // Row copies and sums over restrict parameters, so that the compiler knows source and target do not
-// overlap. Fully unrolled, a fixed-width row would be left to the straight-line vectoriser, which loses
-// that knowledge and falls back to scalar code: "unroll 1" keeps the loop for the loop vectoriser.
+// overlap. A fixed-size copy becomes inline vector moves (a copy loop would become a library call per
+// row). A fully unrolled fixed-width sum would be left to the straight-line vectoriser, which loses the
+// restrict knowledge and emits scalar code: "unroll 1" keeps the loop for the loop vectoriser.
 template <int64_t kChannels, typename T>
 inline void copyRow(const T* __restrict source, T* __restrict target, int64_t channels) {
-#pragma GCC unroll 1
-  for (int64_t c = 0; c < (kChannels ? kChannels : channels); ++c) target[c] = source[c];
+  if constexpr (kChannels > 0) {
+    std::memcpy(target, source, sizeof(T) * kChannels);
+  } else {
+    std::memcpy(target, source, sizeof(T) * static_cast<size_t>(channels));
+  }
 }
 
 template <int64_t kChannels, typename T>
@@ -114,11 +119,12 @@ torch::Tensor spiralForward(const torch::Tensor& x, const torch::Tensor& weight,
   const SpiralShape s = shapeOf(x, weight, length);
   torch::Tensor y = torch::empty({s.batch, s.vertices, s.out}, x.options());
   const torch::Tensor weightT = weight.t();
+  const int64_t grain = grainForWork(s.rows * s.width * s.out);
   AT_DISPATCH_FLOATING_TYPES(x.scalar_type(), "SpiralConv forward", [&] {
     const scalar_t* xData = x.data_ptr<scalar_t>();
     const int64_t* spiralData = spiral.data_ptr<int64_t>();
     withChannelCount(s.in, [&](auto channels) {
-      parallelChunks(s.batch * s.blocks, 1, [&](int64_t begin, int64_t end) {
+      parallelChunks(s.batch * s.blocks, grain, [&](int64_t begin, int64_t end) {
         scalar_t* block = threadScratch<scalar_t>(0, static_cast<size_t>(s.rows * s.width));
         for (int64_t task = begin; task < end; ++task) {
           const int64_t b = task / s.blocks, row0 = (task % s.blocks) * s.rows;
@@ -146,13 +152,14 @@ tensor_list spiralBackward(const torch::Tensor& gradY, const torch::Tensor& x, c
   // scatter into gradX never races and the sum order is fixed for a given thread count.
   torch::Tensor gradWeights = torch::zeros({threads, s.out, s.width}, x.options());
   torch::Tensor gradBiases = torch::zeros({threads, s.out}, x.options());
+  const int64_t grain = grainForWork(2 * s.vertices * s.width * s.out);
   AT_DISPATCH_FLOATING_TYPES(x.scalar_type(), "SpiralConv backward", [&] {
     const scalar_t* xData = x.data_ptr<scalar_t>();
     const scalar_t* gradData = gradY.data_ptr<scalar_t>();
     const scalar_t* yData = y.data_ptr<scalar_t>();
     const int64_t* spiralData = spiral.data_ptr<int64_t>();
     withChannelCount(s.in, [&](auto channels) {
-      parallelChunks(s.batch, 1, [&](int64_t begin, int64_t end) {
+      parallelChunks(s.batch, grain, [&](int64_t begin, int64_t end) {
         const int thread = at::get_thread_num();
         scalar_t* block = threadScratch<scalar_t>(0, static_cast<size_t>(s.rows * s.width));
         scalar_t* gradPre = threadScratch<scalar_t>(1, static_cast<size_t>(s.rows * s.out));
@@ -274,8 +281,8 @@ SpiralConvImpl::SpiralConvImpl(int64_t inChannels, int64_t outChannels, torch::T
 torch::Tensor SpiralConvImpl::forward(const torch::Tensor& x) {
   if (x.dim() != 3 || x.size(1) != vertexCount_ || x.size(2) != inChannels_ || !x.device().is_cpu() ||
       x.scalar_type() != linear_->weight.scalar_type()) {
-    throw std::invalid_argument("SpiralConv: expected a CPU input [B, " + std::to_string(vertexCount_) + ", " +
-                                std::to_string(inChannels_) + "] of the weights' type, got " +
+    throw std::invalid_argument("SpiralConv: expected a CPU input [B, " + std::to_string(vertexCount_) +
+                                ", " + std::to_string(inChannels_) + "] of the weights' type, got " +
                                 c10::str(x.sizes()) + " " + c10::toString(x.scalar_type()));
   }
   return SpiralConvFunction::apply(x, linear_->weight, linear_->bias, spiral_, spiralLength_, elu_);
