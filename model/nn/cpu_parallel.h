@@ -3,6 +3,7 @@
 #include <ATen/Parallel.h>
 #include <ATen/ThreadLocalState.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <type_traits>
@@ -10,7 +11,17 @@
 
 namespace n3dmm {
 
-// Runs f(begin, end) over chunks of [0, count) on torch's intra-op threads. The workers take the caller's
+// The grain for items of about `workPerItem` scalar operations each: every thread gets at least ~64K
+// operations, so small layers (the coarse levels) run on the calling thread instead of paying a
+// parallel region's wake-up and barrier, which costs more than their work (and much more when other
+// processes compete for the cores).
+inline int64_t grainForWork(int64_t workPerItem) {
+  constexpr int64_t kMinimumWorkPerThread = 65536;
+  return workPerItem >= kMinimumWorkPerThread ? 1 : kMinimumWorkPerThread / std::max<int64_t>(1, workPerItem);
+}
+
+// Runs f(begin, end) over chunks of [0, count) on torch's intra-op threads (on the calling thread when
+// count <= grain). The workers take the caller's
 // thread-local state (grad and inference mode, dispatch keys), so torch calls inside behave as in the caller.
 template <typename F>
 void parallelChunks(int64_t count, int64_t grain, const F& f) {

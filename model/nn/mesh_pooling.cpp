@@ -37,7 +37,8 @@ void gatherRows(const T* x, int64_t inRows, const int64_t* sources, const T* wei
                 int64_t outRows, int64_t runtimeChannels, int64_t batch, T* out) {
   const int64_t channels = kChannels ? kChannels : runtimeChannels;
   const int64_t tasksPerSample = (outRows + kRowsPerTask - 1) / kRowsPerTask;
-  parallelChunks(batch * tasksPerSample, 1, [&](int64_t begin, int64_t end) {
+  const int64_t grain = grainForWork(std::min(outRows, kRowsPerTask) * slots * channels);
+  parallelChunks(batch * tasksPerSample, grain, [&](int64_t begin, int64_t end) {
     for (int64_t task = begin; task < end; ++task) {
       const int64_t b = task / tasksPerSample, first = (task % tasksPerSample) * kRowsPerTask;
       const int64_t last = std::min(outRows, first + kRowsPerTask);
@@ -61,7 +62,7 @@ template <int64_t kChannels, typename T>
 void scatterRows(const T* gradOut, int64_t outRows, const int64_t* sources, const T* weights, int64_t slots,
                  int64_t inRows, int64_t runtimeChannels, int64_t batch, T* gradX) {
   const int64_t channels = kChannels ? kChannels : runtimeChannels;
-  parallelChunks(batch, 1, [&](int64_t begin, int64_t end) {
+  parallelChunks(batch, grainForWork(outRows * slots * channels), [&](int64_t begin, int64_t end) {
     for (int64_t b = begin; b < end; ++b) {
       T* gb = gradX + b * inRows * channels;
       for (int64_t v = 0; v < outRows; ++v) {
