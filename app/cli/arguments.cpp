@@ -128,6 +128,13 @@ std::string usageText(const std::string& command, const std::string& summary, co
   return out.str();
 }
 
+std::vector<OptionSpec> joinedOptions(std::vector<OptionSpec> first, const std::vector<OptionSpec>& middle,
+                                      const std::vector<OptionSpec>& last) {
+  first.insert(first.end(), middle.begin(), middle.end());
+  first.insert(first.end(), last.begin(), last.end());
+  return first;
+}
+
 bool printHelpIfAsked(const std::vector<std::string>& words, const std::string& command, const std::string& summary,
                       const std::vector<OptionSpec>& specs) {
   for (const std::string& word : words) {

@@ -39,6 +39,10 @@ class Arguments {
   std::map<std::string, std::string> values_;
 };
 
+// first, then middle, then last: option lists assembled from shared parts.
+std::vector<OptionSpec> joinedOptions(std::vector<OptionSpec> first, const std::vector<OptionSpec>& middle,
+                                      const std::vector<OptionSpec>& last);
+
 // True (after printing the usage) when the words ask for --help.
 bool printHelpIfAsked(const std::vector<std::string>& words, const std::string& command, const std::string& summary,
                       const std::vector<OptionSpec>& specs);

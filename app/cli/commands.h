@@ -17,6 +17,9 @@ struct Command {
 const std::vector<Command>& commands();
 
 class Arguments;
+struct OptionSpec;
+// The options that name a dataset: --data, or --train, --test and --template; --test-every.
+std::vector<OptionSpec> datasetOptionSpecs();
 // The dataset named by --data or by --train, --test and --template (shared by every command that loads one).
 n3dmm::DatasetSource datasetSourceFrom(const Arguments& arguments);
 

@@ -8,13 +8,7 @@
 namespace n3dmm::cli {
 namespace {
 
-const std::vector<OptionSpec> kDatasetOptions = {
-    {"data", "DIR", "dataset folder (Neural3DMM layout or a folder tree of meshes)", ""},
-    {"train", "FILE.npy", "explicit training array (N, V, 3), with --test and --template", ""},
-    {"test", "FILE.npy", "explicit test array (N, V, 3)", ""},
-    {"template", "FILE", "explicit template mesh", ""},
-    {"test-every", "K", "folder trees without train/ and test/: every K-th mesh is a test mesh", "10"},
-};
+const std::vector<OptionSpec> kDatasetOptions = datasetOptionSpecs();
 
 void printSplitBox(const char* name, const MeshSet& set, size_t vertexCount) {
   if (set.count == 0) return;
@@ -24,6 +18,16 @@ void printSplitBox(const char* name, const MeshSet& set, size_t vertexCount) {
 }
 
 }  // namespace
+
+std::vector<OptionSpec> datasetOptionSpecs() {
+  return {
+      {"data", "DIR", "dataset folder (Neural3DMM layout or a folder tree of meshes)", ""},
+      {"train", "FILE.npy", "explicit training array (N, V, 3), with --test and --template", ""},
+      {"test", "FILE.npy", "explicit test array (N, V, 3)", ""},
+      {"template", "FILE", "explicit template mesh", ""},
+      {"test-every", "K", "folder trees without train/ and test/: every K-th mesh is a test mesh", "10"},
+  };
+}
 
 DatasetSource datasetSourceFrom(const Arguments& arguments) {
   DatasetSource source;

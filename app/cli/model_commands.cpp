@@ -14,15 +14,8 @@
 namespace n3dmm::cli {
 namespace {
 
-const std::vector<OptionSpec> kEvalOptions = {
-    {"model", "M.n3dmm", "model file", ""},
-    {"data", "DIR", "dataset folder whose test split is evaluated (or --train, --test and --template)", ""},
-    {"train", "FILE.npy", "explicit training array", ""},
-    {"test", "FILE.npy", "explicit test array", ""},
-    {"template", "FILE", "explicit template mesh", ""},
-    {"test-every", "K", "folder trees without train/ and test/: every K-th mesh is a test mesh", "10"},
-    {"json", "", "print JSON instead of a table", ""},
-};
+const std::vector<OptionSpec> kEvalOptions = joinedOptions(
+    {{"model", "M.n3dmm", "model file", ""}}, datasetOptionSpecs(), {{"json", "", "print JSON instead of a table", ""}});
 const std::vector<OptionSpec> kEncodeOptions = {
     {"model", "M.n3dmm", "model file", ""},
     {"mesh", "FILE", "mesh in the model's topology (.obj, .ply, .off)", ""},

@@ -14,12 +14,7 @@
 namespace n3dmm::cli {
 namespace {
 
-const std::vector<OptionSpec> kTrainOptions = {
-    {"data", "DIR", "dataset folder (or --train, --test and --template)", ""},
-    {"train", "FILE.npy", "explicit training array", ""},
-    {"test", "FILE.npy", "explicit test array", ""},
-    {"template", "FILE", "explicit template mesh", ""},
-    {"test-every", "K", "folder trees without train/ and test/: every K-th mesh is a test mesh", "10"},
+const std::vector<OptionSpec> kTrainOptions = joinedOptions(datasetOptionSpecs(), {}, {
     {"out", "M.n3dmm", "model file to write", ""},
     {"arch", "NAME", "architecture preset: simple, large or dilated", "simple"},
     {"latent", "D", "latent size", "16"},
@@ -35,7 +30,7 @@ const std::vector<OptionSpec> kTrainOptions = {
     {"save-every", "K", "also save the model every K epochs (0: only at the end)", "10"},
     {"samples", "N", "test meshes stored in the model file for the explorer", "32"},
     {"resume", "", "continue the run saved in --out (optimiser and schedule included)", ""},
-};
+});
 
 std::atomic<bool> interrupted{false};
 void onInterrupt(int) { interrupted.store(true); }
