@@ -29,7 +29,11 @@ find_package(OpenMP REQUIRED)
 
 add_subdirectory(model)
 if(N3DMM_BUILD_GUI)
+  # Debian's libimgui-dev: imgui and its GLFW/OpenGL3 backends in one static library (renderer and ui).
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET GLOBAL imgui)
   add_subdirectory(renderer)
+  add_subdirectory(ui)
 endif()
 add_subdirectory(app)
 

@@ -8,3 +8,15 @@ if(N3DMM_BUILD_GUI AND TARGET n3dmm_renderer)
   add_executable(n3dmm-render ${CMAKE_CURRENT_SOURCE_DIR}/render_main.cpp)
   target_link_libraries(n3dmm-render PRIVATE n3dmm::renderer n3dmm::model n3dmm_warnings)
 endif()
+
+# The explorer: its frame loop is a library so that the GL tests drive the real window and panels.
+if(N3DMM_BUILD_GUI AND TARGET n3dmm_ui)
+  add_library(n3dmm_explorer_app STATIC
+    ${CMAKE_CURRENT_SOURCE_DIR}/explorer/explorer_app.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/explorer/explorer_options.cpp)
+  target_link_libraries(n3dmm_explorer_app PUBLIC n3dmm::ui n3dmm::renderer n3dmm::model PRIVATE n3dmm_warnings)
+  target_compile_definitions(n3dmm_explorer_app PRIVATE N3DMM_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")
+  add_executable(n3dmm-explorer ${CMAKE_CURRENT_SOURCE_DIR}/explorer/main.cpp)
+  target_link_libraries(n3dmm-explorer PRIVATE n3dmm_explorer_app n3dmm_warnings)
+  target_compile_definitions(n3dmm-explorer PRIVATE N3DMM_VERSION="${PROJECT_VERSION}")
+endif()

@@ -6,7 +6,8 @@ file(GLOB_RECURSE N3DMM_MODEL_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/geometry/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/data/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/nn/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/training/*.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/training/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
 
 add_library(n3dmm_model STATIC ${N3DMM_MODEL_SOURCES})
 add_library(n3dmm::model ALIAS n3dmm_model)

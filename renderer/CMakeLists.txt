@@ -13,5 +13,7 @@ add_library(n3dmm::renderer ALIAS n3dmm_renderer)
 target_include_directories(n3dmm_renderer PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(n3dmm_renderer SYSTEM PUBLIC ${N3DMM_STB_INCLUDE_DIR})
 target_link_libraries(n3dmm_renderer
-  PUBLIC n3dmm::model glm::glm PkgConfig::EPOXY
+  PUBLIC n3dmm::model glm::glm PkgConfig::EPOXY PkgConfig::IMGUI ${CMAKE_DL_LIBS}
   PRIVATE glfw n3dmm_warnings)
+# ImGui's headers are not ours to keep warning-free.
+target_include_directories(n3dmm_renderer SYSTEM PUBLIC /usr/include/imgui)

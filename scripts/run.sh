@@ -1,15 +1,14 @@
 #!/usr/bin/env bash
-# Installs the dependencies, builds, and runs the command-line pipeline on the default data: generates the
-# procedural face dataset (once), summarises it, and builds the template's mesh hierarchy and spirals.
+# Installs the dependencies, builds, and opens the explorer window on the bundled default model. Extra
+# arguments go to the explorer (for example a model file, or --dataset DIR).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${N3DMM_BUILD_DIR:-$root/build}"
-data_dir="${N3DMM_DATA_DIR:-$root/out/default-data}"
 bash "$root/scripts/install-deps.sh"
 bash "$root/scripts/build.sh"
-n3dmm="$build_dir/app/n3dmm"
-if [ ! -f "$data_dir/test.npy" ]; then
-  "$n3dmm" synth --out "$data_dir"
+if [ -z "${DISPLAY:-}" ] && [ -z "${WAYLAND_DISPLAY:-}" ]; then
+  echo "run.sh: no display (DISPLAY is not set). The explorer needs a desktop session; on a server try" >&2
+  echo "  xvfb-run -a $build_dir/app/n3dmm-explorer --screenshot explorer.png" >&2
+  exit 1
 fi
-"$n3dmm" dataset --data "$data_dir"
-"$n3dmm" hierarchy --template "$data_dir/template.obj" --factors 4,4,4,4
+exec "$build_dir/app/n3dmm-explorer" "$@"

@@ -31,5 +31,8 @@ int runEval(const std::vector<std::string>& words);
 int runEncode(const std::vector<std::string>& words);
 int runDecode(const std::vector<std::string>& words);
 int runBench(const std::vector<std::string>& words);
+int runTrainGan(const std::vector<std::string>& words);
+int runSample(const std::vector<std::string>& words);
+int runSampleMetrics(const std::vector<std::string>& words);
 
 }  // namespace n3dmm::cli

@@ -20,6 +20,9 @@ const std::vector<Command>& commands() {
       {"encode", "print the latent code of a mesh", runEncode},
       {"decode", "decode a latent code into a mesh file", runDecode},
       {"bench", "time decoding and training steps of a network", runBench},
+      {"train-gan", "train the spiral mesh WGAN-GP; write its generator to a model file", runTrainGan},
+      {"sample", "write meshes sampled from a model's GAN, autoencoder Gaussian or PCA", runSample},
+      {"sample-metrics", "MMD, coverage and 1-NN accuracy of a model's samples on a test split", runSampleMetrics},
   };
   return list;
 }
@@ -32,7 +35,8 @@ void printOverview() {
   std::cout << "n3dmm " << N3DMM_VERSION << ": Neural 3D Morphable Models on the CPU\n\n"
             << "Usage: n3dmm <command> [options]    (n3dmm <command> --help for its options)\n\nCommands:\n";
   for (const auto& command : n3dmm::cli::commands()) {
-    std::cout << "  " << command.name << std::string(12 - command.name.size(), ' ') << command.summary << "\n";
+    const size_t pad = command.name.size() < 12 ? 12 - command.name.size() : 1;  // sample-metrics is longer
+    std::cout << "  " << command.name << std::string(pad, ' ') << command.summary << "\n";
   }
 }
 

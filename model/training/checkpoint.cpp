@@ -21,6 +21,10 @@ constexpr char kNormalisationMean[] = "normalisation/mean";
 constexpr char kNormalisationStd[] = "normalisation/std";
 constexpr char kAutoencoder[] = "autoencoder";
 constexpr char kGenerator[] = "generator";
+constexpr char kSemanticNames[] = "autoencoder/semantic/names";
+constexpr char kSemanticDirections[] = "autoencoder/semantic/directions";
+// Per direction: the attribute's mean, low, high, then the direction's r2.
+constexpr char kSemanticStatistics[] = "autoencoder/semantic/statistics";
 constexpr char kPcaMean[] = "pca/mean";
 constexpr char kPcaComponents[] = "pca/components";
 constexpr char kPcaVariances[] = "pca/variances";
@@ -197,6 +201,37 @@ void checkStringList(const std::string& source, const char* section, const std::
   }
 }
 
+void checkSemanticDirections(const std::string& source, const std::vector<SemanticDirection>& directions,
+                             int64_t latentSize) {
+  std::unordered_set<std::string> names;
+  for (size_t k = 0; k < directions.size(); ++k) {
+    const SemanticDirection& direction = directions[k];
+    const std::string which = "direction " + std::to_string(k);
+    if (direction.name.empty()) fail(source, kSemanticNames, which + " has an empty name");
+    if (hasNul(direction.name)) fail(source, kSemanticNames, which + " contains a NUL character");
+    if (!names.insert(direction.name).second)
+      fail(source, kSemanticNames, "duplicate name '" + direction.name + "'");
+    if (direction.direction.size() != static_cast<size_t>(latentSize)) {
+      fail(source, kSemanticDirections,
+           which + " has " + std::to_string(direction.direction.size()) + " values, expected " +
+               std::to_string(latentSize));
+    }
+    for (size_t i = 0; i < direction.direction.size(); ++i) {
+      if (!std::isfinite(direction.direction[i]))
+        fail(source, kSemanticDirections, which + ", value " + std::to_string(i) + " is not finite");
+    }
+    if (!std::isfinite(direction.mean) || !std::isfinite(direction.low) || !std::isfinite(direction.high) ||
+        !(direction.low <= direction.mean && direction.mean <= direction.high)) {
+      fail(source, kSemanticStatistics,
+           which + ": mean " + std::to_string(direction.mean) + ", low " + std::to_string(direction.low) +
+               ", high " + std::to_string(direction.high) + ", expected finite with low <= mean <= high");
+    }
+    if (!(direction.r2 >= 0 && direction.r2 <= 1)) {
+      fail(source, kSemanticStatistics, which + ": r2 " + std::to_string(direction.r2) + ", expected 0 to 1");
+    }
+  }
+}
+
 }  // namespace
 
 void validateCheckpoint(const Checkpoint& checkpoint, const std::string& source) {
@@ -324,6 +359,7 @@ void validateCheckpoint(const Checkpoint& checkpoint, const std::string& source)
     checkFloatTensor(source, partSection(kAutoencoder, "latent/mean"), part.latentStatistics.mean, {latent});
     checkFloatTensor(source, partSection(kAutoencoder, "latent/covariance"), part.latentStatistics.covariance,
                      {latent, latent});
+    checkSemanticDirections(source, part.semanticDirections, latent);
   }
   if (checkpoint.generator) {
     const GeneratorPart& part = *checkpoint.generator;
@@ -488,6 +524,20 @@ ArchiveWriter encodeCheckpoint(const Checkpoint& checkpoint, const std::string& 
     addNetwork(writer, kAutoencoder, part.architecture, part.weights, part.training);
     writer.addTensor(partSection(kAutoencoder, "latent/mean"), part.latentStatistics.mean);
     writer.addTensor(partSection(kAutoencoder, "latent/covariance"), part.latentStatistics.covariance);
+    if (!part.semanticDirections.empty()) {
+      std::vector<std::string> names;
+      std::vector<float> directions, statistics;
+      for (const SemanticDirection& direction : part.semanticDirections) {
+        names.push_back(direction.name);
+        directions.insert(directions.end(), direction.direction.begin(), direction.direction.end());
+        statistics.insert(statistics.end(), {direction.mean, direction.low, direction.high, direction.r2});
+      }
+      const size_t count = part.semanticDirections.size();
+      writer.addText(kSemanticNames, joinedStrings(names));
+      writer.addFloats(kSemanticDirections, {count, static_cast<uint64_t>(part.architecture.latentSize)},
+                       directions);
+      writer.addFloats(kSemanticStatistics, {count, 4}, statistics);
+    }
   }
   if (checkpoint.generator) {
     const GeneratorPart& part = *checkpoint.generator;
@@ -675,6 +725,26 @@ Checkpoint decodeCheckpoint(const ArchiveReader& archive) {
     part.training = readTraining(archive, kAutoencoder);
     part.latentStatistics.mean = archive.tensor(partSection(kAutoencoder, "latent/mean"));
     part.latentStatistics.covariance = archive.tensor(partSection(kAutoencoder, "latent/covariance"));
+    // Optional: files written before semantic directions existed, or from data without attributes, have none.
+    if (archive.has(kSemanticNames)) {
+      const std::vector<std::string> names = readStrings(archive, kSemanticNames);
+      if (names.empty()) fail(source, kSemanticNames, "no names (the section is written only for some)");
+      const size_t count = names.size();
+      const std::vector<float> directions = archive.floats(kSemanticDirections, Shape{count, kAnyExtent});
+      const std::vector<float> statistics = archive.floats(kSemanticStatistics, Shape{count, 4});
+      const size_t width = static_cast<size_t>(archive.shape(kSemanticDirections)[1]);
+      for (size_t k = 0; k < count; ++k) {
+        SemanticDirection direction;
+        direction.name = names[k];
+        const auto begin = directions.begin() + static_cast<std::ptrdiff_t>(k * width);
+        direction.direction.assign(begin, begin + static_cast<std::ptrdiff_t>(width));
+        direction.mean = statistics[4 * k];
+        direction.low = statistics[4 * k + 1];
+        direction.high = statistics[4 * k + 2];
+        direction.r2 = statistics[4 * k + 3];
+        part.semanticDirections.push_back(std::move(direction));
+      }
+    }
     checkpoint.autoencoder = std::move(part);
   }
   if (archive.has(partSection(kGenerator, "architecture"))) {

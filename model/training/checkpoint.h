@@ -18,6 +18,7 @@
 #include "model/nn/architecture.h"
 #include "model/nn/pca.h"
 #include "model/training/archive.h"
+#include "model/training/semantic_directions.h"
 
 namespace n3dmm {
 
@@ -50,6 +51,9 @@ struct AutoencoderPart {
   NamedTensors weights;  // at least one
   TrainingState training;
   LatentStatistics latentStatistics;  // d = architecture.latentSize
+  // Optional, from the training set's attributes: unique non-empty names, d values each, all finite,
+  // low <= mean <= high and r2 in [0, 1].
+  std::vector<SemanticDirection> semanticDirections;
 };
 
 // The distribution a generator samples its codes from: kind (e.g. "normal") with mean and scale [d].

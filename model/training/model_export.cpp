@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "model/training/morphable_model.h"
+#include "model/training/semantic_directions.h"
 
 namespace n3dmm {
 namespace {
@@ -77,6 +78,13 @@ std::pair<Checkpoint, ModelEvaluation> exportModel(AutoencoderTrainer& trainer, 
     const double denominator = std::max<double>(1.0, static_cast<double>(dataset.train.count) - 1.0);
     checkpoint.autoencoder->latentStatistics.mean = mean;
     checkpoint.autoencoder->latentStatistics.covariance = torch::matmul(centred.t(), centred) / denominator;
+    // The same codes give the named sliders, when the data records what generated each mesh.
+    const MeshSet& train = dataset.train;
+    if (!dataset.attributeNames.empty() && train.count >= 2 &&
+        train.attributes.size() == train.count * dataset.attributeNames.size()) {
+      checkpoint.autoencoder->semanticDirections = fitSemanticDirections(
+          codes.data(), train.count, d, train.attributes.data(), dataset.attributeNames);
+    }
   }
 
   const ModelEvaluation evaluation = evaluateModel(checkpoint, dataset.test);

@@ -43,6 +43,7 @@ struct Recipe {
   int pcaComponents = 2;
   bool autoencoder = true;
   bool generator = true;
+  bool semanticDirections = true;
   size_t optimizerBytes = 300;
 };
 
@@ -170,6 +171,18 @@ Checkpoint makeCheckpoint(const Recipe& recipe, uint64_t seed = 5) {
     const int64_t d = recipe.latentSize;
     part.latentStatistics.mean = randomTensor(random, {d});
     part.latentStatistics.covariance = randomTensor(random, {d, d}, torch::kDouble);
+    if (recipe.semanticDirections) {
+      for (const char* name : {"jaw_open_deg", "nose length (mm) \xe2\x80\x94 Gr" "\xc3\xb6\xc3\x9f" "e"}) {
+        SemanticDirection direction;
+        direction.name = name;
+        for (int64_t i = 0; i < d; ++i) direction.direction.push_back(static_cast<float>(random.normal()));
+        direction.low = -static_cast<float>(random.uniform());
+        direction.high = static_cast<float>(random.uniform(1, 25));
+        direction.mean = static_cast<float>(random.uniform(direction.low, direction.high));
+        direction.r2 = static_cast<float>(random.uniform());
+        part.semanticDirections.push_back(std::move(direction));
+      }
+    }
     checkpoint.autoencoder = std::move(part);
   }
   if (recipe.generator) {
@@ -325,6 +338,16 @@ void expectSameCheckpoint(const Checkpoint& a, const Checkpoint& b) {
                      "latent mean");
     expectSameTensor(a.autoencoder->latentStatistics.covariance, b.autoencoder->latentStatistics.covariance,
                      "latent covariance");
+    const auto& x = a.autoencoder->semanticDirections;
+    const auto& y = b.autoencoder->semanticDirections;
+    ASSERT_EQ(x.size(), y.size());
+    for (size_t k = 0; k < x.size(); ++k) {
+      EXPECT_EQ(x[k].name, y[k].name);
+      EXPECT_TRUE(sameBits(x[k].direction, y[k].direction)) << x[k].name;
+      EXPECT_TRUE(sameBits(std::vector<float>{x[k].mean, x[k].low, x[k].high, x[k].r2},
+                           std::vector<float>{y[k].mean, y[k].low, y[k].high, y[k].r2}))
+          << x[k].name;
+    }
   }
   ASSERT_EQ(a.generator.has_value(), b.generator.has_value());
   if (a.generator) {
@@ -477,6 +500,7 @@ TEST(Checkpoint, AutoencoderOnlyGeneratorOnlyAndMinimalFilesRoundTrip) {
   minimal.sampleCount = 0;
   Recipe noAttributes = smallRecipe();
   noAttributes.sampleAttributes = false;
+  noAttributes.semanticDirections = false;
   for (const Recipe* recipe : {&autoencoderOnly, &generatorOnly, &minimal, &noAttributes}) {
     Checkpoint original = makeCheckpoint(*recipe);
     if (recipe == &minimal) original.metadata.clear();
@@ -603,6 +627,51 @@ TEST(Checkpoint, CrossReferenceErrorsAreCaughtOnLoad) {
             "edited.n3dmm: section 'autoencoder/training/epoch': expected int64 array, found float64 array");
 }
 
+TEST(Checkpoint, SemanticDirectionsAreOptionalAndCheckedOnLoad) {
+  // Files from before semantic directions, and the bundled model, have none and load as they are.
+  Recipe without = smallRecipe();
+  without.semanticDirections = false;
+  const std::string plain = encodeCheckpoint(makeCheckpoint(without), "plain").toBytes();
+  EXPECT_FALSE(ArchiveReader::fromBytes(plain, "plain").has("autoencoder/semantic/names"));
+  EXPECT_TRUE(
+      decodeCheckpoint(ArchiveReader::fromBytes(plain, "plain")).autoencoder->semanticDirections.empty());
+  const Checkpoint bundled =
+      loadCheckpoint(std::string(N3DMM_SOURCE_DIR) + "/resources/default-face-model.n3dmm");
+  ASSERT_TRUE(bundled.autoencoder.has_value());
+  EXPECT_TRUE(bundled.autoencoder->semanticDirections.empty());
+
+  const std::string file = encodeCheckpoint(makeCheckpoint(smallRecipe()), "good").toBytes();
+  ASSERT_TRUE(loadError(file).empty()) << loadError(file);
+  const std::string names = "autoencoder/semantic/names", directions = "autoencoder/semantic/directions",
+                    statistics = "autoencoder/semantic/statistics";
+  const auto withStatistics = [&](size_t index, float value) {
+    return edited(file, statistics, [&](const ArchiveReader& in, ArchiveWriter& out) {
+      std::vector<float> values = in.floats(statistics);
+      values.at(index) = value;
+      out.addFloats(statistics, in.shape(statistics), values);
+    });
+  };
+  expectRefused(withFloats(file, directions, {2, 9}, 0.0f), directions,
+                "direction 0 has 9 values, expected 8");
+  expectRefused(withFloats(file, directions, {2, 8}, std::numeric_limits<float>::infinity()), directions,
+                "direction 0, value 0 is not finite");
+  expectRefused(withFloats(file, directions, {3, 8}, 0.0f), directions,
+                "expected shape (2, *), found (3, 8)");
+  expectRefused(withStatistics(4, 1000.0f), statistics,
+                "direction 1: mean 1000.000000, low -0.");  // the mean above the high end
+  expectRefused(withStatistics(1, std::numeric_limits<float>::quiet_NaN()), statistics,
+                "expected finite with low <= mean <= high");
+  expectRefused(withStatistics(3, 1.5f), statistics, "direction 0: r2 1.500000, expected 0 to 1");
+  expectRefused(withStatistics(7, -0.25f), statistics, "direction 1: r2 -0.250000, expected 0 to 1");
+  expectRefused(withText(file, names, std::string("jaw\0jaw\0", 8)), names, "duplicate name 'jaw'");
+  expectRefused(withText(file, names, std::string("\0jaw\0", 5)), names, "direction 0 has an empty name");
+  expectRefused(withText(file, names, ""), names, "no names");
+  expectRefused(withText(file, names, std::string("one\0two\0three\0", 14)), directions,
+                "expected shape (3, *), found (2, 8)");
+  EXPECT_EQ(loadError(edited(file, statistics, [](const ArchiveReader&, ArchiveWriter&) {})),
+            "edited.n3dmm: missing section 'autoencoder/semantic/statistics'");
+}
+
 TEST(Checkpoint, InconsistentCheckpointsAreNotSavedAndTheOldFileStays) {
   const fs::path directory = scratchDirectory("refuse");
   const fs::path path = directory / "model.n3dmm";
@@ -624,6 +693,10 @@ TEST(Checkpoint, InconsistentCheckpointsAreNotSavedAndTheOldFileStays) {
   badLabel.sampleMeshes.labels[0] += '\0';
   Checkpoint badPca = good;
   badPca.pca->variances = torch::zeros({3});
+  Checkpoint badDirection = good;
+  badDirection.autoencoder->semanticDirections[1].name = std::string("jaw\0", 4);
+  Checkpoint shortDirection = good;
+  shortDirection.autoencoder->semanticDirections[0].direction.pop_back();
   const std::vector<std::pair<const Checkpoint*, std::string>> cases = {
       {&badSpiral, "section 'spirals/2/indices': index 4 is"},
       {&badDown, "section 'hierarchy/kept_vertices/0': the down-sampling matrix does not select"},
@@ -631,7 +704,9 @@ TEST(Checkpoint, InconsistentCheckpointsAreNotSavedAndTheOldFileStays) {
       {&badWeights, "section 'autoencoder/weights/encoder.fc.bias': duplicate weight name"},
       {&badMetadata, "section 'metadata/epochs': duplicate metadata key"},
       {&badLabel, "section 'samples/labels': item 0 contains a NUL character"},
-      {&badPca, "section 'pca/variances': expected shape (2), found (3)"}};
+      {&badPca, "section 'pca/variances': expected shape (2), found (3)"},
+      {&badDirection, "section 'autoencoder/semantic/names': direction 1 contains a NUL character"},
+      {&shortDirection, "section 'autoencoder/semantic/directions': direction 0 has 7 values, expected 8"}};
   for (const auto& [checkpoint, expected] : cases) {
     try {
       saveCheckpoint(path, *checkpoint);

@@ -1,0 +1,383 @@
+// The GAN commands: train-gan, sample (from any generative route of a model file) and sample-metrics.
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <thread>
+
+#include "app/cli/arguments.h"
+#include "app/cli/commands.h"
+#include "app/cli/progress_bar.h"
+#include "model/core/random.h"
+#include "model/data/dataset.h"
+#include "model/geometry/mesh_io.h"
+#include "model/training/checkpoint.h"
+#include "model/training/gan_export.h"
+#include "model/training/gan_trainer.h"
+#include "model/training/model_export.h"
+#include "model/training/model_sampling.h"
+#include "model/training/sample_metrics.h"
+
+namespace n3dmm::cli {
+namespace {
+
+const std::vector<OptionSpec> kTrainGanOptions = joinedOptions(
+    datasetOptionSpecs(), {},
+    {
+        {"out", "G.n3dmm", "model file to write", ""},
+        {"beside", "M.n3dmm",
+         "store the generator beside this file's autoencoder (same template and hierarchy)", ""},
+        {"warm-start", "",
+         "start the generator from the --beside autoencoder's decoder and latent Gaussian (its "
+         "architecture and latent size)",
+         ""},
+        {"arch", "NAME", "architecture preset for both networks: simple, large or dilated", "simple"},
+        {"latent", "D", "latent size of the generator", "16"},
+        {"epochs", "E",
+         "epochs in total, one critic pass over the training split each (with --resume: the new total)",
+         "100"},
+        {"batch", "B", "batch size", "16"},
+        {"critic-steps", "N", "critic updates per generator update", "5"},
+        {"gp", "LAMBDA", "gradient penalty weight", "10"},
+        {"lr", "RATE", "Adam learning rate of both networks", "1e-4"},
+        {"beta1", "B1", "Adam beta1", "0"},
+        {"beta2", "B2", "Adam beta2", "0.9"},
+        {"validation", "FRACTION", "share of the training split held out for validation", "0.05"},
+        {"seed", "S", "seed for initialisation, validation split, shuffling and codes", "1"},
+        {"threads", "N", "CPU threads (0: all cores)", "0"},
+        {"save-every", "K", "also save the model every K epochs (0: only at the end)", "5"},
+        {"samples", "N", "test meshes stored in the model file for the explorer (without --beside)", "32"},
+        {"resume", "", "continue the run saved in --out (optimisers and schedule included)", ""},
+    });
+
+const std::vector<OptionSpec> kSampleOptions = {
+    {"model", "M.n3dmm", "model file", ""},
+    {"count", "K", "meshes to write", "16"},
+    {"out", "DIR", "output folder (created if missing): sample-000.obj, ...", ""},
+    {"source", "NAME", "gan, autoencoder (Gaussian of the training codes) or pca; default: gan when present",
+     ""},
+    {"seed", "S", "random seed", "1"},
+    {"truncation", "T", "scale of the standard normal draws", "1"},
+};
+
+const std::vector<OptionSpec> kSampleMetricsOptions =
+    joinedOptions({{"model", "M.n3dmm", "model file", ""}}, datasetOptionSpecs(),
+                  {{"count", "K", "samples per method (default: as many as test meshes)", ""},
+                   {"seed", "S", "random seed", "1"},
+                   {"truncation", "T", "scale of the standard normal draws", "1"},
+                   {"threads", "N", "CPU threads (0: all cores)", "0"},
+                   {"json", "", "print JSON instead of a table", ""}});
+
+constexpr int64_t kSampleChunk = 256;
+
+std::atomic<bool> interrupted{false};
+void onInterrupt(int) {
+  interrupted.store(true);
+}
+
+void setThreads(const Arguments& arguments) {
+  const int threads = static_cast<int>(arguments.integer("threads", 0, 256));
+  torch::set_num_threads(threads > 0 ? threads
+                                     : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+}
+
+std::string commandLineOf(const std::vector<std::string>& words) {
+  std::string text = "n3dmm train-gan";
+  for (const auto& word : words) text += " " + word;
+  return text;
+}
+
+void requireSameTemplate(const Checkpoint& checkpoint, const Dataset& dataset, const std::string& name) {
+  if (checkpoint.templateMesh.vertexCount() != dataset.vertexCount() ||
+      checkpoint.templateMesh.triangles != dataset.templateMesh.triangles) {
+    throw std::runtime_error(name + ": its template differs from " + dataset.description +
+                             "'s (not the same topology)");
+  }
+}
+
+torch::Tensor meshesTensor(const std::vector<float>& positions, int64_t count, size_t vertexCount) {
+  return torch::from_blob(const_cast<float*>(positions.data()),
+                          {count, static_cast<int64_t>(vertexCount), 3});
+}
+
+}  // namespace
+
+int runTrainGan(const std::vector<std::string>& words) {
+  if (printHelpIfAsked(
+          words, "train-gan",
+          "Trains the spiral mesh WGAN-GP (generator: the decoder, critic: the encoder with one output)\n"
+          "and writes its generator to a model file, alone or beside an autoencoder (--beside).\n"
+          "Ctrl+C stops between steps and saves; --resume continues exactly where it stopped.",
+          kTrainGanOptions)) {
+    return 0;
+  }
+  const Arguments arguments("train-gan", kTrainGanOptions, words);
+  const std::filesystem::path out = arguments.requiredText("out");
+  const bool resume = arguments.has("resume");
+  if (resume && arguments.has("beside"))
+    throw UsageError("n3dmm train-gan: --resume continues --out; drop --beside");
+  const bool warmStart = arguments.has("warm-start");
+  if (warmStart && !arguments.has("beside")) throw UsageError("n3dmm train-gan: --warm-start needs --beside");
+  setThreads(arguments);
+
+  GanOptions options;
+  options.epochs = static_cast<int>(arguments.integer("epochs", 1, 100000));
+  options.batchSize = static_cast<int>(arguments.integer("batch", 1, 4096));
+  options.criticSteps = static_cast<int>(arguments.integer("critic-steps", 1, 100));
+  options.gradientPenalty = arguments.number("gp", 0.0, 1e6);
+  options.learningRate = arguments.number("lr", 1e-8, 10.0);
+  options.beta1 = arguments.number("beta1", 0.0, 0.999);
+  options.beta2 = arguments.number("beta2", 0.0, 0.9999);
+  options.seed = static_cast<uint64_t>(arguments.integer("seed", 0, 1LL << 62));
+  const double validationFraction = arguments.number("validation", 0.0, 0.5);
+  const auto saveEvery = arguments.integer("save-every", 0, 100000);
+  const auto sampleCount = static_cast<size_t>(arguments.integer("samples", 0, 1000));
+
+  // base: the file whose structure (and other parts) the generator joins; with --resume, --out itself.
+  std::optional<Checkpoint> base;
+  Architecture architecture;
+  if (resume) {
+    if (!std::filesystem::exists(out))
+      throw std::runtime_error(out.string() + ": nothing to resume (no such file)");
+    base = loadCheckpoint(out);
+    if (!base->generator) throw std::runtime_error(out.string() + ": holds no generator to resume");
+    architecture = base->generator->architecture;
+    options.seed = base->generator->training.seed;
+  } else {
+    architecture = Architecture::fromPreset(arguments.text("arch"),
+                                            static_cast<int>(arguments.integer("latent", 1, 4096)));
+    if (arguments.has("beside")) {
+      const std::string besidePath = arguments.text("beside");
+      base = loadCheckpoint(besidePath);
+      if (!base->autoencoder) {
+        throw std::runtime_error(besidePath + ": holds no autoencoder to store the generator beside");
+      }
+      base->generator.reset();
+      const Architecture& structure = base->autoencoder->architecture;
+      if (warmStart) architecture = structure;
+      architecture.factors = structure.factors;
+      architecture.hops = structure.hops;
+      architecture.dilation = structure.dilation;
+    }
+    architecture.validate();
+  }
+
+  Dataset dataset = loadDataset(datasetSourceFrom(arguments));
+  if (base) requireSameTemplate(*base, dataset, resume ? out.string() : arguments.text("beside"));
+  if (validationFraction > 0 && dataset.train.count >= 2)
+    splitValidation(dataset, validationFraction, options.seed);
+  std::printf("dataset: %s; %zu train, %zu validation, %zu test meshes of %zu vertices\n",
+              dataset.description.c_str(), dataset.train.count, dataset.validation.count, dataset.test.count,
+              dataset.vertexCount());
+
+  const std::optional<SharedStructure> shared = base ? std::optional(sharedStructureOf(*base)) : std::nullopt;
+  GanTrainer trainer(dataset, architecture, options, shared ? &*shared : nullptr);
+  if (warmStart) trainer.initialiseGenerator(*base->autoencoder);
+  if (resume) {
+    trainer.resumeFrom(base->generator->training);
+    std::printf("resuming at epoch %lld of %d\n", static_cast<long long>(trainer.schedule().epoch + 1),
+                options.epochs);
+  }
+  std::printf(
+      "generator %lld and critic %lld parameters (%s preset, latent %d); %d critic steps per generator "
+      "step, gradient penalty %g; %d threads\n",
+      static_cast<long long>(parameterCount(*trainer.generator())),
+      static_cast<long long>(parameterCount(*trainer.critic())), architecture.preset.c_str(),
+      architecture.latentSize, options.criticSteps, options.gradientPenalty, torch::get_num_threads());
+  std::printf(
+      "loss: the critic's Wasserstein estimate (falls as the generator improves); validation: minimum "
+      "matching distance of %d samples to the validation meshes (data units)\n",
+      options.validationSamples);
+
+  const PcaModel pca = base && base->pca
+                           ? *base->pca
+                           : fitPcaBaseline(dataset, trainer.normalisation(), architecture.latentSize);
+  const std::vector<std::pair<std::string, std::string>> extra = {{"gan_command_line", commandLineOf(words)},
+                                                                  {"n3dmm_version", N3DMM_VERSION}};
+  auto save = [&] {
+    saveCheckpoint(out, exportGenerator(trainer, dataset, base ? &*base : nullptr, pca, sampleCount, extra));
+  };
+
+  interrupted.store(false);
+  std::signal(SIGINT, onInterrupt);
+  std::signal(SIGTERM, onInterrupt);
+  ProgressBar bar(stdout);
+  TrainingOutcome outcome = TrainingOutcome::Finished;
+  // Train in stretches of save-every epochs so that a crash loses at most that much.
+  const int finalEpochs = options.epochs;
+  while (trainer.schedule().epoch < finalEpochs) {
+    const int stretchEnd =
+        saveEvery > 0 ? std::min<int>(finalEpochs, static_cast<int>(trainer.schedule().epoch + saveEvery))
+                      : finalEpochs;
+    outcome = trainer.run(
+        interrupted, [&](const TrainingProgress& progress) { bar.update(progress); }, stretchEnd);
+    if (outcome != TrainingOutcome::Finished) break;
+    if (trainer.schedule().epoch < finalEpochs) save();
+  }
+  bar.finish();
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+
+  save();
+  const TrainingState& schedule = trainer.schedule();
+  std::printf("best validation MMD %.4f at epoch %lld; %.0f s of training\n", schedule.bestValidationError,
+              static_cast<long long>(schedule.bestEpoch + 1), schedule.secondsTrained);
+  if (outcome == TrainingOutcome::Cancelled) {
+    std::printf("interrupted: saved %s at epoch %lld (continue with --resume)\n", out.c_str(),
+                static_cast<long long>(schedule.epoch + 1));
+    return 130;
+  }
+  if (outcome == TrainingOutcome::NonFinite) {
+    std::fprintf(stderr, "n3dmm train-gan: %s; saved %s\n", trainer.lastError().c_str(), out.c_str());
+    return 1;
+  }
+  std::printf("saved %s\n", out.c_str());
+  return 0;
+}
+
+int runSample(const std::vector<std::string>& words) {
+  if (printHelpIfAsked(
+          words, "sample",
+          "Writes new meshes drawn from a model file: from the GAN's prior, from the Gaussian fitted\n"
+          "to the autoencoder's training codes, or from the PCA Gaussian (the 3DMM way).",
+          kSampleOptions)) {
+    return 0;
+  }
+  const Arguments arguments("sample", kSampleOptions, words);
+  const std::string modelPath = arguments.requiredText("model");
+  const std::filesystem::path out = arguments.requiredText("out");
+  const int64_t count = arguments.integer("count", 1, 100000);
+  const auto seed = static_cast<uint64_t>(arguments.integer("seed", 0, 1LL << 62));
+  const double truncation = arguments.number("truncation", 1e-6, 100.0);
+  SampleSource source = SampleSource::Generator;
+  if (arguments.has("source")) {
+    try {
+      source = sampleSourceFromName(arguments.text("source"));
+    } catch (const std::invalid_argument&) {
+      throw UsageError("n3dmm sample: --source: expected gan, autoencoder or pca, got '" +
+                       arguments.text("source") + "'");
+    }
+  }
+  Checkpoint checkpoint = loadCheckpoint(modelPath);
+  if (!arguments.has("source")) source = defaultSampleSource(checkpoint);
+  std::error_code error;
+  std::filesystem::create_directories(out, error);
+  if (error) throw std::runtime_error(out.string() + ": cannot create folder: " + error.message());
+
+  const size_t v = checkpoint.templateMesh.vertexCount();
+  const size_t digits = std::max<size_t>(3, std::to_string(count - 1).size());
+  Mesh mesh;
+  mesh.triangles = checkpoint.templateMesh.triangles;
+  // Chunks bound the memory for large counts; each chunk's seed depends only on the seed and its index.
+  for (int64_t first = 0; first < count; first += kSampleChunk) {
+    const int64_t n = std::min(kSampleChunk, count - first);
+    Random chunkSeed(seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(first / kSampleChunk));
+    const std::vector<float> positions = drawSamples(checkpoint, source, n, chunkSeed.nextU64(), truncation);
+    for (int64_t i = 0; i < n; ++i) {
+      const float* begin = positions.data() + static_cast<size_t>(i) * v * 3;
+      mesh.positions.assign(begin, begin + v * 3);
+      const std::string number = std::to_string(first + i);
+      const std::string padding(number.size() < digits ? digits - number.size() : 0, '0');
+      writeMesh(out / ("sample-" + padding + number + ".obj"), mesh);
+    }
+  }
+  std::printf("wrote %lld meshes from the %s (truncation %g) to %s\n", static_cast<long long>(count),
+              source == SampleSource::Generator             ? "GAN prior"
+              : source == SampleSource::AutoencoderGaussian ? "autoencoder's latent Gaussian"
+                                                            : "PCA Gaussian",
+              truncation, out.c_str());
+  return 0;
+}
+
+int runSampleMetrics(const std::vector<std::string>& words) {
+  if (printHelpIfAsked(
+          words, "sample-metrics",
+          "Sample quality against the test split, per generative route of the model file: minimum\n"
+          "matching distance (MMD, lower is better), coverage (COV, higher is better) and leave-one-out\n"
+          "1-nearest-neighbour accuracy (1-NNA, 0.5 is ideal), with the mean per-vertex euclidean\n"
+          "distance between meshes. The 'train split' row scores real training meshes the same way.",
+          kSampleMetricsOptions)) {
+    return 0;
+  }
+  const Arguments arguments("sample-metrics", kSampleMetricsOptions, words);
+  const std::string modelPath = arguments.requiredText("model");
+  const auto seed = static_cast<uint64_t>(arguments.integer("seed", 0, 1LL << 62));
+  const double truncation = arguments.number("truncation", 1e-6, 100.0);
+  setThreads(arguments);
+  const Checkpoint checkpoint = loadCheckpoint(modelPath);
+  const Dataset dataset = loadDataset(datasetSourceFrom(arguments));
+  requireSameTemplate(checkpoint, dataset, modelPath);
+  const int64_t count = arguments.has("count")
+                            ? arguments.integer("count", 1, 5000)
+                            : std::min<int64_t>(5000, static_cast<int64_t>(dataset.test.count));
+  const size_t v = dataset.vertexCount();
+  const auto testCount = static_cast<int64_t>(dataset.test.count);
+  const torch::Tensor references = meshesTensor(dataset.test.positions, testCount, v);
+
+  using Clock = std::chrono::steady_clock;
+  const auto seconds = [](Clock::time_point from) {
+    return std::chrono::duration<double>(Clock::now() - from).count();
+  };
+  const auto referencesStarted = Clock::now();
+  const torch::Tensor referenceDistances = meshDistances(references, references);
+  const double referenceSeconds = seconds(referencesStarted);
+
+  struct Row {
+    std::string name;
+    SampleMetrics metrics;
+    double seconds = 0;
+  };
+  std::vector<Row> rows;
+  auto score = [&](const std::string& name, const std::vector<float>& positions, int64_t n) {
+    const torch::Tensor samples = meshesTensor(positions, n, v);
+    const auto started = Clock::now();
+    const SampleMetrics metrics = sampleMetricsFromDistances(
+        meshDistances(samples, references), meshDistances(samples, samples), referenceDistances);
+    rows.push_back({name, metrics, seconds(started)});
+  };
+  for (const SampleSource source :
+       {SampleSource::Generator, SampleSource::AutoencoderGaussian, SampleSource::Pca}) {
+    if (canSample(checkpoint, source))
+      score(sampleSourceName(source), drawSamples(checkpoint, source, count, seed, truncation), count);
+  }
+  {
+    // Real meshes as "samples": what an ideal model would score with this many samples.
+    const int64_t n = std::min<int64_t>(count, static_cast<int64_t>(dataset.train.count));
+    std::vector<float> train;
+    for (int64_t k = 0; k < n; ++k) {
+      const float* mesh =
+          dataset.train.mesh(static_cast<size_t>(k) * dataset.train.count / static_cast<size_t>(n), v);
+      train.insert(train.end(), mesh, mesh + v * 3);
+    }
+    score("train split", train, n);
+  }
+
+  if (arguments.has("json")) {
+    std::printf(
+        "{\n  \"model\": \"%s\",\n  \"test_meshes\": %lld,\n  \"samples\": %lld,\n  \"truncation\": %g,\n",
+        modelPath.c_str(), static_cast<long long>(testCount), static_cast<long long>(count), truncation);
+    std::printf("  \"reference_distance_seconds\": %.3f,\n  \"methods\": {\n", referenceSeconds);
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const Row& row = rows[i];
+      std::printf("    \"%s\": {\"mmd\": %.6f, \"cov\": %.6f, \"nna\": %.6f, \"seconds\": %.3f}%s\n",
+                  row.name.c_str(), row.metrics.minimumMatchingDistance, row.metrics.coverage,
+                  row.metrics.nearestNeighbourAccuracy, row.seconds, i + 1 < rows.size() ? "," : "");
+    }
+    std::printf("  }\n}\n");
+    return 0;
+  }
+  std::printf("model %s; %lld samples per method against %lld test meshes of %s (truncation %g)\n",
+              modelPath.c_str(), static_cast<long long>(count), static_cast<long long>(testCount),
+              dataset.description.c_str(), truncation);
+  std::printf(
+      "method        MMD       COV     1-NNA   distances (s)   (mean per-vertex euclidean, data units)\n");
+  for (const Row& row : rows) {
+    std::printf("%-12s %8.4f  %6.3f  %7.3f  %8.1f\n", row.name.c_str(), row.metrics.minimumMatchingDistance,
+                row.metrics.coverage, row.metrics.nearestNeighbourAccuracy, row.seconds);
+  }
+  std::printf("test x test distances: %.1f s on %d threads\n", referenceSeconds, torch::get_num_threads());
+  return 0;
+}
+
+}  // namespace n3dmm::cli

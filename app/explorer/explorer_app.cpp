@@ -1,0 +1,357 @@
+#include "app/explorer/explorer_app.h"
+
+#include <epoxy/gl.h>
+#include <imgui.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <numeric>
+#include <stdexcept>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "model/geometry/ray_pick.h"
+#include "renderer/offscreen_target.h"
+
+namespace n3dmm {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double millisecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+struct Summary {
+  double mean = 0, p95 = 0, max = 0;
+};
+
+Summary summarise(std::vector<double> values) {
+  Summary summary;
+  if (values.empty()) return summary;
+  std::sort(values.begin(), values.end());
+  summary.mean = std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(values.size());
+  summary.p95 = values[std::min(values.size() - 1, static_cast<size_t>(std::ceil(0.95 * values.size())) - 1)];
+  summary.max = values.back();
+  return summary;
+}
+
+std::filesystem::path executableDirectory() {
+  std::error_code error;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
+  return error ? std::filesystem::path() : self.parent_path();
+}
+
+}  // namespace
+
+std::filesystem::path defaultModelPath() {
+  const std::filesystem::path installed = executableDirectory() / ".." / "share" / "n3dmm" / "default-face-model.n3dmm";
+  std::error_code error;
+  if (std::filesystem::is_regular_file(installed, error)) return installed.lexically_normal();
+  return std::filesystem::path(N3DMM_RESOURCE_DIR) / "default-face-model.n3dmm";
+}
+
+ExplorerApp::ExplorerApp(const ExplorerOptions& options) : options_(options) {
+  settingsFile_ = ExplorerSettings::configDirectory() / "explorer-settings.txt";
+  settings_ = ExplorerSettings::load(settingsFile_);
+  const int width = options.width > 0 ? options.width : settings_.windowWidth;
+  const int height = options.height > 0 ? options.height : settings_.windowHeight;
+  window_ = std::make_unique<AppWindow>(width, height, "n3dmm explorer", !options.scripted());
+  if (options.benchFrames > 0) window_->setVsync(false);  // measure the work, not the display's rate
+  if (!options.scripted()) {
+    imguiIniPath_ = (ExplorerSettings::configDirectory() / "imgui.ini").string();
+    ImGui::GetIO().IniFilename = imguiIniPath_.c_str();
+  }
+  renderer_ = std::make_unique<SceneRenderer>();
+  if (!options.colourMap.empty()) settings_.colourMap = colourMapName(parseColourMap(options.colourMap));
+  ui_ = std::make_unique<ExplorerUi>(explorer_, settings_);
+
+  // Scripted runs fail loudly; interactive ones keep the window and show what went wrong.
+  auto attempt = [&](const auto& step) {
+    try {
+      step();
+    } catch (const std::exception& error) {
+      if (options.scripted()) throw;
+      ui_->showError(error.what());
+    }
+  };
+  const std::filesystem::path model = options.model.empty() ? defaultModelPath() : std::filesystem::path(options.model);
+  attempt([&] {
+    explorer_.openModel(model);
+    if (!options.scripted()) settings_.addRecentModel(model);
+  });
+  if (explorer_.hasModel()) {
+    attempt([&] {
+      if (!options.dataset.empty()) {
+        DatasetSource source;
+        source.directory = options.dataset;
+        explorer_.openDataset(source);
+      }
+    });
+    attempt([&] {
+      if (!options.view.empty()) explorer_.setViewMode(parseViewMode(options.view));
+      if (!options.sample.empty()) explorer_.selectSample(parseSampleRef(options.sample));
+      if (!options.code.empty()) explorer_.setCodeText(options.code);
+    });
+  } else if (options.scripted()) {
+    throw std::runtime_error("no model to show");
+  }
+}
+
+ExplorerApp::~ExplorerApp() {
+  if (options_.scripted()) return;
+  try {
+    const glm::ivec2 size = window_->windowSize();
+    settings_.windowWidth = size.x;
+    settings_.windowHeight = size.y;
+    settings_.save(settingsFile_);
+  } catch (const std::exception& error) {
+    std::cerr << "n3dmm-explorer: could not save the settings: " << error.what() << "\n";
+  }
+}
+
+void ExplorerApp::applyInjectedInput() {
+  if (!injected_) return;
+  ImGuiIO& io = ImGui::GetIO();
+  io.MousePos = ImVec2(injected_->x, injected_->y);
+  io.MouseDown[0] = injected_->left;
+  io.MouseDown[1] = injected_->right;
+  io.MouseWheel = injected_->wheel;
+  injected_->wheel = 0;
+}
+
+void ExplorerApp::frame(double deltaSeconds) {
+  const auto start = Clock::now();
+  window_->makeCurrent();
+  window_->beginFrame();
+  applyInjectedInput();
+  ImGui::NewFrame();
+  for (const std::string& path : window_->takeDroppedFiles()) ui_->openModel(path);
+  ui_->build(static_cast<float>(deltaSeconds));
+  if (ui_->requests().quit) window_->requestClose();
+
+  const uint64_t before = explorer_.viewsVersion();
+  explorer_.views();  // decodes when the code changed
+  const bool changed = explorer_.viewsVersion() != before;
+  if (changed) statistics_.decodeMs.push_back(explorer_.lastDecodeMilliseconds());
+  const auto uploadStart = Clock::now();
+  uploadViews();
+  if (changed) statistics_.uploadMs.push_back(millisecondsSince(uploadStart));
+
+  layoutViews();
+  if (ui_->requests().frameCamera || needsFraming_) frameCameraOnViews();
+  if (ui_->requests().resetCamera) {
+    camera_.setYaw(0.0f);
+    camera_.setPitch(0.0f);
+    frameCameraOnViews();
+  }
+  handleCamera();
+  updateHover();
+  ui_->drawOverlays(viewRects_);
+  ImGui::Render();
+
+  const glm::ivec2 size = window_->framebufferSize();
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glViewport(0, 0, size.x, size.y);
+  glClearColor(0, 0, 0, 1);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  drawViews();
+  window_->renderImGui();
+  window_->swapBuffers();
+  if (ui_->requests().screenshot) {
+    try {
+      savePng(*ui_->requests().screenshot, screenshot());
+    } catch (const std::exception& error) {
+      ui_->showError(std::string("Could not save the screenshot:\n") + error.what());
+    }
+  }
+  statistics_.frameMs.push_back(millisecondsSince(start));
+}
+
+void ExplorerApp::uploadViews() {
+  const std::vector<MeshView>& views = explorer_.views();
+  if (explorer_.viewsVersion() == uploadedVersion_ && meshes_.size() == views.size()) return;
+  uploadedVersion_ = explorer_.viewsVersion();
+  if (!explorer_.hasModel()) {
+    meshes_.clear();
+    return;
+  }
+  const Mesh& topology = explorer_.model().checkpoint().templateMesh;
+  const size_t vertexCount = topology.vertexCount();
+  while (meshes_.size() < views.size()) meshes_.push_back(std::make_unique<GpuMesh>());
+  meshes_.resize(views.size());
+  for (size_t i = 0; i < views.size(); ++i) {
+    GpuMesh& mesh = *meshes_[i];
+    if (mesh.vertexCount() == vertexCount && mesh.triangleCount() == topology.triangles.size()) {
+      mesh.updatePositions(views[i].positions.data(), vertexCount);  // in place
+    } else {
+      mesh.upload(Mesh{views[i].positions, topology.triangles});
+      needsFraming_ = true;
+    }
+    if (views[i].colours.empty()) {
+      mesh.clearVertexColours();
+    } else {
+      mesh.setVertexColours(views[i].colours.data(), vertexCount);
+    }
+  }
+}
+
+void ExplorerApp::layoutViews() {
+  const glm::ivec2 framebuffer = window_->framebufferSize();
+  const glm::ivec2 window = window_->windowSize();
+  const float scale = window.x > 0 ? static_cast<float>(framebuffer.x) / static_cast<float>(window.x) : 1.0f;
+  const ScreenRect scene = ui_->sceneArea();
+  const int left = static_cast<int>(std::lround(scene.x * scale));
+  const int top = static_cast<int>(std::lround(scene.y * scale));
+  const int width = std::max(1, framebuffer.x - left), height = std::max(1, framebuffer.y - top);
+  const int count = std::max<int>(1, static_cast<int>(meshes_.size()));
+  viewports_ = tileViewports(width, height, count, count);
+  viewRects_.clear();
+  for (Viewport& viewport : viewports_) {
+    viewport.x += left;  // tiles start at the scene's bottom-left corner, which is the framebuffer's bottom
+    viewRects_.push_back(ScreenRect{static_cast<float>(viewport.x) / scale,
+                                    static_cast<float>(framebuffer.y - viewport.y - viewport.height) / scale,
+                                    static_cast<float>(viewport.width) / scale,
+                                    static_cast<float>(viewport.height) / scale});
+  }
+}
+
+void ExplorerApp::frameCameraOnViews() {
+  if (meshes_.empty() || viewports_.empty()) return;
+  Scene scene;
+  for (const auto& mesh : meshes_) scene.items.push_back(SceneItem{mesh.get(), MeshStyle{}, glm::mat4(1.0f)});
+  camera_.frame(scene.bounds(), viewports_.front().aspect());
+  needsFraming_ = false;
+}
+
+void ExplorerApp::handleCamera() {
+  const ImGuiIO& io = ImGui::GetIO();
+  const ScreenRect scene = ui_->sceneArea();
+  const bool inside = scene.contains(io.MousePos.x, io.MousePos.y);
+  if (io.WantCaptureMouse || !inside) return;
+  const float dx = io.MouseDelta.x, dy = io.MouseDelta.y;
+  const bool pan = ImGui::IsMouseDown(1) || (ImGui::IsMouseDown(0) && io.KeyShift);
+  if (pan && (dx != 0 || dy != 0)) {
+    camera_.pan(-dx / scene.height, dy / scene.height);
+  } else if (ImGui::IsMouseDown(0) && (dx != 0 || dy != 0)) {
+    camera_.rotate(-dx * 0.01f, dy * 0.01f);
+  }
+  if (io.MouseWheel != 0) camera_.zoom(std::pow(1.15f, io.MouseWheel));
+  if (ImGui::IsMouseDoubleClicked(0)) {
+    size_t view = 0;
+    if (const auto ray = rayAt(io.MousePos.x, io.MousePos.y, view)) {
+      const MeshView& mesh = explorer_.views()[view];
+      const auto& triangles = explorer_.model().checkpoint().templateMesh.triangles;
+      const std::array<float, 3> origin{(*ray)[0], (*ray)[1], (*ray)[2]}, direction{(*ray)[3], (*ray)[4], (*ray)[5]};
+      if (const auto hit = pickVertex(mesh.positions.data(), mesh.positions.size() / 3, triangles, origin, direction)) {
+        camera_.setTarget(glm::vec3(origin[0], origin[1], origin[2]) +
+                          hit->distance * glm::vec3(direction[0], direction[1], direction[2]));
+      }
+    }
+  }
+}
+
+std::optional<std::array<float, 6>> ExplorerApp::rayAt(float x, float y, size_t& view) const {
+  for (size_t i = 0; i < viewRects_.size(); ++i) {
+    const ScreenRect& rect = viewRects_[i];
+    if (!rect.contains(x, y)) continue;
+    view = i;
+    const float ndcX = 2.0f * (x - rect.x) / rect.width - 1.0f;
+    const float ndcY = 1.0f - 2.0f * (y - rect.y) / rect.height;
+    const glm::mat4 inverse = glm::inverse(camera_.projectionMatrix(viewports_[i].aspect()) * camera_.viewMatrix());
+    glm::vec4 nearPoint = inverse * glm::vec4(ndcX, ndcY, -1.0f, 1.0f);
+    glm::vec4 farPoint = inverse * glm::vec4(ndcX, ndcY, 1.0f, 1.0f);
+    const glm::vec3 from = glm::vec3(nearPoint) / nearPoint.w;
+    const glm::vec3 direction = glm::normalize(glm::vec3(farPoint) / farPoint.w - from);
+    return std::array<float, 6>{from.x, from.y, from.z, direction.x, direction.y, direction.z};
+  }
+  return std::nullopt;
+}
+
+void ExplorerApp::updateHover() {
+  auto& hover = explorer_.hover();
+  hover.reset();
+  const ImGuiIO& io = ImGui::GetIO();
+  if (io.WantCaptureMouse || !explorer_.hasModel()) return;
+  size_t view = 0;
+  const auto ray = rayAt(io.MousePos.x, io.MousePos.y, view);
+  if (!ray || view >= explorer_.views().size()) return;
+  const MeshView& mesh = explorer_.views()[view];
+  const std::array<float, 3> origin{(*ray)[0], (*ray)[1], (*ray)[2]}, direction{(*ray)[3], (*ray)[4], (*ray)[5]};
+  const auto hit = pickVertex(mesh.positions.data(), mesh.positions.size() / 3,
+                              explorer_.model().checkpoint().templateMesh.triangles, origin, direction);
+  if (!hit) return;
+  HoverInfo info;
+  info.view = view;
+  info.vertex = hit->vertex;
+  info.error = mesh.errors.empty() ? -1.0f : mesh.errors[static_cast<size_t>(hit->vertex)];
+  hover = info;
+}
+
+void ExplorerApp::drawViews() {
+  const glm::ivec2 size = window_->framebufferSize();
+  renderer_->drawBackground(Background{}, Viewport{0, 0, size.x, size.y});
+  MeshStyle style;
+  style.flatShading = ui_->display().flatShading;
+  style.wireframe = ui_->display().wireframe;
+  for (size_t i = 0; i < meshes_.size() && i < viewports_.size(); ++i) {
+    MeshStyle itemStyle = style;
+    itemStyle.useVertexColours = meshes_[i]->hasVertexColours();
+    Scene scene;
+    scene.items.push_back(SceneItem{meshes_[i].get(), itemStyle, glm::mat4(1.0f)});
+    renderer_->drawScene(scene, camera_, viewports_[i]);
+  }
+}
+
+Image ExplorerApp::screenshot() {
+  const glm::ivec2 size = window_->framebufferSize();
+  OffscreenTarget target(size.x, size.y);
+  return target.render([&] {
+    drawViews();
+    window_->renderImGui();
+  });
+}
+
+int ExplorerApp::run() {
+  if (!options_.scripted()) {
+    auto last = Clock::now();
+    while (!window_->shouldClose()) {
+      const auto now = Clock::now();
+      frame(std::chrono::duration<double>(now - last).count());
+      last = now;
+    }
+    return 0;
+  }
+  const int frames = options_.benchFrames > 0 ? options_.benchFrames : options_.frames > 0 ? options_.frames : 3;
+  for (int i = 0; i < frames; ++i) {
+    if (options_.benchFrames > 0 && explorer_.hasModel()) {
+      // A slider sweep: every frame moves one dimension, as a user dragging would.
+      const int dimension = (i / 30) % explorer_.latentSize();
+      explorer_.setSliderValue(dimension, 2.5f * std::sin(0.2f * static_cast<float>(i)));
+    }
+    frame(1.0 / 60.0);
+  }
+  if (!ui_->pendingError().empty()) throw std::runtime_error(ui_->pendingError());
+  if (!options_.screenshot.empty()) {
+    savePng(options_.screenshot, screenshot());
+    std::cout << "wrote " << options_.screenshot << "\n";
+  }
+  if (options_.benchFrames > 0) {
+    // The first frames build fonts and shaders; leave them out.
+    const size_t warmup = std::min<size_t>(10, statistics_.frameMs.size() / 4);
+    const std::vector<double> measured(statistics_.frameMs.begin() + static_cast<long>(warmup), statistics_.frameMs.end());
+    const Summary frame = summarise(measured), decode = summarise(statistics_.decodeMs),
+                  upload = summarise(statistics_.uploadMs);
+    const glm::ivec2 size = window_->framebufferSize();
+    std::printf("frames %zu at %d x %d: mean %.2f ms, p95 %.2f ms, max %.2f ms\n", measured.size(), size.x, size.y,
+                frame.mean, frame.p95, frame.max);
+    std::printf("decode per change: mean %.2f ms, p95 %.2f ms; normals + upload: mean %.2f ms, p95 %.2f ms\n",
+                decode.mean, decode.p95, upload.mean, upload.p95);
+  }
+  return 0;
+}
+
+}  // namespace n3dmm

@@ -1,0 +1,92 @@
+#pragma once
+// The explorer window's frame loop over the libraries: poll events -> ImGui frame -> panels -> decode if
+// the code changed -> upload -> draw the views -> draw ImGui -> swap. Also the scripted runs (frames,
+// screenshot, benchmark) and the injected input that tests drive the real UI with.
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "app/explorer/explorer_options.h"
+#include "renderer/app_window.h"
+#include "renderer/gpu_mesh.h"
+#include "renderer/image.h"
+#include "renderer/orbit_camera.h"
+#include "renderer/scene_renderer.h"
+#include "renderer/viewport.h"
+#include "ui/explorer.h"
+#include "ui/explorer_settings.h"
+#include "ui/explorer_ui.h"
+
+namespace n3dmm {
+
+// Mouse state that replaces the real pointer for a frame (tests, automation).
+struct InjectedInput {
+  float x = 0, y = 0;  // ImGui coordinates
+  bool left = false, right = false;
+  float wheel = 0;
+};
+
+struct FrameStatistics {
+  std::vector<double> frameMs;   // whole frames, event poll to swap
+  std::vector<double> decodeMs;  // network decodes (frames whose code changed)
+  std::vector<double> uploadMs;  // normals + colours + buffer updates of those frames
+};
+
+// The bundled model: next to an installed binary (../share/n3dmm/), else the source tree's resources/.
+std::filesystem::path defaultModelPath();
+
+class ExplorerApp {
+ public:
+  // Opens the window (hidden for scripted runs) and the model, dataset, sample and code the options name.
+  // Scripted runs throw std::runtime_error on any of those errors; interactive runs show them in the
+  // error modal instead.
+  explicit ExplorerApp(const ExplorerOptions& options);
+  ~ExplorerApp();
+
+  // Interactive: frames until the window closes. Scripted: the requested frames, screenshot and report.
+  int run();
+  void frame(double deltaSeconds);
+  // The last frame (3D views and interface) rendered offscreen at the framebuffer's size.
+  Image screenshot();
+
+  Explorer& explorer() { return explorer_; }
+  ExplorerUi& ui() { return *ui_; }
+  OrbitCamera& camera() { return camera_; }
+  const FrameStatistics& statistics() const { return statistics_; }
+  void setInjectedInput(const std::optional<InjectedInput>& input) { injected_ = input; }
+  // The views' viewports in framebuffer pixels (GL origin), as the last frame laid them out.
+  const std::vector<Viewport>& viewports() const { return viewports_; }
+  glm::ivec2 framebufferSize() const { return window_->framebufferSize(); }
+
+ private:
+  void applyInjectedInput();
+  void uploadViews();
+  void layoutViews();
+  void handleCamera();
+  void updateHover();
+  void drawViews();
+  void frameCameraOnViews();
+  std::optional<std::array<float, 6>> rayAt(float x, float y, size_t& view) const;
+
+  ExplorerOptions options_;
+  ExplorerSettings settings_;
+  std::filesystem::path settingsFile_;
+  std::string imguiIniPath_;
+  std::unique_ptr<AppWindow> window_;
+  std::unique_ptr<SceneRenderer> renderer_;
+  Explorer explorer_;
+  std::unique_ptr<ExplorerUi> ui_;
+  OrbitCamera camera_;
+  std::vector<std::unique_ptr<GpuMesh>> meshes_;
+  uint64_t uploadedVersion_ = 0;
+  std::vector<Viewport> viewports_;
+  std::vector<ScreenRect> viewRects_;
+  std::optional<InjectedInput> injected_;
+  bool previousLeft_ = false, previousRight_ = false;
+  bool needsFraming_ = true;
+  FrameStatistics statistics_;
+};
+
+}  // namespace n3dmm

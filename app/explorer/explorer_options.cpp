@@ -1,0 +1,89 @@
+#include "app/explorer/explorer_options.h"
+
+#include <cerrno>
+#include <cstdlib>
+#include <stdexcept>
+
+namespace n3dmm {
+namespace {
+
+int parseCount(const std::string& option, const std::string& text, int low, int high) {
+  errno = 0;
+  char* end = nullptr;
+  const long long value = std::strtoll(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || errno == ERANGE || value < low || value > high) {
+    throw std::runtime_error(option + ": expected an integer in [" + std::to_string(low) + ", " +
+                             std::to_string(high) + "], got '" + text + "'");
+  }
+  return static_cast<int>(value);
+}
+
+}  // namespace
+
+const char* explorerUsage() {
+  return "n3dmm-explorer: explore a Neural 3D Morphable Model in real time\n"
+         "\n"
+         "Usage: n3dmm-explorer [MODEL.n3dmm] [options]\n"
+         "Without MODEL the bundled default face model opens.\n"
+         "\n"
+         "Options:\n"
+         "  --dataset DIR        open a dataset of the model's topology (browse meshes, fit attribute sliders)\n"
+         "  --view MODE          shaded, heatmap or side-by-side (ground truth | PCA | network)\n"
+         "  --sample S           show a mesh and load its code: test:12, train:3 (with --dataset) or bundled:0\n"
+         "  --z \"z1,z2,...\"      start from this latent code\n"
+         "  --colour-map NAME    viridis, turbo, magma, inferno or coolwarm\n"
+         "  --width W --height H window size in screen coordinates\n"
+         "Scripted runs (no interaction; they leave the saved settings alone):\n"
+         "  --frames N           render N frames and exit 0\n"
+         "  --screenshot FILE    write the last frame to a PNG (3 frames unless --frames says otherwise)\n"
+         "  --bench-frames N     change the code every frame for N frames; print frame and decode times\n"
+         "  --version, --help\n";
+}
+
+ExplorerOptions parseExplorerOptions(int argc, const char* const* argv) {
+  ExplorerOptions options;
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) throw std::runtime_error(word + " needs a value (see --help)");
+      return argv[++i];
+    };
+    if (word == "--help" || word == "-h") {
+      options.help = true;
+    } else if (word == "--version") {
+      options.version = true;
+    } else if (word == "--dataset") {
+      options.dataset = value();
+    } else if (word == "--view") {
+      options.view = value();
+      if (options.view != "shaded" && options.view != "heatmap" && options.view != "side-by-side") {
+        throw std::runtime_error("--view: expected shaded, heatmap or side-by-side, got '" + options.view + "'");
+      }
+    } else if (word == "--sample") {
+      options.sample = value();
+    } else if (word == "--z") {
+      options.code = value();
+    } else if (word == "--colour-map" || word == "--color-map") {
+      options.colourMap = value();
+    } else if (word == "--screenshot") {
+      options.screenshot = value();
+    } else if (word == "--frames") {
+      options.frames = parseCount(word, value(), 1, 1000000);
+    } else if (word == "--bench-frames") {
+      options.benchFrames = parseCount(word, value(), 1, 1000000);
+    } else if (word == "--width") {
+      options.width = parseCount(word, value(), 320, 8192);
+    } else if (word == "--height") {
+      options.height = parseCount(word, value(), 240, 8192);
+    } else if (!word.empty() && word[0] == '-') {
+      throw std::runtime_error("unknown option '" + word + "' (see --help)");
+    } else if (options.model.empty()) {
+      options.model = word;
+    } else {
+      throw std::runtime_error("one model file at a time: '" + options.model + "' and '" + word + "'");
+    }
+  }
+  return options;
+}
+
+}  // namespace n3dmm

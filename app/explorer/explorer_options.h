@@ -1,0 +1,30 @@
+#pragma once
+// The explorer's command line: an optional model file, and the scripted interface used by tests, figures
+// and benchmarks (render N frames, write a screenshot, print frame-time statistics, exit).
+#include <optional>
+#include <string>
+
+namespace n3dmm {
+
+struct ExplorerOptions {
+  std::string model;  // empty: the bundled default model
+  std::string dataset;
+  std::string view;    // shaded, heatmap, side-by-side
+  std::string sample;  // test:12, train:3, bundled:0
+  std::string code;    // "z1, z2, ..."
+  std::string colourMap;
+  std::string screenshot;
+  int frames = 0;       // > 0: scripted, exit after that many frames
+  int benchFrames = 0;  // > 0: scripted benchmark, a latent change every frame
+  int width = 0, height = 0;  // 0: the remembered window size
+  bool help = false;
+  bool version = false;
+
+  bool scripted() const { return frames > 0 || benchFrames > 0 || !screenshot.empty(); }
+};
+
+// Throws std::runtime_error naming the bad argument.
+ExplorerOptions parseExplorerOptions(int argc, const char* const* argv);
+const char* explorerUsage();
+
+}  // namespace n3dmm

@@ -1,0 +1,423 @@
+#include "model/training/gan_trainer.h"
+
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+#include "model/core/random.h"
+#include "model/geometry/hierarchy_spirals.h"
+#include "model/training/latent_sampling.h"
+#include "model/training/mesh_generator.h"
+#include "model/training/morphable_model.h"
+#include "model/training/sample_metrics.h"
+
+namespace n3dmm {
+namespace {
+
+constexpr int64_t kEvaluationBatch = 64;
+
+// Every random draw is keyed by (seed, purpose, index) rather than taken from a running stream, so a run
+// resumed at any step draws exactly what the uninterrupted run would have.
+enum class Stream : uint64_t {
+  CriticCodes = 1,
+  Interpolation,
+  GeneratorCodes,
+  ValidationCodes,
+  EstimateCodes
+};
+
+uint64_t streamSeed(uint64_t seed, Stream purpose, uint64_t index) {
+  Random random(seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(purpose) * 0xBF58476D1CE4E5B9ull +
+                index);
+  return random.nextU64();
+}
+
+std::vector<int64_t> epochOrder(size_t count, uint64_t seed, int64_t epoch) {
+  std::vector<int64_t> order(count);
+  std::iota(order.begin(), order.end(), 0);
+  Random random(seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(epoch) + 1);
+  random.shuffle(order);
+  return order;
+}
+
+void setLearningRate(torch::optim::Adam& optimizer, double rate) {
+  for (auto& group : optimizer.param_groups())
+    static_cast<torch::optim::AdamOptions&>(group.options()).lr(rate);
+}
+
+void writeOptimizer(torch::serialize::OutputArchive& archive, const std::string& key,
+                    torch::optim::Adam& optimizer) {
+  torch::serialize::OutputArchive inner;
+  optimizer.save(inner);
+  archive.write(key, inner);
+}
+
+void readOptimizer(torch::serialize::InputArchive& archive, const std::string& key,
+                   torch::optim::Adam& optimizer) {
+  torch::serialize::InputArchive inner;
+  archive.read(key, inner);
+  optimizer.load(inner);
+}
+
+}  // namespace
+
+GanTrainer::GanTrainer(const Dataset& dataset, const Architecture& architecture, const GanOptions& options,
+                       const SharedStructure* shared)
+    : dataset_(dataset), architecture_(architecture), options_(options) {
+  architecture_.validate();
+  if (options_.batchSize < 1)
+    throw std::invalid_argument("batch size: expected >= 1, got " + std::to_string(options_.batchSize));
+  if (options_.criticSteps < 1) {
+    throw std::invalid_argument("critic steps: expected >= 1, got " + std::to_string(options_.criticSteps));
+  }
+  if (!(options_.gradientPenalty >= 0) || !(options_.learningRate > 0) ||
+      !(options_.beta1 >= 0 && options_.beta1 < 1) || !(options_.beta2 >= 0 && options_.beta2 < 1)) {
+    throw std::invalid_argument(
+        "GAN options: expected gradient penalty >= 0, learning rate > 0, betas in [0, 1)");
+  }
+  if (options_.validationSamples < 1) throw std::invalid_argument("validation samples: expected >= 1");
+  if (dataset.train.count == 0) throw std::invalid_argument("the training split is empty");
+  if (shared) {
+    if (shared->hierarchy.levels.size() != architecture_.levelCount()) {
+      throw std::invalid_argument(
+          "GAN architecture: expected " + std::to_string(shared->hierarchy.levels.size()) +
+          " levels (the shared hierarchy's), got " + std::to_string(architecture_.levelCount()));
+    }
+    shared_ = *shared;
+  } else {
+    shared_.normalisation = Normalisation::fit(dataset.train, dataset.vertexCount());
+    shared_.hierarchy = buildMeshHierarchy(dataset.templateMesh, architecture_.factors);
+    HierarchySpiralOptions spiralOptions;
+    spiralOptions.hops = architecture_.hops;
+    spiralOptions.dilation = architecture_.dilation;
+    shared_.spirals = buildHierarchySpirals(shared_.hierarchy, spiralOptions);
+  }
+  operators_ = buildMeshOperators(shared_.hierarchy, shared_.spirals);
+  if (operators_.vertexCounts.front() != static_cast<int64_t>(dataset.vertexCount())) {
+    throw std::invalid_argument("GAN: the hierarchy has " + std::to_string(operators_.vertexCounts.front()) +
+                                " vertices, the dataset " + std::to_string(dataset.vertexCount()));
+  }
+
+  torch::manual_seed(options_.seed);
+  generator_ = SpiralDecoder(architecture_, operators_);
+  critic_ = SpiralEncoder(architecture_, operators_, 1);
+  const auto adam = [&] {
+    return torch::optim::AdamOptions(options_.learningRate).betas({options_.beta1, options_.beta2});
+  };
+  generatorOptimizer_ = std::make_unique<torch::optim::Adam>(generator_->parameters(), adam());
+  criticOptimizer_ = std::make_unique<torch::optim::Adam>(critic_->parameters(), adam());
+  schedule_.learningRate = options_.learningRate;
+  schedule_.seed = options_.seed;
+  trainData_ = normalisedTensor(dataset.train);
+}
+
+torch::Tensor GanTrainer::normalisedTensor(const MeshSet& meshes) const {
+  const auto vertexCount = static_cast<int64_t>(dataset_.vertexCount());
+  torch::Tensor data = torch::empty({static_cast<int64_t>(meshes.count), vertexCount, 3}, torch::kFloat32);
+  std::copy(meshes.positions.begin(), meshes.positions.end(), data.data_ptr<float>());
+  shared_.normalisation.normalise(data.data_ptr<float>(), meshes.count);
+  return data;
+}
+
+torch::Tensor GanTrainer::codes(int64_t count, uint64_t stream) const {
+  return standardNormals(count, architecture_.latentSize, stream).to(torch::kFloat32);
+}
+
+NamedTensors GanTrainer::copyOfWeights() const {
+  NamedTensors weights;
+  for (const auto& item : generator_->named_parameters()) {
+    weights.emplace_back(kGeneratorPrefix + item.key(), item.value().detach().clone());
+  }
+  for (const auto& item : critic_->named_parameters()) {
+    weights.emplace_back(kCriticPrefix + item.key(), item.value().detach().clone());
+  }
+  return weights;
+}
+
+void GanTrainer::loadWeights(const NamedTensors& weights) {
+  torch::NoGradGuard noGrad;
+  auto generatorParameters = generator_->named_parameters();
+  auto criticParameters = critic_->named_parameters();
+  for (const auto& [name, value] : withoutPrefix(weights, kGeneratorPrefix))
+    generatorParameters[name].copy_(value);
+  for (const auto& [name, value] : withoutPrefix(weights, kCriticPrefix)) criticParameters[name].copy_(value);
+}
+
+void GanTrainer::initialiseGenerator(const AutoencoderPart& autoencoder) {
+  const Architecture& from = autoencoder.architecture;
+  if (from.decoderFilters != architecture_.decoderFilters || from.latentSize != architecture_.latentSize ||
+      from.factors != architecture_.factors) {
+    throw std::runtime_error(
+        "generator initialisation: expected an autoencoder with the generator's decoder "
+        "filters, latent size " +
+        std::to_string(architecture_.latentSize) + " and factors, got latent size " +
+        std::to_string(from.latentSize));
+  }
+  NamedTensors weights = withoutPrefix(autoencoder.weights, "decoder.");
+  const torch::Tensor factor =
+      gaussianFactor(autoencoder.latentStatistics.mean, autoencoder.latentStatistics.covariance);
+  const torch::Tensor mean = autoencoder.latentStatistics.mean.detach().to(torch::kFloat64);
+  torch::Tensor* inputWeight = nullptr;
+  torch::Tensor* inputBias = nullptr;
+  for (auto& [name, value] : weights) {
+    if (name == "input.weight") inputWeight = &value;
+    if (name == "input.bias") inputBias = &value;
+  }
+  if (!inputWeight || !inputBias || inputWeight->dim() != 2 ||
+      inputWeight->size(1) != architecture_.latentSize) {
+    throw std::runtime_error(
+        "generator initialisation: the autoencoder's decoder.input weights are missing or "
+        "mis-shaped");
+  }
+  const torch::Tensor w = inputWeight->to(torch::kFloat64);
+  *inputBias = (inputBias->to(torch::kFloat64) + torch::matmul(w, mean)).to(torch::kFloat32);
+  *inputWeight = torch::matmul(w, factor).to(torch::kFloat32);
+  loadParameters(*generator_, weights, "autoencoder");
+}
+
+torch::Tensor GanTrainer::gradientPenalty(const torch::Tensor& points) {
+  const torch::Tensor x = points.detach().requires_grad_(true);
+  const torch::Tensor scores = critic_->forward(x);
+  const torch::Tensor gradient =
+      torch::autograd::grad({scores.sum()}, {x}, {}, /*retain_graph=*/true, /*create_graph=*/true)[0];
+  return (gradient.flatten(1).norm(2, 1) - 1).square().mean();
+}
+
+bool GanTrainer::criticStep(const torch::Tensor& real, double& wasserstein) {
+  const int64_t count = real.size(0);
+  const auto step = static_cast<uint64_t>(schedule_.globalStep);
+  torch::Tensor fake;
+  {
+    torch::NoGradGuard noGrad;
+    fake = generator_->forward(codes(count, streamSeed(options_.seed, Stream::CriticCodes, step)));
+  }
+  // One uniform interpolation weight per mesh, as Gulrajani et al. sample them.
+  const torch::Tensor epsilon = torch::empty({count, 1, 1}, torch::kFloat32);
+  Random random(streamSeed(options_.seed, Stream::Interpolation, step));
+  float* weights = epsilon.data_ptr<float>();
+  for (int64_t i = 0; i < count; ++i) weights[i] = static_cast<float>(random.uniform());
+  criticOptimizer_->zero_grad();
+  const torch::Tensor scores = critic_->forward(torch::cat({real, fake}, 0));
+  const torch::Tensor realScore = scores.slice(0, 0, count).mean();
+  const torch::Tensor fakeScore = scores.slice(0, count).mean();
+  const torch::Tensor interpolated = epsilon * real + (1 - epsilon) * fake;
+  const torch::Tensor loss = fakeScore - realScore + options_.gradientPenalty * gradientPenalty(interpolated);
+  const double lossValue = loss.item<double>();
+  wasserstein = (realScore - fakeScore).item<double>();
+  if (!std::isfinite(lossValue)) {
+    wasserstein = lossValue;
+    return false;
+  }
+  loss.backward();
+  criticOptimizer_->step();
+  return true;
+}
+
+bool GanTrainer::generatorStep(double& loss) {
+  const auto step = static_cast<uint64_t>(schedule_.globalStep);
+  generatorOptimizer_->zero_grad();
+  const torch::Tensor fake =
+      generator_->forward(codes(options_.batchSize, streamSeed(options_.seed, Stream::GeneratorCodes, step)));
+  const torch::Tensor value = -critic_->forward(fake).mean();
+  loss = value.item<double>();
+  if (!std::isfinite(loss)) return false;
+  value.backward();
+  generatorOptimizer_->step();
+  return true;
+}
+
+double GanTrainer::wassersteinEstimate(int64_t count) {
+  c10::InferenceMode inference;
+  const int64_t n = std::min<int64_t>(count, trainData_.size(0));
+  double realSum = 0, fakeSum = 0;
+  const torch::Tensor z = codes(n, streamSeed(options_.seed, Stream::EstimateCodes, 0));
+  for (int64_t begin = 0; begin < n; begin += kEvaluationBatch) {
+    const int64_t end = std::min(n, begin + kEvaluationBatch);
+    realSum += critic_->forward(trainData_.slice(0, begin, end)).sum().item<double>();
+    fakeSum += critic_->forward(generator_->forward(z.slice(0, begin, end))).sum().item<double>();
+  }
+  return (realSum - fakeSum) / static_cast<double>(n);
+}
+
+std::vector<float> GanTrainer::generate(int64_t count, uint64_t seed) {
+  c10::InferenceMode inference;
+  const torch::Tensor z = codes(count, seed);
+  const auto v = static_cast<int64_t>(dataset_.vertexCount());
+  std::vector<float> out(static_cast<size_t>(count * v * 3));
+  for (int64_t begin = 0; begin < count; begin += kEvaluationBatch) {
+    const int64_t end = std::min(count, begin + kEvaluationBatch);
+    const torch::Tensor x = generator_->forward(z.slice(0, begin, end)).contiguous();
+    std::copy_n(x.data_ptr<float>(), x.numel(), out.begin() + begin * v * 3);
+  }
+  shared_.normalisation.denormalise(out.data(), static_cast<size_t>(count));
+  return out;
+}
+
+double GanTrainer::sampleDistance(const MeshSet& meshes) {
+  if (meshes.count == 0) return -1;
+  const int64_t count = options_.validationSamples;
+  std::vector<float> samples = generate(count, streamSeed(options_.seed, Stream::ValidationCodes, 0));
+  const auto v = static_cast<int64_t>(dataset_.vertexCount());
+  const torch::Tensor generated = torch::from_blob(samples.data(), {count, v, 3});
+  const torch::Tensor reference = torch::from_blob(const_cast<float*>(meshes.positions.data()),
+                                                   {static_cast<int64_t>(meshes.count), v, 3});
+  return std::get<0>(meshDistances(generated, reference).min(0)).mean().item<double>();
+}
+
+TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
+                                const std::function<void(const TrainingProgress&)>& onProgress,
+                                int untilEpoch) {
+  const int lastEpoch = untilEpoch >= 0 ? std::min(untilEpoch, options_.epochs) : options_.epochs;
+  const auto trainCount = static_cast<int64_t>(dataset_.train.count);
+  const int64_t stepsPerEpoch = (trainCount + options_.batchSize - 1) / options_.batchSize;
+  const MeshSet& validation = dataset_.validation.count > 0 ? dataset_.validation : dataset_.train;
+  auto lastGoodWeights = copyOfWeights();
+  const auto started = std::chrono::steady_clock::now();
+  const double secondsBefore = schedule_.secondsTrained;
+  const int64_t stepsBefore = schedule_.globalStep;
+  generator_->train();
+  critic_->train();
+  setLearningRate(*generatorOptimizer_, schedule_.learningRate);
+  setLearningRate(*criticOptimizer_, schedule_.learningRate);
+
+  // Running sums of the epoch so far; an epoch resumed mid-way restarts them (the schedule keeps per-epoch
+  // means only).
+  double estimateSum = 0;
+  int64_t estimateCount = 0;
+  for (; schedule_.epoch < lastEpoch; ++schedule_.epoch) {
+    const std::vector<int64_t> order = epochOrder(dataset_.train.count, options_.seed, schedule_.epoch);
+    const torch::Tensor orderTensor = torch::tensor(order, torch::kInt64);
+    TrainingProgress progress;
+    for (; schedule_.stepInEpoch < stepsPerEpoch; ++schedule_.stepInEpoch) {
+      if (cancel.load()) return TrainingOutcome::Cancelled;
+      const int64_t begin = schedule_.stepInEpoch * options_.batchSize;
+      const int64_t end = std::min(trainCount, begin + options_.batchSize);
+      const torch::Tensor batch = trainData_.index_select(0, orderTensor.slice(0, begin, end));
+      double estimate = 0, generatorLoss = 0;
+      bool finite = criticStep(batch, estimate);
+      const bool generatorTurn = (schedule_.globalStep + 1) % options_.criticSteps == 0;
+      if (finite && generatorTurn) finite = generatorStep(generatorLoss);
+      if (!finite) {
+        loadWeights(lastGoodWeights);
+        std::ostringstream message;
+        message << "training stopped: the " << (std::isfinite(estimate) ? "generator" : "critic")
+                << " loss became " << (std::isfinite(estimate) ? generatorLoss : estimate) << " at epoch "
+                << schedule_.epoch + 1 << ", step " << schedule_.stepInEpoch + 1
+                << "; the weights of the last finished epoch were kept (try a lower --lr)";
+        lastError_ = message.str();
+        return TrainingOutcome::NonFinite;
+      }
+      estimateSum += estimate;
+      ++estimateCount;
+      ++schedule_.globalStep;
+
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      schedule_.secondsTrained = secondsBefore + elapsed;
+      progress.epoch = static_cast<int>(schedule_.epoch);
+      progress.epochs = options_.epochs;
+      progress.stepInEpoch = schedule_.stepInEpoch + 1;
+      progress.stepsPerEpoch = stepsPerEpoch;
+      progress.trainLoss = estimateSum / static_cast<double>(estimateCount);
+      progress.validationError =
+          schedule_.validationErrorPerEpoch.empty() ? -1 : schedule_.validationErrorPerEpoch.back();
+      const double stepsDone = static_cast<double>(schedule_.globalStep - stepsBefore);
+      const double stepsPerSecond = elapsed > 0 ? stepsDone / elapsed : 0;
+      progress.meshesPerSecond = stepsPerSecond * options_.batchSize;
+      const double stepsLeft = static_cast<double>((options_.epochs - schedule_.epoch) * stepsPerEpoch -
+                                                   schedule_.stepInEpoch - 1);
+      progress.etaSeconds = stepsPerSecond > 0 ? stepsLeft / stepsPerSecond : 0;
+      if (onProgress) onProgress(progress);
+    }
+
+    generator_->eval();
+    critic_->eval();
+    const double validationDistance = sampleDistance(validation);
+    generator_->train();
+    critic_->train();
+    schedule_.trainLossPerEpoch.push_back(estimateCount > 0 ? estimateSum / static_cast<double>(estimateCount)
+                                                            : 0.0);
+    schedule_.validationErrorPerEpoch.push_back(validationDistance);
+    if (schedule_.bestValidationError < 0 || validationDistance < schedule_.bestValidationError) {
+      schedule_.bestValidationError = validationDistance;
+      schedule_.bestEpoch = schedule_.epoch;
+      bestWeights_ = copyOfWeights();
+    }
+    lastGoodWeights = copyOfWeights();
+    if (onProgress) {
+      progress.stepInEpoch = stepsPerEpoch;
+      progress.trainLoss = schedule_.trainLossPerEpoch.back();
+      progress.validationError = validationDistance;
+      progress.epochFinished = true;
+      onProgress(progress);
+    }
+    schedule_.stepInEpoch = 0;
+    estimateSum = 0;
+    estimateCount = 0;
+  }
+  generator_->eval();
+  critic_->eval();
+  return TrainingOutcome::Finished;
+}
+
+TrainingState GanTrainer::trainingState() {
+  torch::serialize::OutputArchive archive;
+  writeOptimizer(archive, "generator_optimizer", *generatorOptimizer_);
+  writeOptimizer(archive, "critic_optimizer", *criticOptimizer_);
+  torch::serialize::OutputArchive current;
+  for (const auto& [name, value] : copyOfWeights()) current.write(name, value);
+  archive.write("current", current);
+  torch::serialize::OutputArchive best;
+  for (const auto& [name, value] : bestWeights_) best.write(name, value);
+  archive.write("best", best);
+  std::ostringstream stream;
+  archive.save_to(stream);
+  TrainingState state = schedule_;
+  state.optimizerState = stream.str();
+  return state;
+}
+
+void GanTrainer::resumeFrom(const TrainingState& state) {
+  if (state.optimizerState.empty())
+    throw std::runtime_error("the generator part holds no optimiser state to resume from");
+  std::istringstream stream(state.optimizerState);
+  torch::serialize::InputArchive archive;
+  archive.load_from(stream);
+  readOptimizer(archive, "generator_optimizer", *generatorOptimizer_);
+  readOptimizer(archive, "critic_optimizer", *criticOptimizer_);
+  torch::serialize::InputArchive current;
+  archive.read("current", current);
+  torch::serialize::InputArchive best;
+  archive.read("best", best);
+  NamedTensors currentWeights;
+  bestWeights_.clear();
+  for (const auto& [name, value] : copyOfWeights()) {
+    torch::Tensor stored;
+    current.read(name, stored);
+    if (stored.sizes() != value.sizes()) {
+      throw std::runtime_error("GAN resume state: weight '" + name + "' does not fit the architecture");
+    }
+    currentWeights.emplace_back(name, stored);
+    torch::Tensor bestValue;
+    if (best.try_read(name, bestValue)) bestWeights_.emplace_back(name, bestValue);
+  }
+  loadWeights(currentWeights);
+  schedule_ = state;
+  schedule_.optimizerState.clear();
+  options_.seed = state.seed;
+}
+
+GeneratorPart GanTrainer::generatorPart() {
+  GeneratorPart part;
+  part.architecture = architecture_;
+  part.weights = bestOrCurrentWeights();
+  part.training = trainingState();
+  part.prior.kind = "normal";
+  part.prior.mean = torch::zeros({architecture_.latentSize}, torch::kFloat32);
+  part.prior.scale = torch::ones({architecture_.latentSize}, torch::kFloat32);
+  return part;
+}
+
+}  // namespace n3dmm

@@ -1,0 +1,121 @@
+#pragma once
+// The paper's mesh GAN: a Wasserstein GAN with gradient penalty (Gulrajani et al. 2017) whose generator is
+// the spiral decoder and whose critic is the spiral encoder with one output (no batch norm), trained on
+// the autoencoder's normalised data and hierarchy. Same machinery as AutoencoderTrainer: run() on the
+// calling thread with cancel, progress, pauses for periodic saves, exact resume and a non-finite guard.
+#include <torch/torch.h>
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "model/data/dataset.h"
+#include "model/geometry/mesh_hierarchy.h"
+#include "model/geometry/spiral_ordering.h"
+#include "model/nn/architecture.h"
+#include "model/nn/mesh_operators.h"
+#include "model/nn/spiral_autoencoder.h"
+#include "model/training/autoencoder_trainer.h"
+#include "model/training/checkpoint.h"
+
+namespace n3dmm {
+
+struct GanOptions {
+  int epochs = 100;  // an epoch is one pass of the critic over the training meshes
+  int batchSize = 16;
+  int criticSteps = 5;          // critic updates per generator update
+  double gradientPenalty = 10;  // lambda
+  double learningRate = 1e-4;   // both networks; Gulrajani et al.'s Adam settings
+  double beta1 = 0.0;
+  double beta2 = 0.9;
+  int validationSamples = 64;  // generated meshes scored against the validation split after each epoch
+  uint64_t seed = 1;
+};
+
+// The mesh structure a GAN shares with an autoencoder in one file: built from the template when absent.
+struct SharedStructure {
+  MeshHierarchy hierarchy;
+  std::vector<SpiralSet> spirals;
+  Normalisation normalisation;
+};
+
+class GanTrainer {
+ public:
+  // Fits the normalisation on dataset.train and builds the hierarchy and spirals the architecture asks for,
+  // or takes them from shared (then the architecture's level count must match the hierarchy's); the
+  // networks are initialised from options.seed. Throws std::invalid_argument on bad options.
+  GanTrainer(const Dataset& dataset, const Architecture& architecture, const GanOptions& options,
+             const SharedStructure* shared = nullptr);
+
+  // Starts the generator from a trained autoencoder's decoder, with its latent Gaussian N(mean, L L^T)
+  // folded into the first layer (W' = W L, b' = b + W mean), so that the prior N(0, I) reproduces the
+  // autoencoder's Gaussian sampling before the first step. Throws std::runtime_error unless the decoder's
+  // architecture (filters, latent size, levels) is the generator's.
+  void initialiseGenerator(const AutoencoderPart& autoencoder);
+
+  // Runs epochs until options.epochs, cancel, untilEpoch (>= 0: a pause after that many epochs in total)
+  // or a non-finite loss (then both networks get back the weights of the last finished epoch and
+  // lastError() says what happened). Progress: trainLoss is the epoch's running mean of the critic's
+  // Wasserstein estimate E[D(real)] - E[D(fake)], validationError the last epoch's validation MMD.
+  TrainingOutcome run(const std::atomic<bool>& cancel,
+                      const std::function<void(const TrainingProgress&)>& onProgress, int untilEpoch = -1);
+
+  // The critic's gradient penalty lambda-free term mean_i (||grad_x D(x_i)||_2 - 1)^2 at the given
+  // normalised meshes [B, V, 3], differentiable in the critic's weights (create_graph).
+  torch::Tensor gradientPenalty(const torch::Tensor& points);
+  // The current critic's E[D(real)] - E[D(G(z))] on the first `count` training meshes and as many fixed
+  // codes, without gradients: the Wasserstein estimate the critic reports.
+  double wassersteinEstimate(int64_t count);
+  // Minimum matching distance (data units) of options.validationSamples generated meshes against the
+  // given meshes, with fixed codes so that epochs compare.
+  double sampleDistance(const MeshSet& meshes);
+  // count meshes from the prior N(0, I) in data units (count * V * 3), seeded, without gradients.
+  std::vector<float> generate(int64_t count, uint64_t seed);
+
+  // Generator and critic weights, prefixed as mesh_generator.h says: the best validation epoch's (the
+  // current ones before the first validation), or the current ones.
+  NamedTensors bestOrCurrentWeights() const { return bestWeights_.empty() ? copyOfWeights() : bestWeights_; }
+  NamedTensors currentWeights() const { return copyOfWeights(); }
+  // The schedule with both optimisers' state, current and best weights as its opaque blob, and back.
+  TrainingState trainingState();
+  void resumeFrom(const TrainingState& state);
+
+  // The generator part of a model file: best weights, this run's state and the prior N(0, I).
+  GeneratorPart generatorPart();
+
+  SpiralDecoder& generator() { return generator_; }
+  SpiralEncoder& critic() { return critic_; }
+  const Architecture& architecture() const { return architecture_; }
+  const Normalisation& normalisation() const { return shared_.normalisation; }
+  const MeshHierarchy& hierarchy() const { return shared_.hierarchy; }
+  const std::vector<SpiralSet>& spirals() const { return shared_.spirals; }
+  const TrainingState& schedule() const { return schedule_; }
+  const GanOptions& options() const { return options_; }
+  const std::string& lastError() const { return lastError_; }
+
+ private:
+  torch::Tensor normalisedTensor(const MeshSet& meshes) const;
+  torch::Tensor codes(int64_t count, uint64_t stream) const;
+  NamedTensors copyOfWeights() const;
+  void loadWeights(const NamedTensors& weights);
+  bool criticStep(const torch::Tensor& real, double& wasserstein);
+  bool generatorStep(double& loss);
+
+  const Dataset& dataset_;
+  Architecture architecture_;
+  GanOptions options_;
+  SharedStructure shared_;
+  MeshOperators operators_;
+  SpiralDecoder generator_{nullptr};
+  SpiralEncoder critic_{nullptr};
+  std::unique_ptr<torch::optim::Adam> generatorOptimizer_, criticOptimizer_;
+  torch::Tensor trainData_;  // [N, V, 3] normalised
+  TrainingState schedule_;   // optimizerState stays empty here: trainingState() fills it
+  NamedTensors bestWeights_;
+  std::string lastError_;
+};
+
+}  // namespace n3dmm

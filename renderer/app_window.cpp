@@ -1,0 +1,122 @@
+#include "renderer/app_window.h"
+
+#include <epoxy/gl.h>
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+
+#include <stdexcept>
+
+#include "renderer/glfw_session.h"
+
+namespace n3dmm {
+
+AppWindow::AppWindow(int width, int height, const std::string& title, bool visible) {
+  initialiseGlfw();
+  glfwDefaultWindowHints();
+  glfwWindowHint(GLFW_VISIBLE, visible ? GLFW_TRUE : GLFW_FALSE);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  glfwWindowHint(GLFW_SAMPLES, 4);
+  glfwWindowHint(GLFW_SCALE_TO_MONITOR, GLFW_TRUE);
+  window_ = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
+  if (window_ == nullptr) {
+    throw std::runtime_error("cannot open the explorer window (expected OpenGL 3.3 core): " + takeGlfwError());
+  }
+  glfwMakeContextCurrent(window_);
+  if (epoxy_gl_version() < 33) {
+    glfwDestroyWindow(window_);
+    throw std::runtime_error("the explorer needs OpenGL 3.3; the driver offers " +
+                             std::to_string(epoxy_gl_version() / 10) + "." + std::to_string(epoxy_gl_version() % 10));
+  }
+  glfwSwapInterval(1);
+  glfwSetWindowUserPointer(window_, this);
+  glfwSetDropCallback(window_, [](GLFWwindow* window, int count, const char** paths) {
+    auto* self = static_cast<AppWindow*>(glfwGetWindowUserPointer(window));
+    for (int i = 0; i < count; ++i) self->dropped_.emplace_back(paths[i]);
+  });
+
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = nullptr;  // the app decides where the layout lives
+  const float scale = contentScale();
+  ImFontConfig font;
+  font.SizePixels = 13.0f * scale;
+  io.Fonts->AddFontDefault(&font);
+  ImGui::StyleColorsLight();
+  ImGui::GetStyle().ScaleAllSizes(scale);
+  ImGui::GetStyle().WindowRounding = 0.0f;
+  ImGui_ImplGlfw_InitForOpenGL(window_, true);
+  ImGui_ImplOpenGL3_Init("#version 330 core");
+}
+
+AppWindow::~AppWindow() {
+  makeCurrent();
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui_ImplGlfw_Shutdown();
+  ImGui::DestroyContext();
+  if (glfwGetCurrentContext() == window_) glfwMakeContextCurrent(nullptr);
+  glfwDestroyWindow(window_);
+}
+
+bool AppWindow::shouldClose() const {
+  return glfwWindowShouldClose(window_) != 0;
+}
+
+void AppWindow::requestClose() {
+  glfwSetWindowShouldClose(window_, GLFW_TRUE);
+}
+
+void AppWindow::beginFrame() {
+  glfwPollEvents();
+  ImGui_ImplOpenGL3_NewFrame();
+  ImGui_ImplGlfw_NewFrame();
+}
+
+void AppWindow::renderImGui() const {
+  ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+}
+
+void AppWindow::swapBuffers() {
+  glfwSwapBuffers(window_);
+}
+
+void AppWindow::makeCurrent() {
+  glfwMakeContextCurrent(window_);
+}
+
+void AppWindow::setVsync(bool on) {
+  makeCurrent();
+  glfwSwapInterval(on ? 1 : 0);
+}
+
+glm::ivec2 AppWindow::framebufferSize() const {
+  glm::ivec2 size;
+  glfwGetFramebufferSize(window_, &size.x, &size.y);
+  return size;
+}
+
+glm::ivec2 AppWindow::windowSize() const {
+  glm::ivec2 size;
+  glfwGetWindowSize(window_, &size.x, &size.y);
+  return size;
+}
+
+float AppWindow::contentScale() const {
+  float x = 1.0f, y = 1.0f;
+  glfwGetWindowContentScale(window_, &x, &y);
+  return x > 0.0f ? x : 1.0f;
+}
+
+std::vector<std::string> AppWindow::takeDroppedFiles() {
+  std::vector<std::string> files;
+  files.swap(dropped_);
+  return files;
+}
+
+}  // namespace n3dmm

@@ -1,0 +1,44 @@
+#pragma once
+// The explorer's on-screen window: GLFW, an OpenGL 3.3 core context, vsync, resizable, HiDPI-aware, with
+// Dear ImGui's GLFW and OpenGL3 backends attached. Files dropped on it are queued for the app.
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+struct GLFWwindow;
+
+namespace n3dmm {
+
+class AppWindow {
+ public:
+  // Creates the window (hidden when visible is false: scripted runs and tests) and the ImGui context.
+  // Throws std::runtime_error saying why when there is no display or no OpenGL 3.3 core profile.
+  AppWindow(int width, int height, const std::string& title, bool visible);
+  ~AppWindow();
+  AppWindow(const AppWindow&) = delete;
+  AppWindow& operator=(const AppWindow&) = delete;
+
+  bool shouldClose() const;
+  void requestClose();
+  // Polls events and starts the ImGui frame (backends, then ImGui::NewFrame()).
+  void beginFrame();
+  // Renders ImGui's draw data into the bound framebuffer (the window's or an offscreen target of the
+  // framebuffer's size).
+  void renderImGui() const;
+  void swapBuffers();
+  void makeCurrent();
+  void setVsync(bool on);
+
+  glm::ivec2 framebufferSize() const;  // pixels
+  glm::ivec2 windowSize() const;       // screen coordinates (ImGui's units)
+  float contentScale() const;          // the monitor's DPI scale, 1 on a plain display
+  std::vector<std::string> takeDroppedFiles();
+  GLFWwindow* handle() const { return window_; }
+
+ private:
+  GLFWwindow* window_ = nullptr;
+  std::vector<std::string> dropped_;
+};
+
+}  // namespace n3dmm

@@ -1,0 +1,117 @@
+// End-to-end tests of the GAN commands: train-gan beside an autoencoder, resume, sample, sample-metrics.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "model/geometry/mesh_io.h"
+#include "model/training/checkpoint.h"
+
+namespace {
+
+struct Result {
+  int status = -1;
+  std::string output;  // stdout and stderr together
+};
+
+Result run(const std::string& arguments) {
+  Result result;
+  const std::string command = std::string(N3DMM_CLI) + " " + arguments + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return result;
+  std::array<char, 4096> buffer{};
+  size_t read = 0;
+  while ((read = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), read);
+  const int status = pclose(pipe);
+  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+class GanCliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    directory_ = std::filesystem::temp_directory_path() /
+                 ("n3dmm-gan-cli-" + std::to_string(::getpid()) + "-" +
+                  ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(directory_);
+    std::filesystem::create_directories(directory_);
+  }
+  void TearDown() override { std::filesystem::remove_all(directory_); }
+  std::string path(const std::string& name) const { return (directory_ / name).string(); }
+  std::filesystem::path directory_;
+};
+
+TEST_F(GanCliTest, TrainsBesideAnAutoencoderResumesSamplesAndScores) {
+  ASSERT_EQ(run("synth --out " + path("faces") + " --count 24 --test-count 6 --seed 2").status, 0);
+  const std::string data = " --data " + path("faces") + " --threads 1";
+  const Result autoencoder = run("train" + data + " --out " + path("ae.n3dmm") + " --epochs 1 --samples 2");
+  ASSERT_EQ(autoencoder.status, 0) << autoencoder.output;
+
+  const Result gan =
+      run("train-gan" + data + " --beside " + path("ae.n3dmm") + " --out " + path("both.n3dmm") +
+          " --epochs 1 --batch 8 --critic-steps 2 --latent 8 --save-every 0");
+  ASSERT_EQ(gan.status, 0) << gan.output;
+  EXPECT_NE(gan.output.find("epoch 1/1"), std::string::npos) << gan.output;
+  const Result resumed = run("train-gan" + data + " --out " + path("both.n3dmm") + " --epochs 2 --resume");
+  ASSERT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("resuming at epoch 2 of 2"), std::string::npos) << resumed.output;
+  const n3dmm::Checkpoint both = n3dmm::loadCheckpoint(path("both.n3dmm"));
+  ASSERT_TRUE(both.autoencoder && both.generator && both.pca);
+  EXPECT_EQ(both.generator->training.epoch, 2);
+  EXPECT_EQ(both.generator->architecture.latentSize, 8);
+  EXPECT_EQ(both.autoencoder->architecture.latentSize, 16);
+
+  const Result sample =
+      run("sample --model " + path("both.n3dmm") + " --count 3 --out " + path("gan") + " --seed 4");
+  ASSERT_EQ(sample.status, 0) << sample.output;
+  const n3dmm::Mesh templateMesh = n3dmm::readMesh(path("faces/template.obj"));
+  for (const char* name : {"sample-000.obj", "sample-001.obj", "sample-002.obj"}) {
+    const n3dmm::Mesh mesh = n3dmm::readMesh(path("gan/") + name);
+    EXPECT_EQ(mesh.vertexCount(), templateMesh.vertexCount()) << name;
+    EXPECT_EQ(mesh.triangles, templateMesh.triangles) << name;
+  }
+  EXPECT_FALSE(std::filesystem::exists(path("gan/sample-003.obj")));
+  ASSERT_EQ(run("sample --model " + path("both.n3dmm") + " --count 1 --out " + path("pca") + " --source pca")
+                .status,
+            0);
+  ASSERT_EQ(run("sample --model " + path("ae.n3dmm") + " --count 1 --out " + path("ae") + " --truncation 0.5")
+                .status,
+            0);
+  EXPECT_TRUE(std::filesystem::exists(path("ae/sample-000.obj")));
+
+  const Result metrics = run("sample-metrics --model " + path("both.n3dmm") + data + " --count 4 --json");
+  ASSERT_EQ(metrics.status, 0) << metrics.output;
+  for (const char* key : {"\"gan\"", "\"autoencoder\"", "\"pca\"", "\"train split\"", "\"mmd\"", "\"nna\""}) {
+    EXPECT_NE(metrics.output.find(key), std::string::npos) << key << "\n" << metrics.output;
+  }
+  const Result table = run("sample-metrics --model " + path("ae.n3dmm") + data + " --count 3");
+  ASSERT_EQ(table.status, 0) << table.output;
+  EXPECT_EQ(table.output.find("gan "), std::string::npos) << table.output;
+  EXPECT_NE(table.output.find("autoencoder"), std::string::npos) << table.output;
+}
+
+TEST_F(GanCliTest, BadRequestsFailWithOneClearLine) {
+  const Result overview = run("--help");
+  EXPECT_EQ(overview.status, 0);
+  for (const char* command : {"train-gan", "sample", "sample-metrics"}) {
+    EXPECT_NE(overview.output.find(command), std::string::npos) << command;
+    const Result help = run(std::string(command) + " --help");
+    EXPECT_EQ(help.status, 0) << command;
+    EXPECT_NE(help.output.find("Usage: n3dmm " + std::string(command)), std::string::npos) << help.output;
+  }
+  const Result badSource = run("sample --model x.n3dmm --out " + path("s") + " --source gaussian");
+  EXPECT_EQ(badSource.status, 2);
+  EXPECT_NE(badSource.output.find("--source"), std::string::npos) << badSource.output;
+  const Result missing = run("sample --model " + path("missing.n3dmm") + " --out " + path("s"));
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_NE(missing.output.find("missing.n3dmm"), std::string::npos) << missing.output;
+  const Result noResume =
+      run("train-gan --data " + path("nothing") + " --out " + path("g.n3dmm") + " --resume");
+  EXPECT_EQ(noResume.status, 1);
+  EXPECT_NE(noResume.output.find("nothing to resume"), std::string::npos) << noResume.output;
+}
+
+}  // namespace

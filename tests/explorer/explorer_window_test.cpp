@@ -1,0 +1,260 @@
+// The explorer window end to end under Xvfb: the real panels driven by injected mouse input, the scene
+// rendered offscreen and checked by its pixels, and the scripted command line.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+#include "app/explorer/explorer_app.h"
+
+namespace n3dmm {
+namespace {
+
+// Pixels of the scene area that differ from the background gradient (which is constant along a row, so
+// each row's colour is read at the scene's right edge, away from meshes and the colour bar).
+double coverage(const Image& image, int x0, int x1, int y0, int y1) {
+  size_t covered = 0, total = 0;
+  for (int y = y0; y < y1; ++y) {
+    const uint8_t* background = image.pixel(image.width - 2, y);
+    for (int x = x0; x < x1; ++x) {
+      const uint8_t* p = image.pixel(x, y);
+      int difference = 0;
+      for (int c = 0; c < 3; ++c) difference = std::max(difference, std::abs(int(p[c]) - int(background[c])));
+      covered += difference > 12;
+      ++total;
+    }
+  }
+  return total ? static_cast<double>(covered) / static_cast<double>(total) : 0.0;
+}
+
+size_t differingPixels(const Image& a, const Image& b) {
+  size_t count = 0;
+  for (size_t i = 0; i + 3 < a.pixels.size() && i + 3 < b.pixels.size(); i += 4) {
+    int difference = 0;
+    for (int c = 0; c < 3; ++c) difference = std::max(difference, std::abs(int(a.pixels[i + c]) - int(b.pixels[i + c])));
+    count += difference > 12;
+  }
+  return count;
+}
+
+class ExplorerWindowGLTest : public ::testing::Test {
+ protected:
+  void open(int height = 800, const std::string& view = {}) {
+    ExplorerOptions options;
+    options.frames = 1;  // scripted: hidden window, settings left alone
+    options.width = 1280;
+    options.height = height;
+    options.view = view;
+    app_ = std::make_unique<ExplorerApp>(options);
+    for (int i = 0; i < 3; ++i) app_->frame(1.0 / 60);
+  }
+  void frame() { app_->frame(1.0 / 60); }
+  ItemRect item(const std::string& key) {
+    const auto found = app_->ui().items().find(key);
+    if (!found) ADD_FAILURE() << "no widget '" << key << "' was drawn in the last frame";
+    return found.value_or(ItemRect{});
+  }
+  void pointer(ImVec2 at, bool down) {
+    app_->setInjectedInput(InjectedInput{at.x, at.y, down, false, 0});
+    frame();
+  }
+  void click(const std::string& key) {
+    const ImVec2 at = item(key).centre();
+    pointer(at, false);
+    pointer(at, true);
+    pointer(at, false);
+  }
+  void drag(ImVec2 from, ImVec2 to) {
+    pointer(from, false);
+    pointer(from, true);
+    pointer(ImVec2(0.5f * (from.x + to.x), 0.5f * (from.y + to.y)), true);
+    pointer(to, true);
+    pointer(to, false);
+  }
+  // The scene's pixel rectangle (the part right of the side panel, below the menu bar).
+  std::array<int, 4> scene(const Image& image) const {
+    const ScreenRect area = app_->ui().sceneArea();
+    return {static_cast<int>(area.x) + 2, image.width - 40, static_cast<int>(area.y) + 2, image.height - 2};
+  }
+  std::unique_ptr<ExplorerApp> app_;
+};
+
+TEST_F(ExplorerWindowGLTest, DefaultModelRendersAndCoversASensibleShareOfTheScene) {
+  open();
+  ASSERT_TRUE(app_->explorer().hasModel());
+  EXPECT_EQ(app_->explorer().model().vertexCount(), 5078u);
+  const Image image = app_->screenshot();
+  EXPECT_EQ(image.width, app_->framebufferSize().x);
+  const auto [x0, x1, y0, y1] = scene(image);
+  const double share = coverage(image, x0, x1, y0, y1);
+  EXPECT_GT(share, 0.15) << "the face should fill a good part of the scene";
+  EXPECT_LT(share, 0.85);
+  // The side panel is drawn too: its left part is not the scene's gradient.
+  EXPECT_GT(coverage(image, 5, x0 - 10, y0, y1), 0.05);
+}
+
+TEST_F(ExplorerWindowGLTest, HeatmapShowsTheColourMapAndItsBar) {
+  open(800, "heatmap");
+  app_->explorer().heatmap().colourMap = ColourMap::Turbo;
+  app_->explorer().heatmapChanged();
+  frame();
+  const Image image = app_->screenshot();
+  // The colour bar: 18 pixels wide at the scene's right edge, top = the map's high end.
+  const ScreenRect area = app_->ui().sceneArea();
+  const int barX = static_cast<int>(area.x + area.width - 24 - 9);
+  const float height = std::min(260.0f, area.height * 0.5f);
+  const float top = area.y + 0.5f * (area.height - height);
+  for (float t : {0.1f, 0.5f, 0.9f}) {
+    const int y = static_cast<int>(top + (1.0f - t) * height);
+    const auto expected = colourAt(ColourMap::Turbo, t);
+    const uint8_t* p = image.pixel(barX, y);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(p[c], expected[c] * 255.0f, 24.0f) << "t " << t << " channel " << c;
+  }
+  // The face itself is coloured by errors: mostly turbo's cool blues and greens, not the skin tone.
+  const auto [x0, x1, y0, y1] = scene(image);
+  size_t cool = 0, covered = 0;
+  for (int y = y0; y < y1; y += 2) {
+    for (int x = x0; x < x1 - 60; x += 2) {
+      const uint8_t* p = image.pixel(x, y);
+      const uint8_t* background = image.pixel(image.width - 2, y);
+      if (std::abs(int(p[0]) - int(background[0])) + std::abs(int(p[2]) - int(background[2])) < 30) continue;
+      ++covered;
+      cool += p[2] > p[0] || p[1] > p[0];
+    }
+  }
+  ASSERT_GT(covered, 1000u);
+  EXPECT_GT(static_cast<double>(cool) / static_cast<double>(covered), 0.5);
+}
+
+TEST_F(ExplorerWindowGLTest, SideBySideShowsThreeMeshes) {
+  open(800, "side-by-side");
+  ASSERT_EQ(app_->viewports().size(), 3u);
+  const Image image = app_->screenshot();
+  const int height = image.height;
+  for (const Viewport& viewport : app_->viewports()) {
+    const int top = height - viewport.y - viewport.height;
+    const double share = coverage(image, viewport.x + 2, viewport.x + viewport.width - 2, top + 30, top + viewport.height - 2);
+    EXPECT_GT(share, 0.05) << "viewport at x " << viewport.x;
+  }
+}
+
+TEST_F(ExplorerWindowGLTest, ChangingTheCodeChangesTheImage) {
+  open();
+  const Image before = app_->screenshot();
+  app_->explorer().setCodeText(app_->explorer().codeText());  // same code: same picture
+  frame();
+  EXPECT_LT(differingPixels(before, app_->screenshot()), 50u);
+  app_->explorer().setSliderValue(0, 3.0f);
+  frame();
+  EXPECT_GT(differingPixels(before, app_->screenshot()), 500u);
+}
+
+TEST_F(ExplorerWindowGLTest, ALoadErrorShowsAMessageAndKeepsThePreviousModel) {
+  open();
+  const std::vector<float> code = app_->explorer().code();
+  const std::filesystem::path bad = std::filesystem::temp_directory_path() / "n3dmm-explorer-gltest-bad.n3dmm";
+  { std::ofstream(bad) << "N3DMM but not really"; }
+  EXPECT_FALSE(app_->ui().openModel(bad));
+  std::filesystem::remove(bad);
+  EXPECT_NE(app_->ui().pendingError().find("Could not open"), std::string::npos);
+  frame();
+  frame();
+  ASSERT_TRUE(app_->explorer().hasModel());
+  EXPECT_EQ(app_->explorer().code(), code);
+  click("error/ok");
+  EXPECT_TRUE(app_->ui().pendingError().empty());
+  const Image image = app_->screenshot();
+  const auto [x0, x1, y0, y1] = scene(image);
+  EXPECT_GT(coverage(image, x0, x1, y0, y1), 0.15);
+}
+
+TEST_F(ExplorerWindowGLTest, DraggingALatentSliderMovesTheCodeAndTheFace) {
+  open(1800);
+  const Image before = app_->screenshot();
+  const ItemRect slider = item("latent/slider/0");
+  drag(ImVec2(slider.centre().x, slider.centre().y),
+       ImVec2(slider.min.x + 0.9f * (slider.max.x - slider.min.x), slider.centre().y));
+  EXPECT_GT(app_->explorer().sliderValue(0), 1.5f);
+  EXPECT_TRUE(app_->explorer().canUndo()) << "a finished drag is one undo step";
+  EXPECT_GT(differingPixels(before, app_->screenshot()), 500u);
+}
+
+TEST_F(ExplorerWindowGLTest, PressingResetReturnsToTheMean) {
+  open(1800);
+  app_->explorer().setSliderValue(2, 2.0f);
+  app_->explorer().setSliderValue(7, -1.0f);
+  frame();
+  click("latent/reset");
+  EXPECT_EQ(app_->explorer().code(), app_->explorer().gaussian().mean);
+  click("latent/undo");
+  EXPECT_NEAR(app_->explorer().sliderValue(7), -1.0f, 1e-4);
+}
+
+TEST_F(ExplorerWindowGLTest, ChoosingTwoMeshesAndInterpolating) {
+  open(1800);
+  click("dataset/sample/0");
+  ASSERT_TRUE(app_->explorer().selectedSample().has_value());
+  click("dataset/interpolation-from");
+  click("dataset/sample/3");
+  click("dataset/interpolation-to");
+  const auto& interpolation = app_->explorer().interpolation();
+  ASSERT_TRUE(interpolation.from && interpolation.to);
+  EXPECT_EQ(interpolation.from->index, 0u);
+  EXPECT_EQ(interpolation.to->index, 3u);
+  const ItemRect alpha = item("operations/alpha");
+  drag(alpha.centre(), ImVec2(alpha.min.x + 0.25f * (alpha.max.x - alpha.min.x), alpha.centre().y));
+  const float a = interpolation.alpha;
+  EXPECT_GT(a, 0.05f);
+  EXPECT_LT(a, 0.45f);
+  const std::vector<float> z0 = app_->explorer().sampleCode({SampleSplit::Bundled, 0});
+  const std::vector<float> z3 = app_->explorer().sampleCode({SampleSplit::Bundled, 3});
+  for (size_t i = 0; i < z0.size(); ++i) EXPECT_NEAR(app_->explorer().code()[i], z0[i] + a * (z3[i] - z0[i]), 1e-4);
+  click("operations/play");
+  EXPECT_TRUE(interpolation.playing);
+  const float before = interpolation.alpha;
+  for (int i = 0; i < 10; ++i) frame();
+  EXPECT_NE(interpolation.alpha, before);
+}
+
+int runExplorer(const std::string& arguments, std::string& output) {
+  const std::string command = std::string(N3DMM_EXPLORER) + " " + arguments + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return -1;
+  std::array<char, 4096> buffer{};
+  size_t read = 0;
+  while ((read = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output.append(buffer.data(), read);
+  const int status = pclose(pipe);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(ExplorerCommandLineGLTest, ScriptedScreenshotAndErrors) {
+  const std::filesystem::path png = std::filesystem::temp_directory_path() / "n3dmm-explorer-cli-test.png";
+  std::filesystem::remove(png);
+  std::string output;
+  EXPECT_EQ(runExplorer("--view side-by-side --sample bundled:1 --frames 2 --screenshot " + png.string(), output), 0)
+      << output;
+  EXPECT_TRUE(std::filesystem::exists(png));
+  std::filesystem::remove(png);
+  output.clear();
+  EXPECT_EQ(runExplorer("--sample test:3 --frames 1", output), 1);  // no dataset open
+  EXPECT_NE(output.find("no dataset is open"), std::string::npos) << output;
+  output.clear();
+  EXPECT_EQ(runExplorer("/nonexistent.n3dmm --frames 1", output), 1);
+  EXPECT_NE(output.find("nonexistent"), std::string::npos) << output;
+  output.clear();
+  EXPECT_EQ(runExplorer("--z \"1, 2\" --frames 1", output), 1);
+  EXPECT_NE(output.find("expected 16 values"), std::string::npos) << output;
+  output.clear();
+  EXPECT_EQ(runExplorer("--bogus", output), 1);
+  output.clear();
+  EXPECT_EQ(runExplorer("--bench-frames 40", output), 0) << output;
+  EXPECT_NE(output.find("p95"), std::string::npos) << output;
+}
+
+}  // namespace
+}  // namespace n3dmm

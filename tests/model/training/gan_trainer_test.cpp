@@ -1,0 +1,302 @@
+// GCC 12 reports a false -Wstringop-overflow inside std::vector<float> copies here (GCC bug 106199).
+#pragma GCC diagnostic ignored "-Wstringop-overflow"
+
+#include "model/training/gan_trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+
+#include "model/core/random.h"
+#include "model/training/gan_export.h"
+#include "model/training/mesh_generator.h"
+#include "model/training/model_export.h"
+#include "model/training/model_sampling.h"
+#include "tests/model/geometry/test_meshes.h"
+
+namespace n3dmm {
+namespace {
+
+// The autoencoder trainer test's data: a head-like sphere with two "eyes", smoothly and randomly deformed.
+Dataset smallDataset(size_t trainCount, size_t testCount, uint64_t seed) {
+  Dataset dataset;
+  dataset.templateMesh = testing::sphereMesh(14, 20, 50.0f);
+  testing::appendMesh(dataset.templateMesh, testing::sphereMesh(6, 8, 6.0f, -18, 10, 46));
+  testing::appendMesh(dataset.templateMesh, testing::sphereMesh(6, 8, 6.0f, 18, 10, 46));
+  const size_t v = dataset.templateMesh.vertexCount();
+  Random random(seed);
+  auto fill = [&](MeshSet& set, size_t count, const std::string& prefix) {
+    set.count = count;
+    set.positions.resize(count * v * 3);
+    for (size_t m = 0; m < count; ++m) {
+      float* out = set.positions.data() + m * v * 3;
+      const double sx = 1 + 0.15 * random.normal(), sy = 1 + 0.15 * random.normal();
+      const double bump = 8 * random.normal(), angle = 0.4 * random.uniform();
+      for (size_t i = 0; i < v; ++i) {
+        const float* p = &dataset.templateMesh.positions[3 * i];
+        const double y = p[1] < 0 ? p[1] * std::cos(angle) - p[2] * std::sin(angle) : p[1];
+        const double z = p[1] < 0 ? p[1] * std::sin(angle) + p[2] * std::cos(angle) : p[2];
+        out[3 * i] = static_cast<float>(sx * p[0]);
+        out[3 * i + 1] = static_cast<float>(sy * y);
+        out[3 * i + 2] = static_cast<float>(z + bump * std::exp(-(p[0] * p[0] + y * y) / 400.0));
+      }
+      set.labels.push_back(prefix + std::to_string(m));
+    }
+  };
+  fill(dataset.train, trainCount, "train/");
+  fill(dataset.test, testCount, "test/");
+  dataset.description = "test spheres";
+  return dataset;
+}
+
+Architecture tinyArchitecture(int latent = 8) {
+  Architecture architecture = Architecture::fromPreset("simple", latent);
+  architecture.factors = {4, 4};
+  architecture.encoderFilters = {16, 16};
+  architecture.decoderFilters = {16, 16, 16};
+  architecture.hops = {1, 1, 1};
+  architecture.dilation = {1, 1, 1};
+  architecture.preset = "custom";
+  return architecture;
+}
+
+class SingleThread : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    threads_ = torch::get_num_threads();
+    torch::set_num_threads(1);
+  }
+  void TearDown() override { torch::set_num_threads(threads_); }
+  int threads_ = 1;
+};
+
+using GanTrainerTest = SingleThread;
+
+// Axis-aligned bounds of every vertex of every mesh.
+std::pair<std::array<float, 3>, std::array<float, 3>> bounds(const std::vector<float>& positions) {
+  std::array<float, 3> low{INFINITY, INFINITY, INFINITY}, high{-INFINITY, -INFINITY, -INFINITY};
+  for (size_t i = 0; i < positions.size(); ++i) {
+    low[i % 3] = std::min(low[i % 3], positions[i]);
+    high[i % 3] = std::max(high[i % 3], positions[i]);
+  }
+  return {low, high};
+}
+
+// Finite, and inside the data's box grown by half its size on every side.
+void expectSaneMeshes(const std::vector<float>& samples, const std::vector<float>& data) {
+  for (size_t i = 0; i < samples.size(); ++i) ASSERT_TRUE(std::isfinite(samples[i])) << "value " << i;
+  const auto [low, high] = bounds(data);
+  const auto [sampleLow, sampleHigh] = bounds(samples);
+  for (int k = 0; k < 3; ++k) {
+    const float margin = 0.5f * (high[k] - low[k]);
+    EXPECT_GT(sampleLow[k], low[k] - margin) << "axis " << k;
+    EXPECT_LT(sampleHigh[k], high[k] + margin) << "axis " << k;
+  }
+}
+
+TEST_F(GanTrainerTest, GradientPenaltyAndItsWeightGradientsMatchFiniteDifferences) {
+  const Dataset dataset = smallDataset(4, 1, 2);
+  GanTrainer trainer(dataset, tinyArchitecture(), GanOptions());
+  trainer.critic()->to(torch::kFloat64);
+  const auto v = static_cast<int64_t>(dataset.vertexCount());
+  torch::manual_seed(5);
+  const torch::Tensor points = torch::randn({2, v, 3}, torch::kFloat64);
+
+  // First order: the critic's input gradient, whose norm the penalty uses.
+  const torch::Tensor x = points.clone().requires_grad_(true);
+  const torch::Tensor inputGradient = torch::autograd::grad({trainer.critic()->forward(x).sum()}, {x})[0];
+  const double h = 1e-6;
+  for (const int64_t index : {int64_t{0}, 3 * v / 2, 3 * v + 7}) {
+    torch::Tensor plus = points.clone(), minus = points.clone();
+    plus.view(-1)[index] += h;
+    minus.view(-1)[index] -= h;
+    torch::NoGradGuard noGrad;
+    const double numeric =
+        (trainer.critic()->forward(plus).sum() - trainer.critic()->forward(minus).sum()).item<double>() /
+        (2 * h);
+    EXPECT_NEAR(inputGradient.view(-1)[index].item<double>(), numeric,
+                1e-6 * std::max(1.0, std::abs(numeric)));
+  }
+  const double penalty = trainer.gradientPenalty(points).item<double>();
+  const torch::Tensor norms = inputGradient.flatten(1).norm(2, 1);
+  EXPECT_NEAR(penalty, (norms - 1).square().mean().item<double>(), 1e-12);
+
+  // Second order: the penalty's gradient in the critic's weights (create_graph through the spiral kernels).
+  auto parameters = trainer.critic()->named_parameters();
+  std::vector<torch::Tensor> weights;
+  for (const auto& item : parameters) weights.push_back(item.value());
+  const std::vector<torch::Tensor> gradients =
+      torch::autograd::grad({trainer.gradientPenalty(points)}, weights);
+  int checked = 0;
+  for (size_t p = 0; p < weights.size(); ++p) {
+    torch::Tensor flat = weights[p].view(-1);
+    for (const int64_t index : {int64_t{0}, flat.numel() / 2, flat.numel() - 1}) {
+      const double original = flat[index].item<double>();
+      double values[2];
+      for (int side = 0; side < 2; ++side) {
+        {
+          torch::NoGradGuard noGrad;
+          flat[index] = original + (side == 0 ? 1e-5 : -1e-5);
+        }
+        values[side] = trainer.gradientPenalty(points).item<double>();
+      }
+      {
+        torch::NoGradGuard noGrad;
+        flat[index] = original;
+      }
+      const double numeric = (values[0] - values[1]) / 2e-5;
+      const double analytic = gradients[p].view(-1)[index].item<double>();
+      EXPECT_NEAR(analytic, numeric, 1e-5 * std::max(1.0, std::abs(numeric)))
+          << parameters.keys()[p] << "[" << index << "]";
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 12);
+}
+
+TEST_F(GanTrainerTest, ShortRunLowersTheWassersteinEstimateAndBringsSamplesCloser) {
+  const Dataset dataset = smallDataset(64, 8, 7);
+  GanOptions options;
+  options.epochs = 40;
+  options.batchSize = 16;
+  options.criticSteps = 2;
+  options.learningRate = 1e-3;
+  options.beta1 = 0.5;
+  options.validationSamples = 16;
+  GanTrainer trainer(dataset, tinyArchitecture(), options);
+  const double distanceBefore = trainer.sampleDistance(dataset.test);
+  const std::atomic<bool> cancel{false};
+  ASSERT_EQ(trainer.run(cancel, nullptr), TrainingOutcome::Finished);
+  const std::vector<double>& estimates = trainer.schedule().trainLossPerEpoch;
+  ASSERT_EQ(estimates.size(), 40u);
+  std::string curve;
+  for (double e : estimates) curve += std::to_string(e) + " ";
+  // The critic first learns to tell the untrained generator's output from the data, then the estimate falls
+  // as the generator catches up.
+  const double start = *std::max_element(estimates.begin(), estimates.begin() + 5);
+  const double end = (estimates[37] + estimates[38] + estimates[39]) / 3;
+  EXPECT_GT(start, 0) << curve;
+  EXPECT_LT(end, 0.5 * start) << curve;
+  const double distanceAfter = trainer.sampleDistance(dataset.test);
+  EXPECT_LT(distanceAfter, 0.7 * distanceBefore) << distanceBefore << " -> " << distanceAfter;
+  expectSaneMeshes(trainer.generate(16, 3), dataset.train.positions);
+}
+
+TEST_F(GanTrainerTest, ResumingGivesTheSameWeightsAsTrainingStraightThrough) {
+  const Dataset dataset = smallDataset(24, 2, 3);
+  GanOptions options;
+  options.epochs = 2;
+  options.batchSize = 8;
+  options.criticSteps = 2;  // 3 steps an epoch: the generator's turns straddle the epoch boundary
+  options.validationSamples = 4;
+  const std::atomic<bool> cancel{false};
+  GanTrainer straight(dataset, tinyArchitecture(), options);
+  ASSERT_EQ(straight.run(cancel, nullptr), TrainingOutcome::Finished);
+
+  GanTrainer first(dataset, tinyArchitecture(), options);
+  ASSERT_EQ(first.run(cancel, nullptr, 1), TrainingOutcome::Finished);
+  const TrainingState state = first.trainingState();
+  EXPECT_EQ(state.epoch, 1);
+  EXPECT_EQ(state.globalStep, 3);
+  GanTrainer second(dataset, tinyArchitecture(), options);
+  second.resumeFrom(state);
+  ASSERT_EQ(second.run(cancel, nullptr), TrainingOutcome::Finished);
+
+  const NamedTensors a = straight.currentWeights(), b = second.currentWeights();
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(torch::equal(a[i].second, b[i].second)) << a[i].first;
+  EXPECT_EQ(straight.schedule().trainLossPerEpoch, second.schedule().trainLossPerEpoch);
+  EXPECT_EQ(straight.schedule().validationErrorPerEpoch, second.schedule().validationErrorPerEpoch);
+}
+
+TEST_F(GanTrainerTest, CancelStopsBetweenStepsAndNonFiniteLossKeepsTheLastGoodWeights) {
+  const Dataset dataset = smallDataset(16, 2, 5);
+  GanOptions options;
+  options.epochs = 2;
+  options.batchSize = 8;
+  options.validationSamples = 4;
+  GanTrainer trainer(dataset, tinyArchitecture(), options);
+  const std::atomic<bool> cancelled{true};
+  EXPECT_EQ(trainer.run(cancelled, nullptr), TrainingOutcome::Cancelled);
+  EXPECT_EQ(trainer.schedule().globalStep, 0);
+
+  // One non-finite coordinate poisons the normalisation and so every batch: the first critic step fails.
+  Dataset poisoned = dataset;
+  poisoned.train.positions[5] = NAN;
+  GanTrainer unstable(poisoned, tinyArchitecture(), options);
+  const NamedTensors initial = unstable.currentWeights();
+  const std::atomic<bool> cancel{false};
+  ASSERT_EQ(unstable.run(cancel, nullptr), TrainingOutcome::NonFinite);
+  EXPECT_NE(unstable.lastError().find("critic loss became"), std::string::npos) << unstable.lastError();
+  const NamedTensors after = unstable.currentWeights();
+  for (size_t i = 0; i < after.size(); ++i)
+    EXPECT_TRUE(torch::equal(initial[i].second, after[i].second)) << after[i].first;
+}
+
+TEST_F(GanTrainerTest, GeneratorBesideAnAutoencoderSamplesEveryRouteAfterSavingAndLoading) {
+  const Dataset dataset = smallDataset(24, 6, 11);
+  TrainingOptions autoencoderOptions;
+  autoencoderOptions.epochs = 1;
+  AutoencoderTrainer autoencoder(dataset, tinyArchitecture(), autoencoderOptions);
+  const std::atomic<bool> cancel{false};
+  ASSERT_EQ(autoencoder.run(cancel, nullptr), TrainingOutcome::Finished);
+  const PcaModel pca = fitPcaBaseline(dataset, autoencoder.normalisation(), 8);
+  const Checkpoint base = exportModel(autoencoder, dataset, pca, 2, {}).first;
+
+  GanOptions options;
+  options.epochs = 1;
+  options.batchSize = 8;
+  options.validationSamples = 4;
+  const SharedStructure shared = sharedStructureOf(base);
+  GanTrainer gan(dataset, tinyArchitecture(4), options, &shared);
+  ASSERT_EQ(gan.run(cancel, nullptr), TrainingOutcome::Finished);
+  const Checkpoint both = exportGenerator(gan, dataset, &base, pca, 2, {{"note", "test"}});
+  ASSERT_TRUE(both.autoencoder && both.generator && both.pca);
+  EXPECT_EQ(both.generator->architecture.latentSize, 4);
+
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() / ("n3dmm-gan-" + std::to_string(::getpid()) + ".n3dmm");
+  saveCheckpoint(path, both);
+  const Checkpoint loaded = loadCheckpoint(path);
+  std::filesystem::remove(path);
+  ASSERT_TRUE(loaded.autoencoder && loaded.generator);
+  EXPECT_EQ(defaultSampleSource(loaded), SampleSource::Generator);
+
+  const std::vector<float> before = MeshGenerator(both).sample(3, 7);
+  const std::vector<float> after = MeshGenerator(loaded).sample(3, 7);
+  ASSERT_EQ(before.size(), 3 * dataset.vertexCount() * 3);
+  EXPECT_EQ(std::memcmp(before.data(), after.data(), before.size() * sizeof(float)), 0);
+  for (const SampleSource source :
+       {SampleSource::Generator, SampleSource::AutoencoderGaussian, SampleSource::Pca}) {
+    SCOPED_TRACE(sampleSourceName(source));
+    const std::vector<float> samples = drawSamples(loaded, source, 5, 1);
+    ASSERT_EQ(samples.size(), 5 * dataset.vertexCount() * 3);
+    expectSaneMeshes(samples, dataset.train.positions);
+    EXPECT_EQ(samples, drawSamples(loaded, source, 5, 1));
+    EXPECT_NE(samples, drawSamples(loaded, source, 5, 2));
+  }
+  // A warm start reproduces the autoencoder's Gaussian sampling through the prior N(0, I).
+  GanTrainer warm(dataset, tinyArchitecture(), options, &shared);
+  warm.initialiseGenerator(*base.autoencoder);
+  const std::vector<float> generated = warm.generate(4, 9);
+  const std::vector<float> decoded = drawSamples(base, SampleSource::AutoencoderGaussian, 4, 9);
+  ASSERT_EQ(generated.size(), decoded.size());
+  double largest = 0;
+  for (size_t i = 0; i < generated.size(); ++i)
+    largest = std::max<double>(largest, std::abs(generated[i] - decoded[i]));
+  EXPECT_LT(largest, 1e-3);  // data units: millimetres on a 100 mm shape
+  EXPECT_THROW(gan.initialiseGenerator(*base.autoencoder), std::runtime_error);  // latent 4 against 8
+
+  Checkpoint generatorOnly = exportGenerator(gan, dataset, nullptr, pca, 2, {});
+  generatorOnly.pca.reset();
+  EXPECT_FALSE(canSample(generatorOnly, SampleSource::AutoencoderGaussian));
+  EXPECT_THROW(drawSamples(generatorOnly, SampleSource::Pca, 1, 1), std::runtime_error);
+  EXPECT_THROW(MeshGenerator{base}, std::runtime_error);
+}
+
+}  // namespace
+}  // namespace n3dmm

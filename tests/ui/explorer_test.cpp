@@ -1,0 +1,226 @@
+// The explorer's state and operations on the bundled default model, without a window.
+#include "ui/explorer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+namespace n3dmm {
+namespace {
+
+const std::filesystem::path kModel = std::filesystem::path(N3DMM_SOURCE_DIR) / "resources" / "default-face-model.n3dmm";
+
+double distance(const std::vector<float>& a, const std::vector<float>& b) {
+  double sum = 0;
+  for (size_t i = 0; i < a.size(); ++i) sum += (a[i] - b[i]) * (a[i] - b[i]);
+  return std::sqrt(sum);
+}
+
+class ExplorerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    shared_ = new Explorer();
+    shared_->openModel(kModel);
+  }
+  static void TearDownTestSuite() {
+    delete shared_;
+    shared_ = nullptr;
+  }
+  void SetUp() override {
+    // Every test starts from the freshly loaded state.
+    explorer_.setModel(std::make_shared<MorphableModel>(shared_->model().checkpoint()), "default");
+  }
+  static Explorer* shared_;
+  Explorer explorer_;
+};
+Explorer* ExplorerTest::shared_ = nullptr;
+
+TEST_F(ExplorerTest, OpensAtTheMeanCodeAndDescribesTheModel) {
+  ASSERT_TRUE(explorer_.hasModel());
+  EXPECT_EQ(explorer_.latentSize(), 16);
+  EXPECT_EQ(explorer_.code(), explorer_.gaussian().mean);
+  bool sawVertices = false;
+  for (const auto& [label, value] : explorer_.modelSummary()) {
+    if (label == "vertices") {
+      sawVertices = true;
+      EXPECT_EQ(value, "5078");
+    }
+  }
+  EXPECT_TRUE(sawVertices);
+  EXPECT_GT(explorer_.sampleCount(SampleSplit::Bundled), 0u);
+}
+
+TEST_F(ExplorerTest, SlidersMoveTheCodeInSigmaUnitsInBothBases) {
+  explorer_.setSliderValue(3, 2.0f);
+  EXPECT_NEAR(explorer_.sliderValue(3), 2.0f, 1e-4);
+  const auto& g = explorer_.gaussian();
+  EXPECT_NEAR(explorer_.code()[3], g.mean[3] + 2.0f * g.axisStd[3], 1e-4);
+  EXPECT_NEAR(explorer_.code()[2], g.mean[2], 1e-5);
+  explorer_.resetToMean();
+  explorer_.setSliderBasis(SliderBasis::Principal);
+  explorer_.setSliderValue(0, 1.0f);
+  EXPECT_NEAR(distance(explorer_.code(), g.mean), g.principalStd[0], 1e-3);
+  EXPECT_NEAR(explorer_.sliderValue(0), 1.0f, 1e-4);
+  EXPECT_NEAR(explorer_.sliderValue(1), 0.0f, 1e-4);
+}
+
+TEST_F(ExplorerTest, ResetAndRandomiseLeaveLockedSlidersAlone) {
+  explorer_.setSliderValue(1, 1.5f);
+  explorer_.setSliderValue(2, -2.0f);
+  explorer_.setLocked(2, true);
+  explorer_.resetToMean();
+  EXPECT_NEAR(explorer_.sliderValue(1), 0.0f, 1e-5);
+  EXPECT_NEAR(explorer_.sliderValue(2), -2.0f, 1e-4);
+  explorer_.randomiseSliders();
+  EXPECT_NEAR(explorer_.sliderValue(2), -2.0f, 1e-4);
+  int moved = 0;
+  for (int i = 0; i < explorer_.latentSize(); ++i) {
+    EXPECT_LE(std::abs(explorer_.sliderValue(i)), explorer_.sliderRange() + 1e-4f);
+    moved += std::abs(explorer_.sliderValue(i)) > 1e-3f;
+  }
+  EXPECT_GE(moved, 10);
+}
+
+TEST_F(ExplorerTest, UndoAndRedoStepThroughFinishedEdits) {
+  const std::vector<float> start = explorer_.code();
+  explorer_.setSliderValue(0, 0.5f);
+  explorer_.setSliderValue(0, 1.0f);  // one drag, many frames
+  explorer_.commitEdit();
+  const std::vector<float> afterDrag = explorer_.code();
+  explorer_.resetToMean();
+  explorer_.setSliderValue(5, -1.0f);
+  explorer_.commitEdit();
+  const std::vector<float> last = explorer_.code();
+  explorer_.undo();
+  EXPECT_EQ(explorer_.code(), start);  // reset brought the mean back, which equals start
+  explorer_.undo();
+  EXPECT_EQ(explorer_.code(), afterDrag);
+  explorer_.undo();
+  EXPECT_EQ(explorer_.code(), start);
+  EXPECT_FALSE(explorer_.canUndo());
+  explorer_.redo();
+  explorer_.redo();
+  explorer_.redo();
+  EXPECT_EQ(explorer_.code(), last);
+  EXPECT_FALSE(explorer_.canRedo());
+}
+
+TEST_F(ExplorerTest, CodeTextRoundTripsAndBadTextKeepsTheCode) {
+  explorer_.setSliderValue(4, 1.25f);
+  const std::vector<float> code = explorer_.code();
+  const std::string text = explorer_.codeText();
+  explorer_.resetToMean();
+  explorer_.setCodeText(text);
+  EXPECT_EQ(explorer_.code(), code);
+  EXPECT_THROW(explorer_.setCodeText("1, 2, 3"), std::runtime_error);
+  EXPECT_THROW(explorer_.setCodeText("nonsense"), std::runtime_error);
+  EXPECT_EQ(explorer_.code(), code);
+}
+
+TEST_F(ExplorerTest, SelectingASampleLoadsItsCodeAndReconstructions) {
+  explorer_.selectSample({SampleSplit::Bundled, 2});
+  EXPECT_EQ(explorer_.code(), explorer_.sampleCode({SampleSplit::Bundled, 2}));
+  explorer_.setViewMode(ViewMode::SideBySide);
+  const std::vector<MeshView>& views = explorer_.views();
+  ASSERT_EQ(views.size(), 3u);
+  EXPECT_TRUE(views[0].errors.empty());
+  ASSERT_EQ(views[1].errors.size(), 5078u);
+  ASSERT_EQ(views[2].errors.size(), 5078u);
+  double network = 0, pca = 0;
+  for (size_t v = 0; v < 5078; ++v) network += views[2].errors[v], pca += views[1].errors[v];
+  network /= 5078, pca /= 5078;
+  // Reconstruction errors of a held-out face: well under a millimetre for both, never zero.
+  EXPECT_GT(network, 0.01);
+  EXPECT_LT(network, 3.0);
+  EXPECT_GT(pca, 0.01);
+  EXPECT_LT(pca, 3.0);
+  // One colour range for every view, reaching the largest error shown.
+  float largest = 0;
+  for (const MeshView& view : views) {
+    for (float e : view.errors) largest = std::max(largest, e);
+  }
+  EXPECT_FLOAT_EQ(explorer_.heatmapRange().second, largest);
+  EXPECT_THROW(explorer_.selectSample({SampleSplit::Test, 0}), std::runtime_error);  // no dataset open
+}
+
+TEST_F(ExplorerTest, ChangingTheCodeChangesTheDecodedMesh) {
+  const std::vector<float> before = explorer_.views().front().positions;
+  const uint64_t version = explorer_.viewsVersion();
+  explorer_.views();
+  EXPECT_EQ(explorer_.viewsVersion(), version);  // nothing changed, nothing decoded
+  explorer_.setSliderValue(0, 3.0f);
+  const std::vector<float> after = explorer_.views().front().positions;
+  EXPECT_GT(explorer_.viewsVersion(), version);
+  EXPECT_GT(distance(before, after), 1.0);
+}
+
+TEST_F(ExplorerTest, InterpolationAnalogyAndSampling) {
+  const SampleRef a{SampleSplit::Bundled, 0}, b{SampleSplit::Bundled, 1}, c{SampleSplit::Bundled, 2};
+  const std::vector<float> za = explorer_.sampleCode(a), zb = explorer_.sampleCode(b), zc = explorer_.sampleCode(c);
+  explorer_.interpolation().from = a;
+  explorer_.interpolation().to = b;
+  explorer_.setInterpolationAlpha(0.25f, true);
+  for (size_t i = 0; i < za.size(); ++i) EXPECT_NEAR(explorer_.code()[i], za[i] + 0.25f * (zb[i] - za[i]), 1e-5);
+  explorer_.setInterpolationAlpha(-1.5f, true);  // extrapolation
+  for (size_t i = 0; i < za.size(); ++i) EXPECT_NEAR(explorer_.code()[i], za[i] - 1.5f * (zb[i] - za[i]), 1e-4);
+  explorer_.analogy().a = a;
+  explorer_.analogy().b = b;
+  EXPECT_EQ(explorer_.analogyMissing(), "choose mesh C");
+  explorer_.analogy().c = c;
+  explorer_.applyAnalogy();
+  for (size_t i = 0; i < za.size(); ++i) EXPECT_NEAR(explorer_.code()[i], zc[i] + zb[i] - za[i], 1e-4);
+  explorer_.sampleFromPrior(1.0f);
+  const std::vector<float> sampled = explorer_.code();
+  explorer_.sampleFromPrior(1.0f);
+  EXPECT_NE(sampled, explorer_.code());
+  explorer_.interpolation().playing = true;
+  explorer_.setInterpolationAlpha(0.0f, false);
+  explorer_.advanceInterpolation(0.5);
+  EXPECT_GT(explorer_.interpolation().alpha, 0.0f);
+}
+
+TEST_F(ExplorerTest, AFailedLoadKeepsTheCurrentModelAndCode) {
+  explorer_.setSliderValue(0, 1.0f);
+  const std::vector<float> code = explorer_.code();
+  const std::filesystem::path bad = std::filesystem::temp_directory_path() / "n3dmm-explorer-test-bad.n3dmm";
+  { std::ofstream(bad) << "not a model"; }
+  EXPECT_THROW(explorer_.openModel(bad), std::runtime_error);
+  EXPECT_THROW(explorer_.openModel("/nonexistent/model.n3dmm"), std::runtime_error);
+  std::filesystem::remove(bad);
+  ASSERT_TRUE(explorer_.hasModel());
+  EXPECT_EQ(explorer_.code(), code);
+}
+
+TEST_F(ExplorerTest, HeatmapOfTheTestMeanUsesTheChosenColourMap) {
+  explorer_.setViewMode(ViewMode::Heatmap);
+  explorer_.heatmap().source = HeatmapSource::TestMean;
+  explorer_.heatmap().colourMap = ColourMap::Magma;
+  explorer_.heatmap().automaticRange = false;
+  explorer_.heatmap().low = 0.0f;
+  explorer_.heatmap().high = 1.0f;
+  explorer_.heatmapChanged();
+  const std::vector<MeshView>& views = explorer_.views();
+  ASSERT_EQ(views.size(), 1u);
+  ASSERT_EQ(views[0].colours.size(), 5078u * 3);
+  for (size_t v = 0; v < 5078; v += 97) {
+    const auto expected = colourAt(ColourMap::Magma, std::min(1.0f, views[0].errors[v]));
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(views[0].colours[3 * v + c], expected[c], 1e-5);
+  }
+  EXPECT_EQ(explorer_.meanTestError(Reconstructor::Network), views[0].errors);
+}
+
+TEST(SampleRefTest, ParsesAndFormats) {
+  EXPECT_EQ(formatSampleRef(parseSampleRef("test:12")), "test:12");
+  EXPECT_EQ(parseSampleRef("train:3").split, SampleSplit::Train);
+  EXPECT_EQ(parseSampleRef("sample:4").split, SampleSplit::Bundled);
+  for (const char* bad : {"test", "test:", "test:-1", "valid:2", "test:1x", ""}) {
+    EXPECT_THROW(parseSampleRef(bad), std::runtime_error) << bad;
+  }
+  EXPECT_EQ(parseViewMode("side-by-side"), ViewMode::SideBySide);
+  EXPECT_THROW(parseViewMode("wire"), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace n3dmm

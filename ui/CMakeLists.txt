@@ -1,0 +1,11 @@
+# n3dmm::ui: the explorer's state, the operations on it, and its Dear ImGui panels. No gl* calls: the
+# renderer uploads what the panels change. Debian's libimgui-dev ships imgui and its backends as one
+# static library; only the panels' ImGui calls are used here.
+
+find_package(glm REQUIRED)
+file(GLOB N3DMM_UI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(n3dmm_ui STATIC ${N3DMM_UI_SOURCES})
+add_library(n3dmm::ui ALIAS n3dmm_ui)
+target_include_directories(n3dmm_ui PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(n3dmm_ui SYSTEM PUBLIC /usr/include/imgui)
+target_link_libraries(n3dmm_ui PUBLIC n3dmm::model PkgConfig::IMGUI glm::glm PRIVATE n3dmm_warnings)

@@ -1,0 +1,247 @@
+#include "ui/explorer_ui.h"
+
+#include <imgui.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace n3dmm {
+namespace {
+
+constexpr const char* kErrorPopup = "Error##explorer";
+
+// Up to about five round tick values covering [low, high].
+std::vector<float> niceTicks(float low, float high) {
+  std::vector<float> ticks;
+  const float span = high - low;
+  if (!(span > 0)) return {low};
+  const float rough = span / 4.0f;
+  const float magnitude = std::pow(10.0f, std::floor(std::log10(rough)));
+  float step = magnitude;
+  for (float factor : {1.0f, 2.0f, 2.5f, 5.0f, 10.0f}) {
+    if (factor * magnitude >= rough) {
+      step = factor * magnitude;
+      break;
+    }
+  }
+  for (float tick = std::ceil(low / step) * step; tick <= high + 1e-6f * span; tick += step) ticks.push_back(tick);
+  return ticks;
+}
+
+ImU32 packed(const std::array<float, 3>& rgb) {
+  return ImGui::ColorConvertFloat4ToU32(ImVec4(rgb[0], rgb[1], rgb[2], 1.0f));
+}
+
+}  // namespace
+
+ExplorerUi::ExplorerUi(Explorer& explorer, ExplorerSettings& settings) : explorer_(explorer), settings_(settings) {
+  try {
+    explorer_.heatmap().colourMap = parseColourMap(settings_.colourMap);
+  } catch (const std::exception&) {
+    settings_.colourMap = colourMapName(explorer_.heatmap().colourMap);
+  }
+}
+
+PanelContext ExplorerUi::context() {
+  return PanelContext{explorer_, settings_, items_, browser_, display_, requests_, error_};
+}
+
+bool ExplorerUi::openModel(const std::filesystem::path& path) {
+  PanelContext panel = context();
+  return openModelFrom(panel, path);
+}
+
+std::string ExplorerUi::units() const {
+  if (!explorer_.hasModel()) return "units";
+  for (const auto& [key, value] : explorer_.model().checkpoint().metadata) {
+    if (key == "units" && !value.empty()) return value;
+  }
+  return "units";
+}
+
+ScreenRect ExplorerUi::sceneArea() const {
+  const ImGuiIO& io = ImGui::GetIO();
+  const float left = std::min(settings_.panelWidth, io.DisplaySize.x * 0.6f);
+  return ScreenRect{left, menuHeight_, std::max(1.0f, io.DisplaySize.x - left),
+                    std::max(1.0f, io.DisplaySize.y - menuHeight_)};
+}
+
+void ExplorerUi::build(float deltaSeconds) {
+  items_.beginFrame();
+  requests_ = UiRequests{};
+  handleShortcuts();
+  drawMenuBar();
+  drawSidePanel();
+  handleBrowserResult();
+  drawErrorModal();
+  explorer_.advanceInterpolation(deltaSeconds);
+}
+
+void ExplorerUi::handleShortcuts() {
+  const ImGuiIO& io = ImGui::GetIO();
+  if (io.WantTextInput) return;
+  const bool z = ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Z), false);
+  const bool y = ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Y), false);
+  if (io.KeyCtrl && z && !io.KeyShift) explorer_.undo();
+  if (io.KeyCtrl && ((z && io.KeyShift) || y)) explorer_.redo();
+  if (io.WantCaptureKeyboard || io.KeyCtrl) return;
+  if (ImGui::IsKeyPressed('F', false)) requests_.frameCamera = true;
+  if (ImGui::IsKeyPressed('R', false)) requests_.resetCamera = true;
+}
+
+void ExplorerUi::drawMenuBar() {
+  if (!ImGui::BeginMainMenuBar()) return;
+  menuHeight_ = ImGui::GetWindowSize().y;
+  if (ImGui::BeginMenu("File")) {
+    if (ImGui::MenuItem("Open model...")) {
+      browser_.open(FileBrowser::Mode::OpenFile, "Open a model file (.n3dmm)", settings_.lastDirectory, {"n3dmm"});
+    }
+    if (ImGui::BeginMenu("Open recent", !settings_.recentModels.empty())) {
+      const std::vector<std::string> recent = settings_.recentModels;
+      for (const std::string& path : recent) {
+        if (ImGui::MenuItem(path.c_str())) openModel(path);
+      }
+      ImGui::EndMenu();
+    }
+    if (ImGui::MenuItem("Open dataset...", nullptr, false, explorer_.hasModel())) {
+      browser_.open(FileBrowser::Mode::ChooseFolder, "Choose a dataset folder", settings_.lastDirectory, {});
+    }
+    if (ImGui::MenuItem("Screenshot...")) {
+      browser_.open(FileBrowser::Mode::SaveFile, "Save a screenshot (.png)", settings_.lastDirectory, {"png"},
+                    "n3dmm-screenshot.png");
+    }
+    ImGui::Separator();
+    if (ImGui::MenuItem("Quit", "Ctrl+Q")) requests_.quit = true;
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("Edit")) {
+    if (ImGui::MenuItem("Undo", "Ctrl+Z", false, explorer_.canUndo())) explorer_.undo();
+    if (ImGui::MenuItem("Redo", "Ctrl+Shift+Z", false, explorer_.canRedo())) explorer_.redo();
+    if (ImGui::MenuItem("Copy latent code", nullptr, false, explorer_.hasModel())) {
+      ImGui::SetClipboardText(explorer_.codeText().c_str());
+    }
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("View")) {
+    for (ViewMode mode : {ViewMode::Shaded, ViewMode::Heatmap, ViewMode::SideBySide}) {
+      if (ImGui::MenuItem(viewModeName(mode), nullptr, explorer_.viewMode() == mode)) explorer_.setViewMode(mode);
+    }
+    ImGui::Separator();
+    if (ImGui::MenuItem("Frame the mesh", "F")) requests_.frameCamera = true;
+    if (ImGui::MenuItem("Reset the camera", "R")) requests_.resetCamera = true;
+    ImGui::EndMenu();
+  }
+  if (explorer_.hasModel()) {
+    ImGui::TextDisabled("   %s   decode %.2f ms", explorer_.modelName().c_str(), explorer_.lastDecodeMilliseconds());
+  }
+  ImGui::EndMainMenuBar();
+}
+
+void ExplorerUi::drawSidePanel() {
+  const ImGuiIO& io = ImGui::GetIO();
+  ImGui::SetNextWindowPos(ImVec2(0, menuHeight_));
+  ImGui::SetNextWindowSize(ImVec2(std::min(settings_.panelWidth, io.DisplaySize.x * 0.6f),
+                                  std::max(1.0f, io.DisplaySize.y - menuHeight_)));
+  ImGui::SetNextWindowSizeConstraints(ImVec2(220, 0), ImVec2(io.DisplaySize.x * 0.6f, 1e9f));
+  const ImGuiWindowFlags flags = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse |
+                                 ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoBringToFrontOnFocus;
+  if (ImGui::Begin("Explorer", nullptr, flags)) {
+    // Remember a width the user dragged, for the next frame's layout and the next run.
+    settings_.panelWidth = ImGui::GetWindowWidth();
+    PanelContext panel = context();
+    if (ImGui::CollapsingHeader("Model", ImGuiTreeNodeFlags_DefaultOpen)) drawModelPanel(panel);
+    if (ImGui::CollapsingHeader("View and heatmap", ImGuiTreeNodeFlags_DefaultOpen)) drawViewPanel(panel);
+    if (ImGui::CollapsingHeader("Latent", ImGuiTreeNodeFlags_DefaultOpen)) drawLatentPanel(panel);
+    if (ImGui::CollapsingHeader("Attributes")) drawSemanticPanel(panel);
+    if (ImGui::CollapsingHeader("Dataset", ImGuiTreeNodeFlags_DefaultOpen)) drawDatasetPanel(panel);
+    if (ImGui::CollapsingHeader("Operations", ImGuiTreeNodeFlags_DefaultOpen)) drawOperationsPanel(panel);
+  }
+  ImGui::End();
+}
+
+void ExplorerUi::handleBrowserResult() {
+  const std::optional<std::filesystem::path> chosen = browser_.draw(items_);
+  if (!chosen) return;
+  settings_.lastDirectory = browser_.directory().string();
+  const std::string& purpose = browser_.purpose();
+  if (purpose.rfind("Open a model", 0) == 0) {
+    openModel(*chosen);
+  } else if (purpose.rfind("Choose a dataset", 0) == 0) {
+    try {
+      DatasetSource source;
+      source.directory = *chosen;
+      explorer_.openDataset(source);
+    } catch (const std::exception& error) {
+      error_ = "Could not open the dataset " + chosen->string() + ":\n" + error.what();
+    }
+  } else if (purpose.rfind("Save a screenshot", 0) == 0) {
+    requests_.screenshot = *chosen;
+  }
+}
+
+void ExplorerUi::drawErrorModal() {
+  if (!error_.empty() && !ImGui::IsPopupOpen(kErrorPopup)) ImGui::OpenPopup(kErrorPopup);
+  if (!ImGui::BeginPopupModal(kErrorPopup, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+  ImGui::PushTextWrapPos(520);
+  ImGui::TextUnformatted(error_.c_str());
+  ImGui::PopTextWrapPos();
+  if (ImGui::Button("OK")) {
+    error_.clear();
+    ImGui::CloseCurrentPopup();
+  }
+  items_.note("error/ok");
+  ImGui::EndPopup();
+}
+
+void ExplorerUi::drawOverlays(const std::vector<ScreenRect>& viewRects) {
+  ImDrawList* draw = ImGui::GetBackgroundDrawList();
+  const std::vector<MeshView>& views = explorer_.views();
+  const ImU32 text = IM_COL32(25, 28, 36, 255);
+  for (size_t i = 0; i < views.size() && i < viewRects.size(); ++i) {
+    if (views.size() > 1 || !views[i].errors.empty()) {
+      draw->AddText(ImVec2(viewRects[i].x + 10, viewRects[i].y + 8), text, views[i].title.c_str());
+    }
+  }
+  const bool anyErrors = std::any_of(views.begin(), views.end(), [](const MeshView& v) { return !v.errors.empty(); });
+  if (anyErrors && !viewRects.empty()) {
+    // A vertical colour bar at the right edge of the scene, ticks and units on its left.
+    const ScreenRect scene = sceneArea();
+    const float height = std::min(260.0f, scene.height * 0.5f), width = 18.0f;
+    const float x1 = scene.x + scene.width - 24.0f, x0 = x1 - width;
+    const float y0 = scene.y + 0.5f * (scene.height - height), y1 = y0 + height;
+    const ColourMap map = explorer_.heatmap().colourMap;
+    constexpr int kSegments = 48;
+    for (int s = 0; s < kSegments; ++s) {
+      const float t0 = static_cast<float>(s) / kSegments, t1 = static_cast<float>(s + 1) / kSegments;
+      const ImU32 top = packed(colourAt(map, 1.0f - t0)), bottom = packed(colourAt(map, 1.0f - t1));
+      draw->AddRectFilledMultiColor(ImVec2(x0, y0 + t0 * height), ImVec2(x1, y0 + t1 * height), top, top, bottom,
+                                    bottom);
+    }
+    draw->AddRect(ImVec2(x0, y0), ImVec2(x1, y1), text);
+    const auto [low, high] = explorer_.heatmapRange();
+    for (float tick : niceTicks(low, high)) {
+      const float y = y1 - (tick - low) / (high - low) * height;
+      draw->AddLine(ImVec2(x0 - 5, y), ImVec2(x0, y), text);
+      char label[32];
+      std::snprintf(label, sizeof label, "%.3g", tick);
+      const ImVec2 size = ImGui::CalcTextSize(label);
+      draw->AddText(ImVec2(x0 - 8 - size.x, y - 0.5f * size.y), text, label);
+    }
+    const std::string unitText = units();
+    const ImVec2 unitSize = ImGui::CalcTextSize(unitText.c_str());
+    draw->AddText(ImVec2(x1 - unitSize.x, y0 - unitSize.y - 6), text, unitText.c_str());
+  }
+  const auto& hover = explorer_.hover();
+  if (hover && hover->vertex >= 0 && !ImGui::GetIO().WantCaptureMouse) {
+    char label[96];
+    if (hover->error >= 0) {
+      std::snprintf(label, sizeof label, "vertex %d\nerror %.3f %s", hover->vertex, hover->error, units().c_str());
+    } else {
+      std::snprintf(label, sizeof label, "vertex %d", hover->vertex);
+    }
+    ImGui::SetTooltip("%s", label);
+  }
+}
+
+}  // namespace n3dmm

@@ -1,0 +1,63 @@
+#pragma once
+// The explorer's whole ImGui interface for one frame: menu bar, side panel with its sections, the file
+// browser, the error modal, keyboard shortcuts, and the overlays drawn over the 3D views (titles, colour
+// bar, hovered vertex). Runs between ImGui::NewFrame() and ImGui::Render(); never calls gl*.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "ui/explorer.h"
+#include "ui/explorer_settings.h"
+#include "ui/file_browser.h"
+#include "ui/item_locator.h"
+#include "ui/panels.h"
+
+namespace n3dmm {
+
+// A rectangle in ImGui's coordinates (logical pixels, origin top-left).
+struct ScreenRect {
+  float x = 0, y = 0, width = 0, height = 0;
+  bool contains(float px, float py) const { return px >= x && py >= y && px < x + width && py < y + height; }
+};
+
+class ExplorerUi {
+ public:
+  ExplorerUi(Explorer& explorer, ExplorerSettings& settings);
+
+  // Builds this frame's interface; deltaSeconds advances playback.
+  void build(float deltaSeconds);
+  // Titles, colour bar and hover label over the views (rects as the app laid them out, one per view).
+  void drawOverlays(const std::vector<ScreenRect>& viewRects);
+  // The part of the window left for the 3D views after the menu bar and the side panel.
+  ScreenRect sceneArea() const;
+
+  // A model file dropped on the window or named on the command line: opened like File > Open.
+  bool openModel(const std::filesystem::path& path);
+  void showError(const std::string& message) { error_ = message; }
+  const std::string& pendingError() const { return error_; }
+
+  UiRequests& requests() { return requests_; }
+  DisplayStyle& display() { return display_; }
+  const ItemLocator& items() const { return items_; }
+  // The units of the heatmap's numbers (from the model file's metadata).
+  std::string units() const;
+
+ private:
+  PanelContext context();
+  void drawMenuBar();
+  void drawSidePanel();
+  void handleShortcuts();
+  void handleBrowserResult();
+  void drawErrorModal();
+
+  Explorer& explorer_;
+  ExplorerSettings& settings_;
+  ItemLocator items_;
+  FileBrowser browser_;
+  DisplayStyle display_;
+  UiRequests requests_;
+  std::string error_;
+  float menuHeight_ = 0;
+};
+
+}  // namespace n3dmm

@@ -1,0 +1,50 @@
+#pragma once
+// The side panel's sections. Each draws its widgets for this frame, edits the Explorer directly, and
+// leaves what needs the window or the file system (open, save, screenshot) as a request for the app.
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "ui/explorer.h"
+#include "ui/explorer_settings.h"
+#include "ui/file_browser.h"
+#include "ui/item_locator.h"
+
+namespace n3dmm {
+
+// How meshes are drawn; the app maps it onto the renderer's style.
+struct DisplayStyle {
+  bool flatShading = false;
+  bool wireframe = false;
+};
+
+// Things a panel asks for that happen outside ImGui; the app handles them after the frame's UI.
+struct UiRequests {
+  std::optional<std::filesystem::path> screenshot;
+  bool frameCamera = false;
+  bool resetCamera = false;
+  bool quit = false;
+};
+
+struct PanelContext {
+  Explorer& explorer;
+  ExplorerSettings& settings;
+  ItemLocator& items;
+  FileBrowser& browser;
+  DisplayStyle& display;
+  UiRequests& requests;
+  std::string& error;  // a non-empty message opens the error modal
+};
+
+void drawModelPanel(PanelContext& context);
+void drawLatentPanel(PanelContext& context);
+void drawSemanticPanel(PanelContext& context);
+void drawDatasetPanel(PanelContext& context);
+void drawViewPanel(PanelContext& context);
+void drawOperationsPanel(PanelContext& context);
+
+// Opens a model file into the explorer; on failure the message goes to context.error and the previous
+// model stays. Adds successes to the recent files.
+bool openModelFrom(PanelContext& context, const std::filesystem::path& path);
+
+}  // namespace n3dmm

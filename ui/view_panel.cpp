@@ -1,0 +1,74 @@
+// View section: what the viewport shows (shaded, heatmap, side by side), the heatmap's colour map, range
+// and source, and the drawing style.
+#include <imgui.h>
+
+#include <string>
+
+#include "ui/panels.h"
+
+namespace n3dmm {
+
+void drawViewPanel(PanelContext& context) {
+  Explorer& explorer = context.explorer;
+  int mode = static_cast<int>(explorer.viewMode());
+  const char* modes[] = {"shaded", "heatmap", "side by side"};
+  for (int i = 0; i < 3; ++i) {
+    if (i) ImGui::SameLine();
+    if (ImGui::RadioButton(modes[i], &mode, i)) explorer.setViewMode(static_cast<ViewMode>(i));
+    context.items.note(std::string("view/mode/") + viewModeName(static_cast<ViewMode>(i)));
+  }
+  ImGui::Checkbox("flat shading", &context.display.flatShading);
+  ImGui::SameLine();
+  ImGui::Checkbox("wireframe", &context.display.wireframe);
+  ImGui::SameLine();
+  if (ImGui::Button("Frame (F)")) context.requests.frameCamera = true;
+  ImGui::SameLine();
+  if (ImGui::Button("Reset camera (R)")) context.requests.resetCamera = true;
+
+  HeatmapSettings& heatmap = explorer.heatmap();
+  bool changed = false;
+  if (ImGui::BeginCombo("colour map", colourMapName(heatmap.colourMap))) {
+    for (ColourMap map : allColourMaps()) {
+      if (ImGui::Selectable(colourMapName(map), map == heatmap.colourMap)) {
+        heatmap.colourMap = map;
+        context.settings.colourMap = colourMapName(map);
+        changed = true;
+      }
+    }
+    ImGui::EndCombo();
+  }
+  context.items.note("view/colour-map");
+  changed |= ImGui::Checkbox("automatic range", &heatmap.automaticRange);
+  if (!heatmap.automaticRange) {
+    ImGui::SetNextItemWidth(200);
+    changed |= ImGui::DragFloatRange2("range (data units)", &heatmap.low, &heatmap.high, 0.01f, 0.0f, 1000.0f,
+                                      "%.2f", "%.2f");
+  } else {
+    const auto [low, high] = explorer.heatmapRange();
+    ImGui::SameLine();
+    ImGui::TextDisabled("%.2f .. %.2f", low, high);
+  }
+  int source = static_cast<int>(heatmap.source);
+  changed |= ImGui::RadioButton("selected mesh's error", &source, 0);
+  ImGui::SameLine();
+  changed |= ImGui::RadioButton("mean over the test meshes", &source, 1);
+  heatmap.source = static_cast<HeatmapSource>(source);
+  if (explorer.viewMode() == ViewMode::Heatmap) {
+    int reconstructor = static_cast<int>(heatmap.reconstructor);
+    changed |= ImGui::RadioButton("network", &reconstructor, 0);
+    ImGui::SameLine();
+    changed |= ImGui::RadioButton("PCA", &reconstructor, 1);
+    heatmap.reconstructor = static_cast<Reconstructor>(reconstructor);
+  }
+  if (changed) explorer.heatmapChanged();
+  if (heatmap.source == HeatmapSource::TestMean) ImGui::TextDisabled("over %s", explorer.testSetName().c_str());
+  if (const auto& hover = explorer.hover(); hover && hover->vertex >= 0) {
+    if (hover->error >= 0) {
+      ImGui::Text("vertex %d: error %.3f", hover->vertex, hover->error);
+    } else {
+      ImGui::Text("vertex %d", hover->vertex);
+    }
+  }
+}
+
+}  // namespace n3dmm
