@@ -34,5 +34,7 @@ int runBench(const std::vector<std::string>& words);
 int runTrainGan(const std::vector<std::string>& words);
 int runSample(const std::vector<std::string>& words);
 int runSampleMetrics(const std::vector<std::string>& words);
+int runExport(const std::vector<std::string>& words);
+int runExportWalk(const std::vector<std::string>& words);
 
 }  // namespace n3dmm::cli

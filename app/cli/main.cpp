@@ -23,6 +23,8 @@ const std::vector<Command>& commands() {
       {"train-gan", "train the spiral mesh WGAN-GP; write its generator to a model file", runTrainGan},
       {"sample", "write meshes sampled from a model's GAN, autoencoder Gaussian or PCA", runSample},
       {"sample-metrics", "MMD, coverage and 1-NN accuracy of a model's samples on a test split", runSampleMetrics},
+      {"export", "write a decoded mesh (optionally its error heatmap) as OBJ, PLY or glTF", runExport},
+      {"export-walk", "bake a latent interpolation or slider sweep into an animated glTF", runExportWalk},
   };
   return list;
 }
