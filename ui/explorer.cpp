@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 
@@ -128,6 +130,11 @@ void Explorer::resetForModel() {
   viewsDirty_ = true;
 }
 
+std::string Explorer::units() const {
+  const std::string value = model_ ? metadataValue(model_->checkpoint(), "units") : std::string();
+  return value.empty() ? "units" : value;
+}
+
 std::vector<std::pair<std::string, std::string>> Explorer::modelSummary() const {
   std::vector<std::pair<std::string, std::string>> lines;
   if (!model_) return lines;
@@ -138,20 +145,27 @@ std::vector<std::pair<std::string, std::string>> Explorer::modelSummary() const 
     for (size_t i = 0; i < values.size(); ++i) text += (i ? "," : "") + std::to_string(values[i]);
     return text;
   };
+  auto millimetres = [&](const std::string& value) {
+    if (value.empty()) return std::string("-");
+    char text[64];
+    std::snprintf(text, sizeof text, "%.3f %s", std::atof(value.c_str()), units().c_str());
+    return std::string(text);
+  };
   lines.emplace_back("file", modelName_);
-  lines.emplace_back("architecture", architecture.preset + " [" + join(architecture.encoderFilters) + "] / [" +
-                                         join(architecture.decoderFilters) + "]");
+  lines.emplace_back("network", architecture.preset + ", latent " + std::to_string(architecture.latentSize) + ", " +
+                                    std::to_string(parameterCount(*model_->network())) + " parameters");
+  lines.emplace_back("filters", "[" + join(architecture.encoderFilters) + "] / [" + join(architecture.decoderFilters) + "]");
   lines.emplace_back("vertices", std::to_string(model_->vertexCount()));
-  lines.emplace_back("latent size", std::to_string(architecture.latentSize));
-  lines.emplace_back("parameters", std::to_string(parameterCount(*model_->network())));
-  lines.emplace_back("levels", std::to_string(checkpoint.hierarchy.levels.size()) + " (factors " +
-                                   join(architecture.factors) + ")");
-  for (const char* key : {"dataset", "epochs", "best_epoch", "test_error_network", "test_error_pca"}) {
-    const std::string value = metadataValue(checkpoint, key);
-    if (!value.empty()) lines.emplace_back(key, value);
-  }
-  lines.emplace_back("bundled test meshes", std::to_string(checkpoint.sampleMeshes.count));
-  lines.emplace_back("GAN generator", checkpoint.generator ? "yes" : "no");
+  lines.emplace_back("levels", std::to_string(checkpoint.hierarchy.levels.size()) + " (x" + join(architecture.factors) +
+                                   " fewer vertices)");
+  const std::string epochs = metadataValue(checkpoint, "epochs"), best = metadataValue(checkpoint, "best_epoch");
+  if (!epochs.empty()) lines.emplace_back("trained", epochs + " epochs (best " + (best.empty() ? "-" : best) + ")");
+  const std::string dataset = metadataValue(checkpoint, "dataset");
+  if (!dataset.empty()) lines.emplace_back("data", dataset);
+  lines.emplace_back("test error", "network " + millimetres(metadataValue(checkpoint, "test_error_network")) +
+                                       ", PCA " + millimetres(metadataValue(checkpoint, "test_error_pca")));
+  lines.emplace_back("bundled", std::to_string(checkpoint.sampleMeshes.count) + " test meshes");
+  lines.emplace_back("GAN", checkpoint.generator ? "generator included" : "none");
   return lines;
 }
 

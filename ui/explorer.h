@@ -91,6 +91,8 @@ class Explorer {
   int latentSize() const { return hasModel() ? model_->latentSize() : 0; }
   // Architecture, sizes, training data and errors, as label/value lines.
   std::vector<std::pair<std::string, std::string>> modelSummary() const;
+  // The unit of the data's coordinates (the file's "units" metadata, e.g. "mm"), else "units".
+  std::string units() const;
 
   // Opens a dataset of the model's topology (same vertex count and faces); throws and keeps the current one.
   void openDataset(const DatasetSource& source);

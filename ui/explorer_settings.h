@@ -11,7 +11,7 @@ namespace n3dmm {
 struct ExplorerSettings {
   int windowWidth = 1280;
   int windowHeight = 800;
-  float panelWidth = 390.0f;
+  float panelWidth = 440.0f;
   std::string colourMap = "viridis";
   std::vector<std::string> recentModels;  // newest first
   std::string lastDirectory;

@@ -29,6 +29,9 @@ std::vector<float> niceTicks(float low, float high) {
   return ticks;
 }
 
+// Room for the colour bar, its tick labels and units, at the scene's right edge.
+float colourBarStrip() { return ImGui::CalcTextSize("0.000 mm").x + 60.0f; }
+
 ImU32 packed(const std::array<float, 3>& rgb) {
   return ImGui::ColorConvertFloat4ToU32(ImVec4(rgb[0], rgb[1], rgb[2], 1.0f));
 }
@@ -52,19 +55,19 @@ bool ExplorerUi::openModel(const std::filesystem::path& path) {
   return openModelFrom(panel, path);
 }
 
-std::string ExplorerUi::units() const {
-  if (!explorer_.hasModel()) return "units";
-  for (const auto& [key, value] : explorer_.model().checkpoint().metadata) {
-    if (key == "units" && !value.empty()) return value;
-  }
-  return "units";
-}
-
 ScreenRect ExplorerUi::sceneArea() const {
   const ImGuiIO& io = ImGui::GetIO();
   const float left = std::min(settings_.panelWidth, io.DisplaySize.x * 0.6f);
   return ScreenRect{left, menuHeight_, std::max(1.0f, io.DisplaySize.x - left),
                     std::max(1.0f, io.DisplaySize.y - menuHeight_)};
+}
+
+ScreenRect ExplorerUi::viewArea() const {
+  ScreenRect area = sceneArea();
+  const std::vector<MeshView>& views = explorer_.views();
+  const bool anyErrors = std::any_of(views.begin(), views.end(), [](const MeshView& v) { return !v.errors.empty(); });
+  if (anyErrors) area.width = std::max(1.0f, area.width - colourBarStrip());
+  return area;
 }
 
 void ExplorerUi::build(float deltaSeconds) {
@@ -228,7 +231,7 @@ void ExplorerUi::drawOverlays(const std::vector<ScreenRect>& viewRects) {
       const ImVec2 size = ImGui::CalcTextSize(label);
       draw->AddText(ImVec2(x0 - 8 - size.x, y - 0.5f * size.y), text, label);
     }
-    const std::string unitText = units();
+    const std::string unitText = explorer_.units();
     const ImVec2 unitSize = ImGui::CalcTextSize(unitText.c_str());
     draw->AddText(ImVec2(x1 - unitSize.x, y0 - unitSize.y - 6), text, unitText.c_str());
   }
@@ -236,7 +239,7 @@ void ExplorerUi::drawOverlays(const std::vector<ScreenRect>& viewRects) {
   if (hover && hover->vertex >= 0 && !ImGui::GetIO().WantCaptureMouse) {
     char label[96];
     if (hover->error >= 0) {
-      std::snprintf(label, sizeof label, "vertex %d\nerror %.3f %s", hover->vertex, hover->error, units().c_str());
+      std::snprintf(label, sizeof label, "vertex %d\nerror %.3f %s", hover->vertex, hover->error, explorer_.units().c_str());
     } else {
       std::snprintf(label, sizeof label, "vertex %d", hover->vertex);
     }

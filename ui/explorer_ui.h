@@ -30,6 +30,9 @@ class ExplorerUi {
   void drawOverlays(const std::vector<ScreenRect>& viewRects);
   // The part of the window left for the 3D views after the menu bar and the side panel.
   ScreenRect sceneArea() const;
+  // The part of the scene the views get: all of it, less a strip on the right for the colour bar when a
+  // view shows errors (so the bar and its labels never cover a mesh).
+  ScreenRect viewArea() const;
 
   // A model file dropped on the window or named on the command line: opened like File > Open.
   bool openModel(const std::filesystem::path& path);
@@ -39,8 +42,6 @@ class ExplorerUi {
   UiRequests& requests() { return requests_; }
   DisplayStyle& display() { return display_; }
   const ItemLocator& items() const { return items_; }
-  // The units of the heatmap's numbers (from the model file's metadata).
-  std::string units() const;
 
  private:
   PanelContext context();

@@ -41,13 +41,17 @@ void drawModelPanel(PanelContext& context) {
     ImGui::TextWrapped("No model loaded.");
     return;
   }
-  if (ImGui::BeginTable("summary", 2, ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_RowBg)) {
+  // A fixed label column: stretched columns would resize as wrapped values settle, frame after frame.
+  if (ImGui::BeginTable("summary", 2, ImGuiTableFlags_RowBg)) {
+    ImGui::TableSetupColumn("label", ImGuiTableColumnFlags_WidthFixed, ImGui::CalcTextSize("test error").x);
+    ImGui::TableSetupColumn("value", ImGuiTableColumnFlags_WidthStretch);
     for (const auto& [label, value] : explorer.modelSummary()) {
       ImGui::TableNextRow();
       ImGui::TableNextColumn();
       ImGui::TextDisabled("%s", label.c_str());
       ImGui::TableNextColumn();
       ImGui::TextWrapped("%s", value.c_str());
+      if (ImGui::IsItemHovered() && value.size() > 40) ImGui::SetTooltip("%s", value.c_str());
     }
     ImGui::EndTable();
   }

@@ -4,6 +4,7 @@
 
 #include "app/cli/arguments.h"
 #include "app/cli/commands.h"
+#include "model/core/atomic_file.h"
 #include "model/data/dataset.h"
 #include "model/data/synthetic_faces.h"
 
@@ -23,7 +24,7 @@ int runSynth(const std::vector<std::string>& words) {
   if (printHelpIfAsked(words, "synth",
                              "Generates the default procedural face dataset: template.obj, train.npy, test.npy and\n"
                              "each mesh's generating parameters (train_attributes.npy, test_attributes.npy,\n"
-                             "attributes.txt).",
+                             "attributes.txt) and units.txt (mm).",
                              kSynthOptions)) return 0;
   const Arguments arguments("synth", kSynthOptions, words);
   const std::filesystem::path out = arguments.requiredText("out");
@@ -39,6 +40,8 @@ int runSynth(const std::vector<std::string>& words) {
   std::filesystem::create_directories(out, error);
   if (error) throw std::runtime_error(out.string() + ": cannot create folder: " + error.message());
   writeNeural3dmmDataset(out, dataset.templateMesh, dataset.attributeNames, dataset.train, dataset.test);
+  // The faces are modelled in millimetres; train records this so errors are shown in mm.
+  writeFileAtomically(out / "units.txt", [](std::ostream& stream) { stream << "mm\n"; });
   const auto written = std::chrono::steady_clock::now();
   const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
   std::printf("wrote %zu train and %zu test meshes of %zu vertices to %s (generate %.0f ms, write %.0f ms)\n",

@@ -1,4 +1,6 @@
+#include <cctype>
 #include <csignal>
+#include <fstream>
 #include <thread>
 #include <cstdio>
 #include <iostream>
@@ -30,10 +32,23 @@ const std::vector<OptionSpec> kTrainOptions = joinedOptions(datasetOptionSpecs()
     {"save-every", "K", "also save the model every K epochs (0: only at the end)", "10"},
     {"samples", "N", "test meshes stored in the model file for the explorer", "32"},
     {"resume", "", "continue the run saved in --out (optimiser and schedule included)", ""},
+    {"units", "NAME", "unit of the data's coordinates, shown beside errors (default: the data folder's units.txt)", ""},
 });
 
 std::atomic<bool> interrupted{false};
 void onInterrupt(int) { interrupted.store(true); }
+
+// The unit errors are measured in: --units, else the first line of the data folder's units.txt (written by
+// n3dmm synth), else none.
+std::string dataUnits(const Arguments& arguments) {
+  if (arguments.has("units")) return arguments.text("units");
+  if (!arguments.has("data")) return "";
+  std::ifstream file(std::filesystem::path(arguments.text("data")) / "units.txt");
+  std::string line;
+  std::getline(file, line);
+  while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
+  return line;
+}
 
 std::string commandLineOf(const std::vector<std::string>& words) {
   std::string text = "n3dmm train";
@@ -107,8 +122,9 @@ int runTrain(const std::vector<std::string>& words) {
 
   const PcaModel pca = previous && previous->pca ? *previous->pca
                                                  : fitPcaBaseline(dataset, trainer.normalisation(), architecture.latentSize);
-  const std::vector<std::pair<std::string, std::string>> extra = {{"command_line", commandLineOf(words)},
-                                                                  {"n3dmm_version", N3DMM_VERSION}};
+  std::vector<std::pair<std::string, std::string>> extra = {{"command_line", commandLineOf(words)},
+                                                            {"n3dmm_version", N3DMM_VERSION}};
+  if (const std::string units = dataUnits(arguments); !units.empty()) extra.emplace_back("units", units);
   auto save = [&] {
     auto [checkpoint, evaluation] = exportModel(trainer, dataset, pca, sampleCount, extra);
     saveCheckpoint(out, checkpoint);

@@ -203,10 +203,11 @@ void ExplorerApp::layoutViews() {
   const glm::ivec2 framebuffer = window_->framebufferSize();
   const glm::ivec2 window = window_->windowSize();
   const float scale = window.x > 0 ? static_cast<float>(framebuffer.x) / static_cast<float>(window.x) : 1.0f;
-  const ScreenRect scene = ui_->sceneArea();
+  const ScreenRect scene = ui_->viewArea();
   const int left = static_cast<int>(std::lround(scene.x * scale));
   const int top = static_cast<int>(std::lround(scene.y * scale));
-  const int width = std::max(1, framebuffer.x - left), height = std::max(1, framebuffer.y - top);
+  const int width = std::max(1, static_cast<int>(std::lround(scene.width * scale)));
+  const int height = std::max(1, framebuffer.y - top);
   const int count = std::max<int>(1, static_cast<int>(meshes_.size()));
   viewports_ = tileViewports(width, height, count, count);
   viewRects_.clear();

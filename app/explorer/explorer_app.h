@@ -59,6 +59,7 @@ class ExplorerApp {
   // The views' viewports in framebuffer pixels (GL origin), as the last frame laid them out.
   const std::vector<Viewport>& viewports() const { return viewports_; }
   glm::ivec2 framebufferSize() const { return window_->framebufferSize(); }
+  glm::ivec2 windowSize() const { return window_->windowSize(); }
 
  private:
   void applyInjectedInput();

@@ -133,32 +133,39 @@ std::vector<SemanticDirection> fitSemanticDirections(const float* codes, size_t 
     SemanticDirection& direction = directions[a];
     // Coefficients per standard deviation of the attribute, turned into per unit of it.
     direction.direction.resize(d);
-    double norm = 0;
+    for (size_t i = 0; i < d; ++i) direction.direction[i] = static_cast<float>(rightHand[a * d + i] / attributeStd[a]);
+  }
+
+  // Quality: how much of each attribute the codes determine, the r2 of its least-squares prediction from
+  // the centred codes: (Z'Z / n) w = Z'a / n, r2 = (w . Z'a / n) / var(a). A tiny relative ridge keeps
+  // rank-deficient codes (fewer directions than dimensions) solvable.
+  std::vector<double> codeGram(d * d, 0.0), codeCross(d * k, 0.0);
+  for (size_t s = 0; s < count; ++s) {
+    for (size_t i = 0; i < d; ++i) centred[i] = codes[s * d + i] - codeMean[i];
     for (size_t i = 0; i < d; ++i) {
-      const double coefficient = rightHand[a * d + i] / attributeStd[a];
-      direction.direction[i] = static_cast<float>(coefficient);
-      norm += coefficient * coefficient;
+      for (size_t m = 0; m <= i; ++m) codeGram[i * d + m] += centred[i] * centred[m];
+      for (size_t a = 0; a < k; ++a)
+        codeCross[i * k + a] += centred[i] * (attributes[s * attributeCount + columns[a]] - attributeMean[a]);
     }
-    norm = std::sqrt(norm);
-    if (norm == 0) continue;
-    // Squared correlation of the attribute with the codes' projection on the unit direction.
-    double projectionSum = 0, projectionSquares = 0, cross = 0;
-    for (size_t s = 0; s < count; ++s) {
-      double projection = 0;
-      for (size_t i = 0; i < d; ++i) projection += (codes[s * d + i] - codeMean[i]) * direction.direction[i];
-      projection /= norm;
-      const double attribute = attributes[s * attributeCount + columns[a]] - attributeMean[a];
-      projectionSum += projection;
-      projectionSquares += projection * projection;
-      cross += projection * attribute;
+  }
+  double trace = 0;
+  for (size_t i = 0; i < d; ++i) {
+    for (size_t m = 0; m <= i; ++m) {
+      codeGram[i * d + m] /= n;
+      codeGram[m * d + i] = codeGram[i * d + m];
     }
-    const double projectionVariance = projectionSquares / n - (projectionSum / n) * (projectionSum / n);
-    const double attributeVariance = attributeStd[a] * attributeStd[a];
-    const double covariance = cross / n;
-    if (projectionVariance > 0) {
-      const double r2 = covariance * covariance / (projectionVariance * attributeVariance);
-      direction.r2 = static_cast<float>(std::clamp(r2, 0.0, 1.0));
-    }
+    trace += codeGram[i * d + i];
+    for (size_t a = 0; a < k; ++a) codeCross[i * k + a] /= n;
+  }
+  if (!(trace > 0)) return directions;  // every code the same: the codes determine nothing
+  for (size_t i = 0; i < d; ++i) codeGram[i * d + i] += 1e-9 * trace / static_cast<double>(d);
+  std::vector<double> weights = codeCross;
+  solveSymmetricPositive(codeGram, d, weights, k);
+  for (size_t a = 0; a < k; ++a) {
+    double explained = 0;
+    for (size_t i = 0; i < d; ++i) explained += weights[i * k + a] * codeCross[i * k + a];
+    const double r2 = explained / (attributeStd[a] * attributeStd[a]);
+    directions[a].r2 = static_cast<float>(std::clamp(r2, 0.0, 1.0));
   }
   return directions;
 }

@@ -12,9 +12,8 @@ struct SemanticDirection {
   std::vector<float>
       direction;  // d: change of the code per unit of the attribute (joint regression coefficient)
   float mean = 0, low = 0, high = 0;  // the attribute over the training set: mean, min, max
-  // Share of the codes' variance along this direction explained by the attribute alone: the squared
-  // correlation of the attribute with the codes' projection on the direction (quality, for the UI to
-  // sort or hide poor ones).
+  // How much of the attribute the codes determine: the r2 of its linear least-squares prediction from the
+  // codes (quality, for the UI to sort or hide poor ones; about d / count for an unrelated attribute).
   float r2 = 0;
 };
 

@@ -63,7 +63,22 @@ class ExplorerWindowGLTest : public ::testing::Test {
     app_->setInjectedInput(InjectedInput{at.x, at.y, down, false, 0});
     frame();
   }
+  // Scrolls the side panel with the mouse wheel (over its left margin, outside any list) until the widget
+  // is on screen, as a user would.
+  void reveal(const std::string& key) {
+    const float bottom = static_cast<float>(app_->windowSize().y) - 8.0f;
+    const float top = app_->ui().sceneArea().y + 8.0f;
+    for (int attempt = 0; attempt < 60; ++attempt) {
+      const auto found = app_->ui().items().find(key);
+      if (found && found->min.y >= top && found->max.y <= bottom) return;
+      const float wheel = found && found->min.y < top ? 1.0f : -1.0f;
+      app_->setInjectedInput(InjectedInput{3.0f, 0.5f * (top + bottom), false, false, wheel});
+      frame();
+    }
+    ADD_FAILURE() << "could not scroll '" << key << "' into view";
+  }
   void click(const std::string& key) {
+    reveal(key);
     const ImVec2 at = item(key).centre();
     pointer(at, false);
     pointer(at, true);
@@ -174,8 +189,9 @@ TEST_F(ExplorerWindowGLTest, ALoadErrorShowsAMessageAndKeepsThePreviousModel) {
 }
 
 TEST_F(ExplorerWindowGLTest, DraggingALatentSliderMovesTheCodeAndTheFace) {
-  open(1800);
+  open();
   const Image before = app_->screenshot();
+  reveal("latent/slider/0");
   const ItemRect slider = item("latent/slider/0");
   drag(ImVec2(slider.centre().x, slider.centre().y),
        ImVec2(slider.min.x + 0.9f * (slider.max.x - slider.min.x), slider.centre().y));
@@ -185,9 +201,10 @@ TEST_F(ExplorerWindowGLTest, DraggingALatentSliderMovesTheCodeAndTheFace) {
 }
 
 TEST_F(ExplorerWindowGLTest, PressingResetReturnsToTheMean) {
-  open(1800);
+  open();
   app_->explorer().setSliderValue(2, 2.0f);
   app_->explorer().setSliderValue(7, -1.0f);
+  app_->explorer().commitEdit();  // as the slider does when a drag ends
   frame();
   click("latent/reset");
   EXPECT_EQ(app_->explorer().code(), app_->explorer().gaussian().mean);
@@ -196,7 +213,7 @@ TEST_F(ExplorerWindowGLTest, PressingResetReturnsToTheMean) {
 }
 
 TEST_F(ExplorerWindowGLTest, ChoosingTwoMeshesAndInterpolating) {
-  open(1800);
+  open();
   click("dataset/sample/0");
   ASSERT_TRUE(app_->explorer().selectedSample().has_value());
   click("dataset/interpolation-from");
@@ -206,6 +223,7 @@ TEST_F(ExplorerWindowGLTest, ChoosingTwoMeshesAndInterpolating) {
   ASSERT_TRUE(interpolation.from && interpolation.to);
   EXPECT_EQ(interpolation.from->index, 0u);
   EXPECT_EQ(interpolation.to->index, 3u);
+  reveal("operations/alpha");
   const ItemRect alpha = item("operations/alpha");
   drag(alpha.centre(), ImVec2(alpha.min.x + 0.25f * (alpha.max.x - alpha.min.x), alpha.centre().y));
   const float a = interpolation.alpha;

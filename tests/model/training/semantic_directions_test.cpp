@@ -91,8 +91,8 @@ TEST(SemanticDirections, RecoverTheDirectionsOfLinearCodes) {
     EXPECT_NEAR(directions[j].mean, sum / static_cast<double>(data.count), 1e-4);
     EXPECT_EQ(directions[j].low, low);
     EXPECT_EQ(directions[j].high, high);
-    // The other attributes move the codes along this direction too, so r2 is high but below 1.
-    EXPECT_GT(directions[j].r2, 0.3f);
+    // The codes are a nearly noise-free function of the attributes, so each attribute is predictable.
+    EXPECT_GT(directions[j].r2, 0.99f);
     EXPECT_LE(directions[j].r2, 1.0f);
   }
   // Moving a code by one unit of an attribute adds exactly its direction.
