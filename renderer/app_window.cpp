@@ -13,26 +13,49 @@
 
 namespace n3dmm {
 
-AppWindow::AppWindow(int width, int height, const std::string& title, bool visible) {
-  initialiseGlfw();
+namespace {
+
+GLFWwindow* createWindow(int width, int height, const std::string& title, bool visible, int samples) {
   glfwDefaultWindowHints();
   glfwWindowHint(GLFW_VISIBLE, visible ? GLFW_TRUE : GLFW_FALSE);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
-  glfwWindowHint(GLFW_SAMPLES, 4);
+  glfwWindowHint(GLFW_SAMPLES, samples);
   glfwWindowHint(GLFW_SCALE_TO_MONITOR, GLFW_TRUE);
-  window_ = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
-  if (window_ == nullptr) {
+  GLFWwindow* window = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
+  if (window == nullptr) {
     throw std::runtime_error("cannot open the explorer window (expected OpenGL 3.3 core): " + takeGlfwError());
   }
-  glfwMakeContextCurrent(window_);
+  glfwMakeContextCurrent(window);
   if (epoxy_gl_version() < 33) {
-    glfwDestroyWindow(window_);
+    glfwDestroyWindow(window);
     throw std::runtime_error("the explorer needs OpenGL 3.3; the driver offers " +
                              std::to_string(epoxy_gl_version() / 10) + "." + std::to_string(epoxy_gl_version() % 10));
   }
+  return window;
+}
+
+// Software rasterisers (Mesa's llvmpipe and softpipe, SwiftShader) shade every sample on the CPU: 4x
+// multisampling triples their frame time.
+bool isSoftwareRenderer() {
+  const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  const std::string name = renderer ? renderer : "";
+  return name.find("llvmpipe") != std::string::npos || name.find("softpipe") != std::string::npos ||
+         name.find("SwiftShader") != std::string::npos;
+}
+
+}  // namespace
+
+AppWindow::AppWindow(int width, int height, const std::string& title, bool visible, int samples) {
+  initialiseGlfw();
+  window_ = createWindow(width, height, title, visible, samples >= 0 ? samples : 4);
+  if (samples < 0 && isSoftwareRenderer()) {
+    glfwDestroyWindow(window_);
+    window_ = createWindow(width, height, title, visible, 0);
+  }
+  software_ = isSoftwareRenderer();
   glfwSwapInterval(1);
   glfwSetWindowUserPointer(window_, this);
   glfwSetDropCallback(window_, [](GLFWwindow* window, int count, const char** paths) {

@@ -13,8 +13,9 @@ namespace n3dmm {
 class AppWindow {
  public:
   // Creates the window (hidden when visible is false: scripted runs and tests) and the ImGui context.
+  // samples: multisampling of the window's framebuffer; -1 picks 4, or none on a software rasteriser.
   // Throws std::runtime_error saying why when there is no display or no OpenGL 3.3 core profile.
-  AppWindow(int width, int height, const std::string& title, bool visible);
+  AppWindow(int width, int height, const std::string& title, bool visible, int samples = -1);
   ~AppWindow();
   AppWindow(const AppWindow&) = delete;
   AppWindow& operator=(const AppWindow&) = delete;
@@ -35,10 +36,12 @@ class AppWindow {
   float contentScale() const;          // the monitor's DPI scale, 1 on a plain display
   std::vector<std::string> takeDroppedFiles();
   GLFWwindow* handle() const { return window_; }
+  bool softwareRenderer() const { return software_; }
 
  private:
   GLFWwindow* window_ = nullptr;
   std::vector<std::string> dropped_;
+  bool software_ = false;
 };
 
 }  // namespace n3dmm

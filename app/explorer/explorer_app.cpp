@@ -59,7 +59,7 @@ ExplorerApp::ExplorerApp(const ExplorerOptions& options) : options_(options) {
   settings_ = ExplorerSettings::load(settingsFile_);
   const int width = options.width > 0 ? options.width : settings_.windowWidth;
   const int height = options.height > 0 ? options.height : settings_.windowHeight;
-  window_ = std::make_unique<AppWindow>(width, height, "n3dmm explorer", !options.scripted());
+  window_ = std::make_unique<AppWindow>(width, height, "n3dmm explorer", !options.scripted(), options.msaa);
   if (options.benchFrames > 0) window_->setVsync(false);  // measure the work, not the display's rate
   if (!options.scripted()) {
     imguiIniPath_ = (ExplorerSettings::configDirectory() / "imgui.ini").string();
@@ -152,6 +152,7 @@ void ExplorerApp::frame(double deltaSeconds) {
   updateHover();
   ui_->drawOverlays(viewRects_);
   ImGui::Render();
+  statistics_.interfaceMs.push_back(millisecondsSince(start));
 
   const glm::ivec2 size = window_->framebufferSize();
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
@@ -344,13 +345,17 @@ int ExplorerApp::run() {
     // The first frames build fonts and shaders; leave them out.
     const size_t warmup = std::min<size_t>(10, statistics_.frameMs.size() / 4);
     const std::vector<double> measured(statistics_.frameMs.begin() + static_cast<long>(warmup), statistics_.frameMs.end());
+    const std::vector<double> interface(statistics_.interfaceMs.begin() + static_cast<long>(warmup),
+                                        statistics_.interfaceMs.end());
     const Summary frame = summarise(measured), decode = summarise(statistics_.decodeMs),
-                  upload = summarise(statistics_.uploadMs);
+                  upload = summarise(statistics_.uploadMs), cpu = summarise(interface);
     const glm::ivec2 size = window_->framebufferSize();
     std::printf("frames %zu at %d x %d: mean %.2f ms, p95 %.2f ms, max %.2f ms\n", measured.size(), size.x, size.y,
                 frame.mean, frame.p95, frame.max);
     std::printf("decode per change: mean %.2f ms, p95 %.2f ms; normals + upload: mean %.2f ms, p95 %.2f ms\n",
                 decode.mean, decode.p95, upload.mean, upload.p95);
+    std::printf("before drawing (events, panels, decode, upload): mean %.2f ms, p95 %.2f ms; drawing and swap: the rest\n",
+                cpu.mean, cpu.p95);
   }
   return 0;
 }

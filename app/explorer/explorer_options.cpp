@@ -33,6 +33,7 @@ const char* explorerUsage() {
          "  --z \"z1,z2,...\"      start from this latent code\n"
          "  --colour-map NAME    viridis, turbo, magma, inferno or coolwarm\n"
          "  --width W --height H window size in screen coordinates\n"
+         "  --msaa N             multisampling (0 to 16; default 4, none on a software rasteriser)\n"
          "Scripted runs (no interaction; they leave the saved settings alone):\n"
          "  --frames N           render N frames and exit 0\n"
          "  --screenshot FILE    write the last frame to a PNG (3 frames unless --frames says otherwise)\n"
@@ -71,6 +72,8 @@ ExplorerOptions parseExplorerOptions(int argc, const char* const* argv) {
       options.frames = parseCount(word, value(), 1, 1000000);
     } else if (word == "--bench-frames") {
       options.benchFrames = parseCount(word, value(), 1, 1000000);
+    } else if (word == "--msaa") {
+      options.msaa = parseCount(word, value(), 0, 16);
     } else if (word == "--width") {
       options.width = parseCount(word, value(), 320, 8192);
     } else if (word == "--height") {
