@@ -1,13 +1,27 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Export tests read OBJ and PLY back with OpenMesh and run the Khronos glTF-Validator (node with the pinned
+# npm package in tools/gltf-validator, installed by scripts/install-deps.sh). Without node the tests fail
+# with that hint rather than skip.
+find_package(OpenMesh REQUIRED)
+find_program(N3DMM_NODE_EXECUTABLE node)
+if(NOT N3DMM_NODE_EXECUTABLE)
+  set(N3DMM_NODE_EXECUTABLE "")
+endif()
+set(N3DMM_EXPORT_TEST_DEFINITIONS
+  N3DMM_NODE="${N3DMM_NODE_EXECUTABLE}"
+  N3DMM_GLTF_VALIDATOR_DIR="${PROJECT_SOURCE_DIR}/tools/gltf-validator")
+
 # Model tests: no GL, run anywhere.
 file(GLOB_RECURSE N3DMM_MODEL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/model/*.cpp)
 add_executable(n3dmm_model_tests ${N3DMM_MODEL_TEST_SOURCES})
-target_link_libraries(n3dmm_model_tests PRIVATE n3dmm::model GTest::gtest GTest::gtest_main n3dmm_warnings)
+target_link_libraries(n3dmm_model_tests PRIVATE n3dmm::model OpenMeshCore GTest::gtest GTest::gtest_main
+  n3dmm_warnings)
 target_compile_definitions(n3dmm_model_tests PRIVATE
   N3DMM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  N3DMM_ASSIMP_MODELS_DIR="/usr/share/assimp/models")
+  N3DMM_ASSIMP_MODELS_DIR="/usr/share/assimp/models"
+  ${N3DMM_EXPORT_TEST_DEFINITIONS})
 gtest_discover_tests(n3dmm_model_tests DISCOVERY_TIMEOUT 60)
 
 # CLI tests run the built n3dmm binary end to end.
@@ -15,7 +29,8 @@ file(GLOB_RECURSE N3DMM_APP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURC
 if(N3DMM_APP_TEST_SOURCES)
   add_executable(n3dmm_app_tests ${N3DMM_APP_TEST_SOURCES})
   target_link_libraries(n3dmm_app_tests PRIVATE n3dmm::model GTest::gtest GTest::gtest_main n3dmm_warnings)
-  target_compile_definitions(n3dmm_app_tests PRIVATE N3DMM_CLI="$<TARGET_FILE:n3dmm>")
+  target_compile_definitions(n3dmm_app_tests PRIVATE N3DMM_CLI="$<TARGET_FILE:n3dmm>"
+    N3DMM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ${N3DMM_EXPORT_TEST_DEFINITIONS})
   add_dependencies(n3dmm_app_tests n3dmm)
   gtest_discover_tests(n3dmm_app_tests DISCOVERY_TIMEOUT 60)
 endif()
