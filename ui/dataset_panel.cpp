@@ -8,14 +8,6 @@
 #include "ui/panels.h"
 
 namespace n3dmm {
-namespace {
-
-SampleSplit& shownSplit() {
-  static SampleSplit split = SampleSplit::Bundled;
-  return split;
-}
-
-}  // namespace
 
 void drawDatasetPanel(PanelContext& context) {
   Explorer& explorer = context.explorer;
@@ -29,10 +21,10 @@ void drawDatasetPanel(PanelContext& context) {
   ImGui::SameLine();
   ImGui::TextWrapped("%s", explorer.hasDataset() ? explorer.datasetName().c_str() : "no dataset open");
 
-  SampleSplit& split = shownSplit();
-  if (!explorer.hasDataset()) split = SampleSplit::Bundled;
-  for (SampleSplit option : {SampleSplit::Bundled, SampleSplit::Train, SampleSplit::Test}) {
-    if (option != SampleSplit::Bundled && !explorer.hasDataset()) continue;
+  SampleSplit& split = context.state.shownSplit;
+  if (explorer.sampleCount(split) == 0) split = SampleSplit::Bundled;
+  for (SampleSplit option : {SampleSplit::Bundled, SampleSplit::Train, SampleSplit::Test, SampleSplit::Generated}) {
+    if (option != SampleSplit::Bundled && explorer.sampleCount(option) == 0) continue;
     if (option != SampleSplit::Bundled) ImGui::SameLine();
     const std::string label = std::string(option == SampleSplit::Bundled ? "model file" : splitName(option)) + " (" +
                               std::to_string(explorer.sampleCount(option)) + ")";

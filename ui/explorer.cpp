@@ -8,6 +8,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "model/io/export_mesh.h"
+#include "model/io/gltf_export.h"
+#include "model/io/latent_walk.h"
 #include "model/training/reconstruction_error.h"
 
 namespace n3dmm {
@@ -42,6 +45,7 @@ const char* splitName(SampleSplit split) {
     case SampleSplit::Bundled: return "bundled";
     case SampleSplit::Train: return "train";
     case SampleSplit::Test: return "test";
+    case SampleSplit::Generated: return "generated";
   }
   return "?";
 }
@@ -57,8 +61,10 @@ SampleRef parseSampleRef(const std::string& text) {
     sample.split = SampleSplit::Train;
   } else if (split == "bundled" || split == "sample") {
     sample.split = SampleSplit::Bundled;
+  } else if (split == "generated") {
+    sample.split = SampleSplit::Generated;
   } else {
-    throw std::runtime_error("sample '" + text + "': expected split:index with split test, train or bundled");
+    throw std::runtime_error("sample '" + text + "': expected split:index with split test, train, bundled or generated");
   }
   if (index.empty() || index.size() > 9 || index.find_first_not_of("0123456789") != std::string::npos) {
     throw std::runtime_error("sample '" + text + "': expected a non-negative index after ':'");
@@ -100,10 +106,13 @@ void Explorer::setModel(std::shared_ptr<MorphableModel> model, const std::string
   if (!model) throw std::invalid_argument("Explorer::setModel: no model");
   const AutoencoderPart& part = *model->checkpoint().autoencoder;
   LatentGaussian gaussian = LatentGaussian::fromStatistics(part.latentStatistics);
+  std::shared_ptr<MeshGenerator> generator =
+      model->checkpoint().generator ? std::make_shared<MeshGenerator>(model->checkpoint()) : nullptr;
   const bool keepDataset = dataset_ && dataset_->templateMesh.vertexCount() == model->vertexCount() &&
                            dataset_->templateMesh.triangles == model->checkpoint().templateMesh.triangles;
   model_ = std::move(model);
   gaussian_ = std::move(gaussian);
+  generator_ = std::move(generator);
   modelName_ = displayName;
   modelPath_.clear();
   if (!keepDataset) {
@@ -123,6 +132,7 @@ void Explorer::resetForModel() {
   selectedPca_.clear();
   meanErrorNetwork_.clear();
   meanErrorPca_.clear();
+  generated_ = MeshSet{};
   interpolation_ = InterpolationState{};
   analogy_ = AnalogyState{};
   hover_.reset();
@@ -328,17 +338,20 @@ size_t Explorer::sampleCount(SampleSplit split) const {
     case SampleSplit::Bundled: return model_ ? model_->checkpoint().sampleMeshes.count : 0;
     case SampleSplit::Train: return dataset_ ? dataset_->train.count : 0;
     case SampleSplit::Test: return dataset_ ? dataset_->test.count : 0;
+    case SampleSplit::Generated: return generated_.count;
   }
   return 0;
 }
 
 namespace {
 
-const MeshSet* meshSetOf(const MorphableModel* model, const std::optional<Dataset>& dataset, SampleSplit split) {
+const MeshSet* meshSetOf(const MorphableModel* model, const std::optional<Dataset>& dataset,
+                         const MeshSet& generated, SampleSplit split) {
   switch (split) {
     case SampleSplit::Bundled: return model ? &model->checkpoint().sampleMeshes : nullptr;
     case SampleSplit::Train: return dataset ? &dataset->train : nullptr;
     case SampleSplit::Test: return dataset ? &dataset->test : nullptr;
+    case SampleSplit::Generated: return &generated;
   }
   return nullptr;
 }
@@ -346,7 +359,7 @@ const MeshSet* meshSetOf(const MorphableModel* model, const std::optional<Datase
 }  // namespace
 
 std::string Explorer::sampleLabel(const SampleRef& sample) const {
-  const MeshSet* set = meshSetOf(model_.get(), dataset_, sample.split);
+  const MeshSet* set = meshSetOf(model_.get(), dataset_, generated_, sample.split);
   if (!set || sample.index >= set->count) return formatSampleRef(sample) + " (missing)";
   if (sample.index < set->labels.size() && !set->labels[sample.index].empty()) {
     return sample.split == SampleSplit::Bundled ? "model file: " + set->labels[sample.index]
@@ -357,8 +370,9 @@ std::string Explorer::sampleLabel(const SampleRef& sample) const {
 
 std::vector<std::pair<std::string, float>> Explorer::sampleAttributes(const SampleRef& sample) const {
   std::vector<std::pair<std::string, float>> values;
-  const MeshSet* set = meshSetOf(model_.get(), dataset_, sample.split);
+  const MeshSet* set = meshSetOf(model_.get(), dataset_, generated_, sample.split);
   if (!set || sample.index >= set->count || set->attributes.empty()) return values;
+  if (sample.split == SampleSplit::Generated) return values;
   const std::vector<std::string>& names =
       sample.split == SampleSplit::Bundled ? model_->checkpoint().sampleAttributeNames : dataset_->attributeNames;
   for (size_t i = 0; i < names.size(); ++i) {
@@ -368,11 +382,13 @@ std::vector<std::pair<std::string, float>> Explorer::sampleAttributes(const Samp
 }
 
 const float* Explorer::samplePositions(const SampleRef& sample) const {
-  const MeshSet* set = meshSetOf(model_.get(), dataset_, sample.split);
+  const MeshSet* set = meshSetOf(model_.get(), dataset_, generated_, sample.split);
   if (!set || sample.index >= set->count) {
     throw std::runtime_error("sample " + formatSampleRef(sample) + ": there are " +
                              std::to_string(set ? set->count : 0) + " meshes in that split" +
-                             (sample.split != SampleSplit::Bundled && !dataset_ ? " (no dataset is open)" : ""));
+                             ((sample.split == SampleSplit::Train || sample.split == SampleSplit::Test) && !dataset_
+                                  ? " (no dataset is open)"
+                                  : ""));
   }
   return set->mesh(sample.index, model_->vertexCount());
 }
@@ -443,6 +459,95 @@ void Explorer::applyAnalogy() {
 void Explorer::sampleFromPrior(float truncation) {
   if (!model_) return;
   setCode(gaussian_.sample(random_, truncation));
+}
+
+void Explorer::sampleFromGenerator(float truncation) {
+  if (!model_ || !generator_) throw std::runtime_error("this model file has no GAN generator");
+  // Earlier samples stay pickable for interpolation and analogy; the oldest go beyond this many.
+  constexpr size_t kKeptSamples = 256;
+  const size_t stride = model_->vertexCount() * 3;
+  if (generated_.count == kKeptSamples) {
+    generated_.positions.erase(generated_.positions.begin(), generated_.positions.begin() + static_cast<long>(stride));
+    generated_.labels.erase(generated_.labels.begin());
+    --generated_.count;
+    // Indices into the split moved: forget the choices that pointed into it.
+    auto forget = [](std::optional<SampleRef>& choice) {
+      if (choice && choice->split == SampleSplit::Generated) choice.reset();
+    };
+    for (auto* choice : {&interpolation_.from, &interpolation_.to, &analogy_.a, &analogy_.b, &analogy_.c}) forget(*choice);
+    if (selected_ && selected_->split == SampleSplit::Generated) clearSelection();
+  }
+  const uint64_t seed = generatorSeed_++;
+  const std::vector<float> mesh = generator_->sample(1, seed, truncation);
+  generated_.positions.insert(generated_.positions.end(), mesh.begin(), mesh.end());
+  char label[96];
+  std::snprintf(label, sizeof label, "GAN sample, seed %llu, truncation %.2f", static_cast<unsigned long long>(seed),
+                truncation);
+  generated_.labels.emplace_back(label);
+  ++generated_.count;
+  selectSample(SampleRef{SampleSplit::Generated, generated_.count - 1});
+}
+
+namespace {
+
+ExportInfo exportInfoOf(const MorphableModel& model, const std::string& modelName, const std::string& name) {
+  ExportInfo info;
+  info.name = name;
+  info.properties.emplace_back("model_file", modelName);
+  info.modelMetadata = model.checkpoint().metadata;
+  return info;
+}
+
+}  // namespace
+
+void Explorer::exportCurrentMesh(const std::filesystem::path& path, bool withHeatmap) {
+  if (!model_) throw std::runtime_error("no model is open");
+  const std::vector<Triangle>& triangles = model_->checkpoint().templateMesh.triangles;
+  ExportInfo info = exportInfoOf(*model_, modelName_, "n3dmm " + std::string(withHeatmap ? "heatmap" : "decoded code"));
+  info.properties.emplace_back("code", codeText());
+  if (selected_) info.properties.emplace_back("selected_mesh", sampleLabel(*selected_));
+  if (!withHeatmap) {
+    exportMesh(path, makeExportMesh(model_->decode(code_.data(), 1), triangles), info);
+    return;
+  }
+  const std::vector<MeshView>& shown = views();
+  const auto view = std::find_if(shown.begin(), shown.end(), [](const MeshView& v) { return !v.errors.empty(); });
+  if (view == shown.end()) {
+    throw std::runtime_error("no view shows errors: choose the heatmap or side-by-side view and a mesh first");
+  }
+  info.properties.emplace_back("view", view->title);
+  info.properties.emplace_back("colour_map", colourMapName(heatmap_.colourMap));
+  info.properties.emplace_back("error_range", std::to_string(range_.first) + " .. " + std::to_string(range_.second) +
+                                                  " " + units());
+  exportMesh(path,
+             makeHeatmapExportMesh(view->positions, triangles, view->errors, range_.first, range_.second,
+                                   heatmap_.colourMap),
+             info);
+}
+
+void Explorer::exportInterpolationWalk(const std::filesystem::path& path, int steps, float secondsPerFrame) {
+  if (!model_) throw std::runtime_error("no model is open");
+  if (const std::string missing = interpolationMissing(); !missing.empty()) {
+    throw std::runtime_error("the walk needs both ends of the interpolation: " + missing);
+  }
+  const std::vector<float> from = sampleCode(*interpolation_.from), to = sampleCode(*interpolation_.to);
+  // With extrapolation on, the walk covers the alpha slider's whole range.
+  const float low = interpolation_.extrapolate ? -interpolation_.extrapolationLimit : 0.0f;
+  const float high = interpolation_.extrapolate ? interpolation_.extrapolationLimit : 1.0f;
+  const std::vector<std::vector<float>> codes =
+      interpolationWalkCodes(interpolateCodes(from, to, low), interpolateCodes(from, to, high), steps);
+  std::vector<std::string> names;
+  for (int k = 0; k < steps; ++k) {
+    char name[48];
+    std::snprintf(name, sizeof name, "alpha %.3f", low + (high - low) * static_cast<float>(k) / static_cast<float>(steps - 1));
+    names.emplace_back(name);
+  }
+  MorphWalk walk = decodeWalk(*model_, codes, names);
+  walk.secondsPerFrame = secondsPerFrame;
+  ExportInfo info = exportInfoOf(*model_, modelName_, "n3dmm interpolation walk");
+  info.properties.emplace_back("from", sampleLabel(*interpolation_.from));
+  info.properties.emplace_back("to", sampleLabel(*interpolation_.to));
+  writeMorphWalkGltf(path, walk, info);
 }
 
 void Explorer::setViewMode(ViewMode mode) {

@@ -15,13 +15,15 @@
 #include "model/data/dataset.h"
 #include "model/training/latent_space.h"
 #include "model/training/morphable_model.h"
+#include "model/training/mesh_generator.h"
 #include "model/training/semantic_directions.h"
 #include "ui/latent_history.h"
 
 namespace n3dmm {
 
-// Where a mesh to show comes from: the test meshes stored in the model file, or an opened dataset.
-enum class SampleSplit { Bundled, Train, Test };
+// Where a mesh to show comes from: the test meshes stored in the model file, an opened dataset, or the
+// meshes the file's GAN generator produced in this session.
+enum class SampleSplit { Bundled, Train, Test, Generated };
 struct SampleRef {
   SampleSplit split = SampleSplit::Bundled;
   size_t index = 0;
@@ -29,7 +31,8 @@ struct SampleRef {
   bool operator!=(const SampleRef& other) const { return !(*this == other); }
 };
 const char* splitName(SampleSplit split);
-// "test:12", "train:3", "bundled:0" (also accepted: "sample:0"); throws std::runtime_error otherwise.
+// "test:12", "train:3", "bundled:0" (also accepted: "sample:0"), "generated:0"; throws std::runtime_error
+// otherwise.
 SampleRef parseSampleRef(const std::string& text);
 std::string formatSampleRef(const SampleRef& sample);
 
@@ -147,6 +150,10 @@ class Explorer {
   AnalogyState& analogy() { return analogy_; }
   void applyAnalogy();  // needs A, B and C
   void sampleFromPrior(float truncation = 1.0f);
+  // GAN samples: the file's generator draws a mesh from its prior (scaled by truncation); it joins the
+  // Generated split and is selected, so its code (the encoder's) goes into the sliders.
+  bool hasGenerator() const { return generator_ != nullptr; }
+  void sampleFromGenerator(float truncation = 1.0f);
   // The code a pending operation would need but lacks, for the UI (empty when ready).
   std::string interpolationMissing() const;
   std::string analogyMissing() const;
@@ -166,6 +173,13 @@ class Explorer {
   // Mean per-vertex error over the test meshes (the dataset's when open, else the model file's).
   const std::vector<float>& meanTestError(Reconstructor reconstructor);
   std::string testSetName() const;
+
+  // Exports (format by extension: .obj, .ply, .glb, .gltf; atomic; throw std::runtime_error naming the
+  // file). The current mesh is the decoded code; withHeatmap takes the first view with errors instead,
+  // with its colours (the shown map and range) and raw errors. The walk bakes the current interpolation
+  // (A to B, or the extrapolation range) into a glTF morph-target animation of `steps` frames.
+  void exportCurrentMesh(const std::filesystem::path& path, bool withHeatmap);
+  void exportInterpolationWalk(const std::filesystem::path& path, int steps, float secondsPerFrame = 0.1f);
 
   // Hover picking results, set by the app.
   std::optional<HoverInfo>& hover() { return hover_; }
@@ -197,6 +211,9 @@ class Explorer {
   std::optional<SampleRef> selected_;
   std::vector<float> selectedNetwork_, selectedPca_;  // reconstructions of the selected sample
   std::vector<float> meanErrorNetwork_, meanErrorPca_;
+  std::shared_ptr<MeshGenerator> generator_;  // when the file has a GAN
+  MeshSet generated_;
+  uint64_t generatorSeed_ = 1;
 
   InterpolationState interpolation_;
   AnalogyState analogy_;

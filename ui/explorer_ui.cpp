@@ -47,7 +47,7 @@ ExplorerUi::ExplorerUi(Explorer& explorer, ExplorerSettings& settings) : explore
 }
 
 PanelContext ExplorerUi::context() {
-  return PanelContext{explorer_, settings_, items_, browser_, display_, requests_, error_};
+  return PanelContext{explorer_, settings_, items_, browser_, display_, requests_, panelState_, error_};
 }
 
 bool ExplorerUi::openModel(const std::filesystem::path& path) {
@@ -110,6 +110,15 @@ void ExplorerUi::drawMenuBar() {
     if (ImGui::MenuItem("Open dataset...", nullptr, false, explorer_.hasModel())) {
       browser_.open(FileBrowser::Mode::ChooseFolder, "Choose a dataset folder", settings_.lastDirectory, {});
     }
+    if (ImGui::MenuItem("Export mesh...", nullptr, false, explorer_.hasModel())) {
+      PanelContext panel = context();
+      openExportMeshBrowser(panel);
+    }
+    if (ImGui::MenuItem("Export interpolation walk...", nullptr, false,
+                        explorer_.hasModel() && explorer_.interpolationMissing().empty())) {
+      PanelContext panel = context();
+      openExportWalkBrowser(panel);
+    }
     if (ImGui::MenuItem("Screenshot...")) {
       browser_.open(FileBrowser::Mode::SaveFile, "Save a screenshot (.png)", settings_.lastDirectory, {"png"},
                     "n3dmm-screenshot.png");
@@ -159,6 +168,7 @@ void ExplorerUi::drawSidePanel() {
     if (ImGui::CollapsingHeader("Attributes")) drawSemanticPanel(panel);
     if (ImGui::CollapsingHeader("Dataset", ImGuiTreeNodeFlags_DefaultOpen)) drawDatasetPanel(panel);
     if (ImGui::CollapsingHeader("Operations", ImGuiTreeNodeFlags_DefaultOpen)) drawOperationsPanel(panel);
+    if (ImGui::CollapsingHeader("Export", ImGuiTreeNodeFlags_DefaultOpen)) drawExportPanel(panel);
   }
   ImGui::End();
 }
@@ -180,6 +190,16 @@ void ExplorerUi::handleBrowserResult() {
     }
   } else if (purpose.rfind("Save a screenshot", 0) == 0) {
     requests_.screenshot = *chosen;
+  } else if (purpose == kExportMeshPurpose || purpose == kExportWalkPurpose) {
+    try {
+      if (purpose == kExportMeshPurpose) {
+        explorer_.exportCurrentMesh(*chosen, panelState_.exportWithHeatmap);
+      } else {
+        explorer_.exportInterpolationWalk(*chosen, panelState_.walkSteps);
+      }
+    } catch (const std::exception& error) {
+      error_ = "Could not export " + chosen->string() + ":\n" + error.what();
+    }
   }
 }
 

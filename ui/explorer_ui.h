@@ -57,6 +57,7 @@ class ExplorerUi {
   FileBrowser browser_;
   DisplayStyle display_;
   UiRequests requests_;
+  PanelState panelState_;
   std::string error_;
   float menuHeight_ = 0;
 };

@@ -1,5 +1,5 @@
 // Operations section: interpolation and extrapolation between two meshes (with playback), the analogy
-// A:B::C:D, and sampling from the training codes' Gaussian. Every result becomes the current code, so the
+// A:B::C:D, and sampling from the training codes' Gaussian or the file's GAN generator. Every result becomes the current code, so the
 // sliders show it and undo takes it back.
 #include <imgui.h>
 
@@ -64,13 +64,25 @@ void drawOperationsPanel(PanelContext& context) {
   }
 
   ImGui::Separator();
-  static float truncation = 1.0f;
+  float& truncation = context.state.samplingTruncation;
   ImGui::TextUnformatted("Sampling");
   ImGui::SetNextItemWidth(120);
   ImGui::SliderFloat("truncation", &truncation, 0.1f, 2.0f, "%.2f");
-  ImGui::SameLine();
   if (ImGui::Button("Sample the latent Gaussian")) explorer.sampleFromPrior(truncation);
   context.items.note("operations/sample");
+  if (explorer.hasGenerator()) {
+    ImGui::SameLine();
+    if (ImGui::Button("Sample the GAN")) {
+      try {
+        explorer.sampleFromGenerator(truncation);
+        context.state.shownSplit = SampleSplit::Generated;
+      } catch (const std::exception& error) {
+        context.error = std::string("Could not sample the GAN:\n") + error.what();
+      }
+    }
+    context.items.note("operations/sample-gan");
+    ImGui::TextDisabled("GAN samples join the Dataset list as \"generated\"");
+  }
 }
 
 }  // namespace n3dmm

@@ -26,6 +26,18 @@ struct UiRequests {
   bool quit = false;
 };
 
+// Choices the panels remember between frames that are not the explorer's state.
+struct PanelState {
+  SampleSplit shownSplit = SampleSplit::Bundled;
+  float samplingTruncation = 1.0f;
+  bool exportWithHeatmap = false;
+  int walkSteps = 30;
+};
+
+// The file browser's purposes whose results the explorer UI acts on.
+inline constexpr char kExportMeshPurpose[] = "Export the mesh (.obj, .ply, .glb or .gltf)";
+inline constexpr char kExportWalkPurpose[] = "Export the interpolation walk (.glb or .gltf)";
+
 struct PanelContext {
   Explorer& explorer;
   ExplorerSettings& settings;
@@ -33,6 +45,7 @@ struct PanelContext {
   FileBrowser& browser;
   DisplayStyle& display;
   UiRequests& requests;
+  PanelState& state;
   std::string& error;  // a non-empty message opens the error modal
 };
 
@@ -42,6 +55,9 @@ void drawSemanticPanel(PanelContext& context);
 void drawDatasetPanel(PanelContext& context);
 void drawViewPanel(PanelContext& context);
 void drawOperationsPanel(PanelContext& context);
+void drawExportPanel(PanelContext& context);
+void openExportMeshBrowser(PanelContext& context);
+void openExportWalkBrowser(PanelContext& context);
 
 // Opens a model file into the explorer; on failure the message goes to context.error and the previous
 // model stays. Adds successes to the recent files.

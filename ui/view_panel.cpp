@@ -24,6 +24,12 @@ void drawViewPanel(PanelContext& context) {
   if (ImGui::Button("Frame (F)")) context.requests.frameCamera = true;
   ImGui::SameLine();
   if (ImGui::Button("Reset camera (R)")) context.requests.resetCamera = true;
+  ImGui::SameLine();
+  if (ImGui::Button("Screenshot...")) {
+    context.browser.open(FileBrowser::Mode::SaveFile, "Save a screenshot (.png)", context.settings.lastDirectory,
+                         {"png"}, "n3dmm-screenshot.png");
+  }
+  context.items.note("view/screenshot");
 
   HeatmapSettings& heatmap = explorer.heatmap();
   bool changed = false;

@@ -1,6 +1,8 @@
 // The explorer's state and operations on the bundled default model, without a window.
 #include "ui/explorer.h"
 
+#include "model/geometry/mesh_io.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -220,6 +222,42 @@ TEST(SampleRefTest, ParsesAndFormats) {
   }
   EXPECT_EQ(parseViewMode("side-by-side"), ViewMode::SideBySide);
   EXPECT_THROW(parseViewMode("wire"), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace n3dmm
+
+namespace n3dmm {
+namespace {
+
+TEST_F(ExplorerTest, ExportsTheDecodedMeshTheHeatmapAndTheInterpolationWalk) {
+  const std::filesystem::path folder = std::filesystem::temp_directory_path() / "n3dmm-explorer-export-test";
+  std::filesystem::remove_all(folder);
+  std::filesystem::create_directories(folder);
+  explorer_.setSliderValue(1, 1.5f);
+  explorer_.exportCurrentMesh(folder / "decoded.obj", false);
+  const Mesh decoded = readMesh(folder / "decoded.obj");
+  const std::vector<float> expected = explorer_.model().decode(explorer_.code().data(), 1);
+  ASSERT_EQ(decoded.positions.size(), expected.size());
+  for (size_t i = 0; i < expected.size(); ++i) EXPECT_NEAR(decoded.positions[i], expected[i], 1e-4);
+  EXPECT_EQ(decoded.triangles, explorer_.model().checkpoint().templateMesh.triangles);
+
+  // In the shaded view there is no heatmap to export: a clear refusal and no file.
+  EXPECT_THROW(explorer_.exportCurrentMesh(folder / "heatmap.ply", true), std::runtime_error);
+  EXPECT_FALSE(std::filesystem::exists(folder / "heatmap.ply"));
+  explorer_.setViewMode(ViewMode::Heatmap);
+  explorer_.selectSample({SampleSplit::Bundled, 2});
+  explorer_.exportCurrentMesh(folder / "heatmap.ply", true);
+  EXPECT_GT(std::filesystem::file_size(folder / "heatmap.ply"), 5078u * 16u);
+
+  EXPECT_THROW(explorer_.exportInterpolationWalk(folder / "walk.glb", 10), std::runtime_error);  // no ends yet
+  explorer_.interpolation().from = SampleRef{SampleSplit::Bundled, 0};
+  explorer_.interpolation().to = SampleRef{SampleSplit::Bundled, 3};
+  explorer_.exportInterpolationWalk(folder / "walk.glb", 10);
+  // Ten frames of 5078 positions and normals as deltas, plus the base mesh: well over 10 x 5078 x 24 bytes.
+  EXPECT_GT(std::filesystem::file_size(folder / "walk.glb"), 10u * 5078u * 24u);
+  EXPECT_THROW(explorer_.exportCurrentMesh(folder / "mesh.stl", false), std::runtime_error);
+  std::filesystem::remove_all(folder);
 }
 
 }  // namespace
