@@ -223,7 +223,9 @@ void ExplorerUi::drawOverlays(const std::vector<ScreenRect>& viewRects) {
   const ImU32 text = IM_COL32(25, 28, 36, 255);
   for (size_t i = 0; i < views.size() && i < viewRects.size(); ++i) {
     if (views.size() > 1 || !views[i].errors.empty()) {
-      draw->AddText(ImVec2(viewRects[i].x + 10, viewRects[i].y + 8), text, views[i].title.c_str());
+      // Wrapped to the view's width so that neighbouring titles never run into each other.
+      draw->AddText(ImGui::GetFont(), ImGui::GetFontSize(), ImVec2(viewRects[i].x + 10, viewRects[i].y + 8), text,
+                    views[i].title.c_str(), nullptr, std::max(40.0f, viewRects[i].width - 20));
     }
   }
   const bool anyErrors = std::any_of(views.begin(), views.end(), [](const MeshView& v) { return !v.errors.empty(); });
