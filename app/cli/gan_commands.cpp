@@ -39,16 +39,21 @@ const std::vector<OptionSpec> kTrainGanOptions = joinedOptions(
          "100"},
         {"batch", "B", "batch size", "16"},
         {"critic-steps", "N", "critic updates per generator update", "5"},
+        {"critic-warmup", "N", "critic-only steps before the first generator step", "0"},
         {"gp", "LAMBDA", "gradient penalty weight", "10"},
-        {"lr", "RATE", "Adam learning rate of both networks", "1e-4"},
+        {"lr", "RATE", "Adam learning rate of the critic (and of the generator without --g-lr)", "1e-4"},
+        {"g-lr", "RATE", "Adam learning rate of the generator (default: --lr)", ""},
         {"beta1", "B1", "Adam beta1", "0"},
         {"beta2", "B2", "Adam beta2", "0.9"},
         {"validation", "FRACTION", "share of the training split held out for validation", "0.05"},
+        {"validation-samples", "N",
+         "generated meshes scored against as many validation meshes after each epoch", "128"},
         {"seed", "S", "seed for initialisation, validation split, shuffling and codes", "1"},
         {"threads", "N", "CPU threads (0: all cores)", "0"},
         {"save-every", "K", "also save the model every K epochs (0: only at the end)", "5"},
         {"samples", "N", "test meshes stored in the model file for the explorer (without --beside)", "32"},
-        {"resume", "", "continue the run saved in --out (optimisers and schedule included)", ""},
+        {"resume", "",
+         "continue the run saved in --out (optimisers, schedule and the options above but --epochs)", ""},
     });
 
 const std::vector<OptionSpec> kSampleOptions = {
@@ -125,8 +130,11 @@ int runTrainGan(const std::vector<std::string>& words) {
   options.epochs = static_cast<int>(arguments.integer("epochs", 1, 100000));
   options.batchSize = static_cast<int>(arguments.integer("batch", 1, 4096));
   options.criticSteps = static_cast<int>(arguments.integer("critic-steps", 1, 100));
+  options.criticWarmupSteps = static_cast<int>(arguments.integer("critic-warmup", 0, 1000000));
   options.gradientPenalty = arguments.number("gp", 0.0, 1e6);
   options.learningRate = arguments.number("lr", 1e-8, 10.0);
+  if (arguments.has("g-lr")) options.generatorLearningRate = arguments.number("g-lr", 1e-8, 10.0);
+  options.validationSamples = static_cast<int>(arguments.integer("validation-samples", 2, 5000));
   options.beta1 = arguments.number("beta1", 0.0, 0.999);
   options.beta2 = arguments.number("beta2", 0.0, 0.9999);
   options.seed = static_cast<uint64_t>(arguments.integer("seed", 0, 1LL << 62));
@@ -176,19 +184,28 @@ int runTrainGan(const std::vector<std::string>& words) {
   if (warmStart) trainer.initialiseGenerator(*base->autoencoder);
   if (resume) {
     trainer.resumeFrom(base->generator->training);
-    std::printf("resuming at epoch %lld of %d\n", static_cast<long long>(trainer.schedule().epoch + 1),
-                options.epochs);
+    options = trainer.options();
+    std::printf("resuming at epoch %lld of %d (the run's own batch, critic steps, warm-up, penalty and "
+                "learning rates)\n",
+                static_cast<long long>(trainer.schedule().epoch + 1), options.epochs);
   }
   std::printf(
-      "generator %lld and critic %lld parameters (%s preset, latent %d); %d critic steps per generator "
-      "step, gradient penalty %g; %d threads\n",
+      "generator %lld and critic %lld parameters (%s preset, latent %d%s); batch %d, %d critic steps per "
+      "generator step after %d critic-only steps, gradient penalty %g, Adam %g (generator %g), betas %g, "
+      "%g; %d threads\n",
       static_cast<long long>(parameterCount(*trainer.generator())),
       static_cast<long long>(parameterCount(*trainer.critic())), architecture.preset.c_str(),
-      architecture.latentSize, options.criticSteps, options.gradientPenalty, torch::get_num_threads());
+      architecture.latentSize, warmStart ? ", generator from the autoencoder" : "", options.batchSize,
+      options.criticSteps, options.criticWarmupSteps, options.gradientPenalty, options.learningRate,
+      options.generatorLearningRate > 0 ? options.generatorLearningRate : options.learningRate, options.beta1,
+      options.beta2, torch::get_num_threads());
   std::printf(
-      "loss: the critic's Wasserstein estimate (falls as the generator improves); validation: minimum "
-      "matching distance of %d samples to the validation meshes (data units)\n",
-      options.validationSamples);
+      "loss: the critic's Wasserstein estimate (normalised units; rises while the critic learns, then falls "
+      "as the generator catches up); validation: 1-NN accuracy of %d samples against as many validation "
+      "meshes (0.5 is ideal; the best epoch is kept)\n",
+      std::min<int>(options.validationSamples,
+                    static_cast<int>(dataset.validation.count > 0 ? dataset.validation.count
+                                                                  : dataset.train.count)));
 
   const PcaModel pca = base && base->pca
                            ? *base->pca
@@ -211,7 +228,17 @@ int runTrainGan(const std::vector<std::string>& words) {
         saveEvery > 0 ? std::min<int>(finalEpochs, static_cast<int>(trainer.schedule().epoch + saveEvery))
                       : finalEpochs;
     outcome = trainer.run(
-        interrupted, [&](const TrainingProgress& progress) { bar.update(progress); }, stretchEnd);
+        interrupted,
+        [&](const TrainingProgress& progress) {
+          bar.update(progress);
+          if (progress.epochFinished) {
+            const SampleMetrics& m = trainer.lastValidation();
+            std::printf("  validation MMD %.4f  COV %.3f  1-NNA %.3f\n", m.minimumMatchingDistance, m.coverage,
+                        m.nearestNeighbourAccuracy);
+            std::fflush(stdout);
+          }
+        },
+        stretchEnd);
     if (outcome != TrainingOutcome::Finished) break;
     if (trainer.schedule().epoch < finalEpochs) save();
   }
@@ -221,7 +248,7 @@ int runTrainGan(const std::vector<std::string>& words) {
 
   save();
   const TrainingState& schedule = trainer.schedule();
-  std::printf("best validation MMD %.4f at epoch %lld; %.0f s of training\n", schedule.bestValidationError,
+  std::printf("best validation 1-NNA %.4f at epoch %lld; %.0f s of training\n", schedule.bestValidationError,
               static_cast<long long>(schedule.bestEpoch + 1), schedule.secondsTrained);
   if (outcome == TrainingOutcome::Cancelled) {
     std::printf("interrupted: saved %s at epoch %lld (continue with --resume)\n", out.c_str(),

@@ -79,7 +79,7 @@ Checkpoint exportGenerator(GanTrainer& trainer, const Dataset& dataset, const Ch
   const TrainingState& training = checkpoint.generator->training;
   setMetadata(checkpoint.metadata, "gan_epochs", std::to_string(training.epoch));
   setMetadata(checkpoint.metadata, "gan_best_epoch", std::to_string(training.bestEpoch + 1));
-  setMetadata(checkpoint.metadata, "gan_validation_mmd", formatted(training.bestValidationError));
+  setMetadata(checkpoint.metadata, "gan_validation_nna", formatted(training.bestValidationError));
   setMetadata(checkpoint.metadata, "gan_training_seconds", formatted(training.secondsTrained));
   for (const auto& [key, value] : extraMetadata) setMetadata(checkpoint.metadata, key, value);
   return checkpoint;

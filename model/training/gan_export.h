@@ -17,8 +17,8 @@ SharedStructure sharedStructureOf(const Checkpoint& checkpoint);
 // beside (may be null): a checkpoint whose autoencoder, PCA, sample meshes and metadata are kept; its
 // template, hierarchy, spirals and normalisation must be the ones the trainer used. Without it the
 // checkpoint holds the generator, the given PCA and sampleCount evenly spaced test meshes. The metadata get
-// gan_epochs, gan_best_epoch, gan_validation_mmd and gan_training_seconds (replaced when present), then
-// extraMetadata (also replacing keys).
+// gan_epochs, gan_best_epoch, gan_validation_nna (the best epoch's validation 1-NN accuracy) and
+// gan_training_seconds (replaced when present), then extraMetadata (also replacing keys).
 Checkpoint exportGenerator(GanTrainer& trainer, const Dataset& dataset, const Checkpoint* beside,
                            const PcaModel& pca, size_t sampleCount,
                            const std::vector<std::pair<std::string, std::string>>& extraMetadata);

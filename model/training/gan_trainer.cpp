@@ -61,23 +61,80 @@ void readOptimizer(torch::serialize::InputArchive& archive, const std::string& k
   optimizer.load(inner);
 }
 
+// The options that shape a run, stored with its state so that a resumed run keeps training the same way
+// (the epoch count is the caller's: it is the new total).
+std::vector<double> optionValues(const GanOptions& options) {
+  return {static_cast<double>(options.batchSize),
+          static_cast<double>(options.criticSteps),
+          static_cast<double>(options.criticWarmupSteps),
+          options.gradientPenalty,
+          options.learningRate,
+          options.generatorLearningRate,
+          options.beta1,
+          options.beta2,
+          static_cast<double>(options.validationSamples)};
+}
+
+void setOptionValues(GanOptions& options, const torch::Tensor& values) {
+  if (values.dim() != 1 || values.size(0) != 9) {
+    throw std::runtime_error("GAN resume state: 'options' holds " + std::to_string(values.numel()) +
+                             " values, expected 9");
+  }
+  const torch::Tensor v = values.to(torch::kFloat64).contiguous();
+  const double* x = v.data_ptr<double>();
+  options.batchSize = static_cast<int>(x[0]);
+  options.criticSteps = static_cast<int>(x[1]);
+  options.criticWarmupSteps = static_cast<int>(x[2]);
+  options.gradientPenalty = x[3];
+  options.learningRate = x[4];
+  options.generatorLearningRate = x[5];
+  options.beta1 = x[6];
+  options.beta2 = x[7];
+  options.validationSamples = static_cast<int>(x[8]);
+}
+
+// Parameters of a module excluded from autograd for a scope: the generator step needs the critic's input
+// gradient only, not its weights' (a third of the backward pass).
+class FrozenParameters {
+ public:
+  explicit FrozenParameters(torch::nn::Module& module) : parameters_(module.parameters()) {
+    for (auto& p : parameters_) p.set_requires_grad(false);
+  }
+  ~FrozenParameters() {
+    for (auto& p : parameters_) p.set_requires_grad(true);
+  }
+  FrozenParameters(const FrozenParameters&) = delete;
+  FrozenParameters& operator=(const FrozenParameters&) = delete;
+
+ private:
+  std::vector<torch::Tensor> parameters_;
+};
+
+void validate(const GanOptions& options) {
+  if (options.batchSize < 1)
+    throw std::invalid_argument("batch size: expected >= 1, got " + std::to_string(options.batchSize));
+  if (options.criticSteps < 1) {
+    throw std::invalid_argument("critic steps: expected >= 1, got " + std::to_string(options.criticSteps));
+  }
+  if (options.criticWarmupSteps < 0) {
+    throw std::invalid_argument("critic warm-up steps: expected >= 0, got " +
+                                std::to_string(options.criticWarmupSteps));
+  }
+  if (!(options.gradientPenalty >= 0) || !(options.learningRate > 0) || !(options.generatorLearningRate >= 0) ||
+      !(options.beta1 >= 0 && options.beta1 < 1) || !(options.beta2 >= 0 && options.beta2 < 1)) {
+    throw std::invalid_argument(
+        "GAN options: expected gradient penalty >= 0, learning rates > 0, betas in [0, 1)");
+  }
+  if (options.validationSamples < 2) throw std::invalid_argument("validation samples: expected >= 2");
+}
+
 }  // namespace
 
 GanTrainer::GanTrainer(const Dataset& dataset, const Architecture& architecture, const GanOptions& options,
                        const SharedStructure* shared)
     : dataset_(dataset), architecture_(architecture), options_(options) {
   architecture_.validate();
-  if (options_.batchSize < 1)
-    throw std::invalid_argument("batch size: expected >= 1, got " + std::to_string(options_.batchSize));
-  if (options_.criticSteps < 1) {
-    throw std::invalid_argument("critic steps: expected >= 1, got " + std::to_string(options_.criticSteps));
-  }
-  if (!(options_.gradientPenalty >= 0) || !(options_.learningRate > 0) ||
-      !(options_.beta1 >= 0 && options_.beta1 < 1) || !(options_.beta2 >= 0 && options_.beta2 < 1)) {
-    throw std::invalid_argument(
-        "GAN options: expected gradient penalty >= 0, learning rate > 0, betas in [0, 1)");
-  }
-  if (options_.validationSamples < 1) throw std::invalid_argument("validation samples: expected >= 1");
+  validate(options_);
   if (dataset.train.count == 0) throw std::invalid_argument("the training split is empty");
   if (shared) {
     if (shared->hierarchy.levels.size() != architecture_.levelCount()) {
@@ -103,11 +160,14 @@ GanTrainer::GanTrainer(const Dataset& dataset, const Architecture& architecture,
   torch::manual_seed(options_.seed);
   generator_ = SpiralDecoder(architecture_, operators_);
   critic_ = SpiralEncoder(architecture_, operators_, 1);
-  const auto adam = [&] {
-    return torch::optim::AdamOptions(options_.learningRate).betas({options_.beta1, options_.beta2});
+  // No weight decay on either network: Gulrajani et al. use none, and on the critic it would fight the
+  // gradient penalty.
+  const auto adam = [&](double rate) {
+    return torch::optim::AdamOptions(rate).betas({options_.beta1, options_.beta2});
   };
-  generatorOptimizer_ = std::make_unique<torch::optim::Adam>(generator_->parameters(), adam());
-  criticOptimizer_ = std::make_unique<torch::optim::Adam>(critic_->parameters(), adam());
+  generatorOptimizer_ =
+      std::make_unique<torch::optim::Adam>(generator_->parameters(), adam(generatorLearningRate()));
+  criticOptimizer_ = std::make_unique<torch::optim::Adam>(critic_->parameters(), adam(options_.learningRate));
   schedule_.learningRate = options_.learningRate;
   schedule_.seed = options_.seed;
   trainData_ = normalisedTensor(dataset.train);
@@ -119,6 +179,15 @@ torch::Tensor GanTrainer::normalisedTensor(const MeshSet& meshes) const {
   std::copy(meshes.positions.begin(), meshes.positions.end(), data.data_ptr<float>());
   shared_.normalisation.normalise(data.data_ptr<float>(), meshes.count);
   return data;
+}
+
+double GanTrainer::generatorLearningRate() const {
+  return options_.generatorLearningRate > 0 ? options_.generatorLearningRate : options_.learningRate;
+}
+
+bool GanTrainer::isGeneratorStep(int64_t globalStep) const {
+  if (globalStep < options_.criticWarmupSteps) return false;
+  return (globalStep - options_.criticWarmupSteps + 1) % options_.criticSteps == 0;
 }
 
 torch::Tensor GanTrainer::codes(int64_t count, uint64_t stream) const {
@@ -218,6 +287,7 @@ bool GanTrainer::criticStep(const torch::Tensor& real, double& wasserstein) {
 bool GanTrainer::generatorStep(double& loss) {
   const auto step = static_cast<uint64_t>(schedule_.globalStep);
   generatorOptimizer_->zero_grad();
+  const FrozenParameters frozen(*critic_);
   const torch::Tensor fake =
       generator_->forward(codes(options_.batchSize, streamSeed(options_.seed, Stream::GeneratorCodes, step)));
   const torch::Tensor value = -critic_->forward(fake).mean();
@@ -255,15 +325,22 @@ std::vector<float> GanTrainer::generate(int64_t count, uint64_t seed) {
   return out;
 }
 
-double GanTrainer::sampleDistance(const MeshSet& meshes) {
-  if (meshes.count == 0) return -1;
-  const int64_t count = options_.validationSamples;
+SampleMetrics GanTrainer::sampleQuality(const MeshSet& meshes) {
+  if (meshes.count == 0) throw std::invalid_argument("sampleQuality: no meshes to compare with");
+  // Equal-sized sets, so that 0.5 is the 1-NN accuracy of a generator that matches the data.
+  const auto count = static_cast<int64_t>(std::min<size_t>(static_cast<size_t>(options_.validationSamples),
+                                                           meshes.count));
   std::vector<float> samples = generate(count, streamSeed(options_.seed, Stream::ValidationCodes, 0));
-  const auto v = static_cast<int64_t>(dataset_.vertexCount());
-  const torch::Tensor generated = torch::from_blob(samples.data(), {count, v, 3});
-  const torch::Tensor reference = torch::from_blob(const_cast<float*>(meshes.positions.data()),
-                                                   {static_cast<int64_t>(meshes.count), v, 3});
-  return std::get<0>(meshDistances(generated, reference).min(0)).mean().item<double>();
+  const size_t v = dataset_.vertexCount();
+  std::vector<float> reference;
+  reference.reserve(static_cast<size_t>(count) * v * 3);
+  for (int64_t k = 0; k < count; ++k) {
+    const float* mesh = meshes.mesh(static_cast<size_t>(k) * meshes.count / static_cast<size_t>(count), v);
+    reference.insert(reference.end(), mesh, mesh + v * 3);
+  }
+  const auto vertices = static_cast<int64_t>(v);
+  return sampleMetrics(torch::from_blob(samples.data(), {count, vertices, 3}),
+                       torch::from_blob(reference.data(), {count, vertices, 3}));
 }
 
 TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
@@ -279,8 +356,8 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
   const int64_t stepsBefore = schedule_.globalStep;
   generator_->train();
   critic_->train();
-  setLearningRate(*generatorOptimizer_, schedule_.learningRate);
-  setLearningRate(*criticOptimizer_, schedule_.learningRate);
+  setLearningRate(*generatorOptimizer_, generatorLearningRate());
+  setLearningRate(*criticOptimizer_, options_.learningRate);
 
   // Running sums of the epoch so far; an epoch resumed mid-way restarts them (the schedule keeps per-epoch
   // means only).
@@ -297,8 +374,7 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
       const torch::Tensor batch = trainData_.index_select(0, orderTensor.slice(0, begin, end));
       double estimate = 0, generatorLoss = 0;
       bool finite = criticStep(batch, estimate);
-      const bool generatorTurn = (schedule_.globalStep + 1) % options_.criticSteps == 0;
-      if (finite && generatorTurn) finite = generatorStep(generatorLoss);
+      if (finite && isGeneratorStep(schedule_.globalStep)) finite = generatorStep(generatorLoss);
       if (!finite) {
         loadWeights(lastGoodWeights);
         std::ostringstream message;
@@ -334,14 +410,18 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
 
     generator_->eval();
     critic_->eval();
-    const double validationDistance = sampleDistance(validation);
+    lastValidation_ = sampleQuality(validation);
+    const double validationAccuracy = lastValidation_.nearestNeighbourAccuracy;
     generator_->train();
     critic_->train();
     schedule_.trainLossPerEpoch.push_back(estimateCount > 0 ? estimateSum / static_cast<double>(estimateCount)
                                                             : 0.0);
-    schedule_.validationErrorPerEpoch.push_back(validationDistance);
-    if (schedule_.bestValidationError < 0 || validationDistance < schedule_.bestValidationError) {
-      schedule_.bestValidationError = validationDistance;
+    schedule_.validationErrorPerEpoch.push_back(validationAccuracy);
+    // 1-NN accuracy weighs quality and diversity together; MMD alone would favour a generator collapsed
+    // near the mean shape, coverage alone a noisy one.
+    if (schedule_.bestValidationError < 0 ||
+        std::abs(validationAccuracy - 0.5) < std::abs(schedule_.bestValidationError - 0.5)) {
+      schedule_.bestValidationError = validationAccuracy;
       schedule_.bestEpoch = schedule_.epoch;
       bestWeights_ = copyOfWeights();
     }
@@ -349,7 +429,7 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
     if (onProgress) {
       progress.stepInEpoch = stepsPerEpoch;
       progress.trainLoss = schedule_.trainLossPerEpoch.back();
-      progress.validationError = validationDistance;
+      progress.validationError = validationAccuracy;
       progress.epochFinished = true;
       onProgress(progress);
     }
@@ -366,6 +446,7 @@ TrainingState GanTrainer::trainingState() {
   torch::serialize::OutputArchive archive;
   writeOptimizer(archive, "generator_optimizer", *generatorOptimizer_);
   writeOptimizer(archive, "critic_optimizer", *criticOptimizer_);
+  archive.write("options", torch::tensor(optionValues(options_), torch::kFloat64));
   torch::serialize::OutputArchive current;
   for (const auto& [name, value] : copyOfWeights()) current.write(name, value);
   archive.write("current", current);
@@ -385,6 +466,14 @@ void GanTrainer::resumeFrom(const TrainingState& state) {
   std::istringstream stream(state.optimizerState);
   torch::serialize::InputArchive archive;
   archive.load_from(stream);
+  torch::Tensor storedOptions;
+  if (archive.try_read("options", storedOptions)) {
+    GanOptions options = options_;
+    setOptionValues(options, storedOptions);
+    options.seed = state.seed;
+    validate(options);
+    options_ = options;
+  }
   readOptimizer(archive, "generator_optimizer", *generatorOptimizer_);
   readOptimizer(archive, "critic_optimizer", *criticOptimizer_);
   torch::serialize::InputArchive current;

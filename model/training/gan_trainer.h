@@ -20,6 +20,7 @@
 #include "model/nn/spiral_autoencoder.h"
 #include "model/training/autoencoder_trainer.h"
 #include "model/training/checkpoint.h"
+#include "model/training/sample_metrics.h"
 
 namespace n3dmm {
 
@@ -27,11 +28,19 @@ struct GanOptions {
   int epochs = 100;  // an epoch is one pass of the critic over the training meshes
   int batchSize = 16;
   int criticSteps = 5;          // critic updates per generator update
+  // Critic-only steps before the first generator step (Arjovsky et al. train the critic alone at first), so
+  // that the generator's first gradients come from a critic that already tells its output from the data.
+  int criticWarmupSteps = 0;
   double gradientPenalty = 10;  // lambda
-  double learningRate = 1e-4;   // both networks; Gulrajani et al.'s Adam settings
+  // Adam, without weight decay; the defaults are Gulrajani et al.'s (1e-4, betas 0 and 0.9).
+  double learningRate = 1e-4;        // the critic's, and the generator's when generatorLearningRate is 0
+  double generatorLearningRate = 0;  // > 0: the generator's own
   double beta1 = 0.0;
   double beta2 = 0.9;
-  int validationSamples = 64;  // generated meshes scored against the validation split after each epoch
+  // After each epoch, this many generated meshes (fixed codes) are scored against as many evenly spaced
+  // validation meshes (fewer when the split is smaller); the epoch with the 1-NN accuracy nearest 0.5 is
+  // the best one.
+  int validationSamples = 128;
   uint64_t seed = 1;
 };
 
@@ -59,7 +68,8 @@ class GanTrainer {
   // Runs epochs until options.epochs, cancel, untilEpoch (>= 0: a pause after that many epochs in total)
   // or a non-finite loss (then both networks get back the weights of the last finished epoch and
   // lastError() says what happened). Progress: trainLoss is the epoch's running mean of the critic's
-  // Wasserstein estimate E[D(real)] - E[D(fake)], validationError the last epoch's validation MMD.
+  // Wasserstein estimate E[D(real)] - E[D(fake)] (normalised units), validationError the last epoch's
+  // validation 1-NN accuracy (lastValidation() has all three metrics).
   TrainingOutcome run(const std::atomic<bool>& cancel,
                       const std::function<void(const TrainingProgress&)>& onProgress, int untilEpoch = -1);
 
@@ -69,9 +79,14 @@ class GanTrainer {
   // The current critic's E[D(real)] - E[D(G(z))] on the first `count` training meshes and as many fixed
   // codes, without gradients: the Wasserstein estimate the critic reports.
   double wassersteinEstimate(int64_t count);
-  // Minimum matching distance (data units) of options.validationSamples generated meshes against the
-  // given meshes, with fixed codes so that epochs compare.
-  double sampleDistance(const MeshSet& meshes);
+  // Sample metrics (data units) of min(options.validationSamples, meshes.count) generated meshes against
+  // as many evenly spaced ones of meshes, with fixed codes so that epochs compare. Throws
+  // std::invalid_argument when meshes is empty.
+  SampleMetrics sampleQuality(const MeshSet& meshes);
+  // The metrics of the last epoch's validation (all zero before the first).
+  const SampleMetrics& lastValidation() const { return lastValidation_; }
+  // Whether the critic step with this global index is followed by a generator step.
+  bool isGeneratorStep(int64_t globalStep) const;
   // count meshes from the prior N(0, I) in data units (count * V * 3), seeded, without gradients.
   std::vector<float> generate(int64_t count, uint64_t seed);
 
@@ -103,6 +118,7 @@ class GanTrainer {
   void loadWeights(const NamedTensors& weights);
   bool criticStep(const torch::Tensor& real, double& wasserstein);
   bool generatorStep(double& loss);
+  double generatorLearningRate() const;
 
   const Dataset& dataset_;
   Architecture architecture_;
@@ -115,6 +131,7 @@ class GanTrainer {
   torch::Tensor trainData_;  // [N, V, 3] normalised
   TrainingState schedule_;   // optimizerState stays empty here: trainingState() fills it
   NamedTensors bestWeights_;
+  SampleMetrics lastValidation_;
   std::string lastError_;
 };
 

@@ -16,15 +16,16 @@
 #include "model/training/mesh_generator.h"
 #include "model/training/model_export.h"
 #include "model/training/model_sampling.h"
+#include "model/training/sample_metrics.h"
 #include "tests/model/geometry/test_meshes.h"
 
 namespace n3dmm {
 namespace {
 
 // The autoencoder trainer test's data: a head-like sphere with two "eyes", smoothly and randomly deformed.
-Dataset smallDataset(size_t trainCount, size_t testCount, uint64_t seed) {
+Dataset smallDataset(size_t trainCount, size_t testCount, uint64_t seed, int rings = 14, int segments = 20) {
   Dataset dataset;
-  dataset.templateMesh = testing::sphereMesh(14, 20, 50.0f);
+  dataset.templateMesh = testing::sphereMesh(rings, segments, 50.0f);
   testing::appendMesh(dataset.templateMesh, testing::sphereMesh(6, 8, 6.0f, -18, 10, 46));
   testing::appendMesh(dataset.templateMesh, testing::sphereMesh(6, 8, 6.0f, 18, 10, 46));
   const size_t v = dataset.templateMesh.vertexCount();
@@ -126,13 +127,19 @@ TEST_F(GanTrainerTest, GradientPenaltyAndItsWeightGradientsMatchFiniteDifference
   EXPECT_NEAR(penalty, (norms - 1).square().mean().item<double>(), 1e-12);
 
   // Second order: the penalty's gradient in the critic's weights (create_graph through the spiral kernels).
+  // The output layer's bias shifts D but not its input gradient, so it is absent from the penalty's graph:
+  // its gradient is zero, which the finite differences below must confirm.
   auto parameters = trainer.critic()->named_parameters();
   std::vector<torch::Tensor> weights;
   for (const auto& item : parameters) weights.push_back(item.value());
-  const std::vector<torch::Tensor> gradients =
-      torch::autograd::grad({trainer.gradientPenalty(points)}, weights);
-  int checked = 0;
+  const std::vector<torch::Tensor> gradients = torch::autograd::grad(
+      {trainer.gradientPenalty(points)}, weights, {}, c10::nullopt, false, /*allow_unused=*/true);
+  int checked = 0, unused = 0;
   for (size_t p = 0; p < weights.size(); ++p) {
+    if (!gradients[p].defined()) {
+      EXPECT_EQ(parameters.keys()[p], "output.bias");
+      ++unused;
+    }
     torch::Tensor flat = weights[p].view(-1);
     for (const int64_t index : {int64_t{0}, flat.numel() / 2, flat.numel() - 1}) {
       const double original = flat[index].item<double>();
@@ -149,40 +156,56 @@ TEST_F(GanTrainerTest, GradientPenaltyAndItsWeightGradientsMatchFiniteDifference
         flat[index] = original;
       }
       const double numeric = (values[0] - values[1]) / 2e-5;
-      const double analytic = gradients[p].view(-1)[index].item<double>();
+      const double analytic = gradients[p].defined() ? gradients[p].view(-1)[index].item<double>() : 0.0;
       EXPECT_NEAR(analytic, numeric, 1e-5 * std::max(1.0, std::abs(numeric)))
           << parameters.keys()[p] << "[" << index << "]";
       ++checked;
     }
   }
   EXPECT_GE(checked, 12);
+  EXPECT_LE(unused, 1);
 }
 
 TEST_F(GanTrainerTest, ShortRunLowersTheWassersteinEstimateAndBringsSamplesCloser) {
-  const Dataset dataset = smallDataset(64, 8, 7);
+  // A smaller head (170 vertices) keeps the 240 critic steps fast. The untrained generator puts every
+  // sample near the mean shape: close on average, but one mode (low coverage).
+  const Dataset dataset = smallDataset(64, 64, 7, 8, 12);
   GanOptions options;
-  options.epochs = 40;
+  options.epochs = 60;  // 4 critic steps an epoch
   options.batchSize = 16;
-  options.criticSteps = 2;
-  options.learningRate = 1e-3;
-  options.beta1 = 0.5;
-  options.validationSamples = 16;
+  options.criticSteps = 5;
+  options.criticWarmupSteps = 40;
+  options.learningRate = 2e-3;  // the paper's settings but a larger rate: a short run must move
+  options.beta1 = 0.0;
+  options.beta2 = 0.9;
+  options.validationSamples = 64;
   GanTrainer trainer(dataset, tinyArchitecture(), options);
-  const double distanceBefore = trainer.sampleDistance(dataset.test);
+  const SampleMetrics before = trainer.sampleQuality(dataset.test);
   const std::atomic<bool> cancel{false};
   ASSERT_EQ(trainer.run(cancel, nullptr), TrainingOutcome::Finished);
   const std::vector<double>& estimates = trainer.schedule().trainLossPerEpoch;
-  ASSERT_EQ(estimates.size(), 40u);
+  ASSERT_EQ(estimates.size(), 60u);
   std::string curve;
   for (double e : estimates) curve += std::to_string(e) + " ";
-  // The critic first learns to tell the untrained generator's output from the data, then the estimate falls
-  // as the generator catches up.
-  const double start = *std::max_element(estimates.begin(), estimates.begin() + 5);
-  const double end = (estimates[37] + estimates[38] + estimates[39]) / 3;
-  EXPECT_GT(start, 0) << curve;
+
+  // WGAN-GP's estimate first rises while the critic learns to tell the generator's output from the data
+  // (critic-only warm-up, then 5 critic steps per generator step), peaks, then falls as the generator
+  // catches up. The start is that peak: the first point where the estimate measures the generator rather
+  // than an untrained critic.
+  const auto peak = std::max_element(estimates.begin(), estimates.begin() + 30);
+  const double start = *peak;
+  EXPECT_GT(start, 20 * std::abs(estimates.front())) << curve;  // the critic did learn
+  EXPECT_GE(peak - estimates.begin(), 10) << "the peak comes after the warm-up's 10 epochs: " << curve;
+  double end = 0;
+  for (size_t epoch = 50; epoch < 60; ++epoch) end += estimates[epoch] / 10;
   EXPECT_LT(end, 0.5 * start) << curve;
-  const double distanceAfter = trainer.sampleDistance(dataset.test);
-  EXPECT_LT(distanceAfter, 0.7 * distanceBefore) << distanceBefore << " -> " << distanceAfter;
+
+  // The generator's samples spread out over the test meshes: coverage up, matching distance down.
+  const SampleMetrics after = trainer.sampleQuality(dataset.test);
+  EXPECT_GT(after.coverage, before.coverage + 0.1) << before.coverage << " -> " << after.coverage;
+  EXPECT_LT(after.minimumMatchingDistance, 0.9 * before.minimumMatchingDistance)
+      << before.minimumMatchingDistance << " -> " << after.minimumMatchingDistance;
+  EXPECT_LE(after.nearestNeighbourAccuracy, before.nearestNeighbourAccuracy);
   expectSaneMeshes(trainer.generate(16, 3), dataset.train.positions);
 }
 
@@ -192,18 +215,37 @@ TEST_F(GanTrainerTest, ResumingGivesTheSameWeightsAsTrainingStraightThrough) {
   options.epochs = 2;
   options.batchSize = 8;
   options.criticSteps = 2;  // 3 steps an epoch: the generator's turns straddle the epoch boundary
+  options.criticWarmupSteps = 1;
+  options.generatorLearningRate = 3e-4;
   options.validationSamples = 4;
   const std::atomic<bool> cancel{false};
   GanTrainer straight(dataset, tinyArchitecture(), options);
   ASSERT_EQ(straight.run(cancel, nullptr), TrainingOutcome::Finished);
+  EXPECT_FALSE(straight.isGeneratorStep(0));  // warm-up
+  EXPECT_FALSE(straight.isGeneratorStep(1));
+  EXPECT_TRUE(straight.isGeneratorStep(2));
+  EXPECT_FALSE(straight.isGeneratorStep(3));
+  EXPECT_TRUE(straight.isGeneratorStep(4));
 
   GanTrainer first(dataset, tinyArchitecture(), options);
   ASSERT_EQ(first.run(cancel, nullptr, 1), TrainingOutcome::Finished);
   const TrainingState state = first.trainingState();
   EXPECT_EQ(state.epoch, 1);
   EXPECT_EQ(state.globalStep, 3);
-  GanTrainer second(dataset, tinyArchitecture(), options);
+  // The run's options travel with its state: a resume with other settings still continues the same run.
+  GanOptions other = options;
+  other.criticSteps = 3;
+  other.criticWarmupSteps = 0;
+  other.gradientPenalty = 1;
+  other.generatorLearningRate = 0;
+  other.learningRate = 1e-3;
+  GanTrainer second(dataset, tinyArchitecture(), other);
   second.resumeFrom(state);
+  EXPECT_EQ(second.options().criticSteps, 2);
+  EXPECT_EQ(second.options().criticWarmupSteps, 1);
+  EXPECT_EQ(second.options().gradientPenalty, 10);
+  EXPECT_EQ(second.options().learningRate, options.learningRate);
+  EXPECT_EQ(second.options().generatorLearningRate, 3e-4);
   ASSERT_EQ(second.run(cancel, nullptr), TrainingOutcome::Finished);
 
   const NamedTensors a = straight.currentWeights(), b = second.currentWeights();

@@ -65,9 +65,10 @@ TEST(SampleMetricsTest, HandMadeSetsGiveTheHandComputedValues) {
   const torch::Tensor references = translated({0.25, 200, 200.5, 300.25});
   const SampleMetrics mixed = sampleMetrics(samples, references);
   EXPECT_DOUBLE_EQ(mixed.nearestNeighbourAccuracy, 0.5);
-  // Nearest samples of the references: 0.25, 99.5, 100, 0.25. Nearest references of the samples: 0.25 (for
-  // 0 and 100), 200 (for 100.5: 99.5 away against 100.25) and 300.25; so 3 of 4 references are matched.
-  EXPECT_NEAR(mixed.minimumMatchingDistance, (0.25 + 99.5 + 100 + 0.25) / 4, 1e-4);
+  // Nearest samples of the references: 0.25 (0 for 0.25), 99.5 (100.5 for 200), 99.5 (300 for 200.5: nearer
+  // than 100.5, 100 away) and 0.25 (300 for 300.25). Nearest references of the samples: 0.25 (for 0 and
+  // 100), 200 (for 100.5: 99.5 away against 100.25) and 300.25; so 3 of 4 references are matched.
+  EXPECT_NEAR(mixed.minimumMatchingDistance, (0.25 + 99.5 + 99.5 + 0.25) / 4, 1e-4);
   EXPECT_DOUBLE_EQ(mixed.coverage, 0.75);
 
   // Mode collapse: every sample at 0.1, references at 0..9. Samples find each other (right); reference 0
