@@ -628,7 +628,7 @@ TEST(Checkpoint, CrossReferenceErrorsAreCaughtOnLoad) {
 }
 
 TEST(Checkpoint, SemanticDirectionsAreOptionalAndCheckedOnLoad) {
-  // Files from before semantic directions, and the bundled model, have none and load as they are.
+  // Files from before semantic directions have none and load as they are.
   Recipe without = smallRecipe();
   without.semanticDirections = false;
   const std::string plain = encodeCheckpoint(makeCheckpoint(without), "plain").toBytes();
@@ -637,8 +637,15 @@ TEST(Checkpoint, SemanticDirectionsAreOptionalAndCheckedOnLoad) {
       decodeCheckpoint(ArchiveReader::fromBytes(plain, "plain")).autoencoder->semanticDirections.empty());
   const Checkpoint bundled =
       loadCheckpoint(std::string(N3DMM_SOURCE_DIR) + "/resources/default-face-model.n3dmm");
+  // The bundled model carries one direction per generating parameter of the default faces; its codes
+  // determine the jaw opening, a large and non-linear deformation, almost completely.
   ASSERT_TRUE(bundled.autoencoder.has_value());
-  EXPECT_TRUE(bundled.autoencoder->semanticDirections.empty());
+  const std::vector<SemanticDirection>& fitted = bundled.autoencoder->semanticDirections;
+  EXPECT_EQ(fitted.size(), 23u);
+  const auto jaw = std::find_if(fitted.begin(), fitted.end(),
+                                [](const SemanticDirection& direction) { return direction.name == "jaw_open_deg"; });
+  ASSERT_NE(jaw, fitted.end());
+  EXPECT_GT(jaw->r2, 0.9f);
 
   const std::string file = encodeCheckpoint(makeCheckpoint(smallRecipe()), "good").toBytes();
   ASSERT_TRUE(loadError(file).empty()) << loadError(file);
