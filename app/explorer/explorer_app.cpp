@@ -161,7 +161,9 @@ void ExplorerApp::frame(double deltaSeconds) {
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   drawViews();
   window_->renderImGui();
+  const auto swapStart = Clock::now();
   window_->swapBuffers();
+  statistics_.swapMs.push_back(millisecondsSince(swapStart));
   if (ui_->requests().screenshot) {
     try {
       savePng(*ui_->requests().screenshot, screenshot());
@@ -348,14 +350,16 @@ int ExplorerApp::run() {
     const std::vector<double> interface(statistics_.interfaceMs.begin() + static_cast<long>(warmup),
                                         statistics_.interfaceMs.end());
     const Summary frame = summarise(measured), decode = summarise(statistics_.decodeMs),
-                  upload = summarise(statistics_.uploadMs), cpu = summarise(interface);
+                  upload = summarise(statistics_.uploadMs), cpu = summarise(interface),
+                  swap = summarise(statistics_.swapMs);
     const glm::ivec2 size = window_->framebufferSize();
     std::printf("frames %zu at %d x %d: mean %.2f ms, p95 %.2f ms, max %.2f ms\n", measured.size(), size.x, size.y,
                 frame.mean, frame.p95, frame.max);
     std::printf("decode per change: mean %.2f ms, p95 %.2f ms; normals + upload: mean %.2f ms, p95 %.2f ms\n",
                 decode.mean, decode.p95, upload.mean, upload.p95);
-    std::printf("before drawing (events, panels, decode, upload): mean %.2f ms, p95 %.2f ms; drawing and swap: the rest\n",
-                cpu.mean, cpu.p95);
+    std::printf("before drawing (events, panels, decode, upload): mean %.2f ms, p95 %.2f ms; swap (waits for the "
+                "drawing): mean %.2f ms, p95 %.2f ms\n",
+                cpu.mean, cpu.p95, swap.mean, swap.p95);
   }
   return 0;
 }

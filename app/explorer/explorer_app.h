@@ -32,6 +32,7 @@ struct FrameStatistics {
   std::vector<double> frameMs;   // whole frames, event poll to swap
   std::vector<double> decodeMs;  // network decodes (frames whose code changed)
   std::vector<double> uploadMs;  // normals + colours + buffer updates of those frames
+  std::vector<double> swapMs;       // the buffer swap, which waits for the GPU (or llvmpipe) to finish
   std::vector<double> interfaceMs;  // the part of each frame before drawing: events, panels, decode, upload
 };
 
