@@ -72,13 +72,14 @@ std::vector<double> optionValues(const GanOptions& options) {
           options.generatorLearningRate,
           options.beta1,
           options.beta2,
-          static_cast<double>(options.validationSamples)};
+          static_cast<double>(options.validationSamples),
+          options.criticInDataUnits ? 1.0 : 0.0};
 }
 
 void setOptionValues(GanOptions& options, const torch::Tensor& values) {
-  if (values.dim() != 1 || values.size(0) != 9) {
+  if (values.dim() != 1 || values.size(0) != 10) {
     throw std::runtime_error("GAN resume state: 'options' holds " + std::to_string(values.numel()) +
-                             " values, expected 9");
+                             " values, expected 10");
   }
   const torch::Tensor v = values.to(torch::kFloat64).contiguous();
   const double* x = v.data_ptr<double>();
@@ -91,6 +92,7 @@ void setOptionValues(GanOptions& options, const torch::Tensor& values) {
   options.beta1 = x[6];
   options.beta2 = x[7];
   options.validationSamples = static_cast<int>(x[8]);
+  options.criticInDataUnits = x[9] != 0;
 }
 
 // Parameters of a module excluded from autograd for a scope: the generator step needs the critic's input
@@ -171,6 +173,17 @@ GanTrainer::GanTrainer(const Dataset& dataset, const Architecture& architecture,
   schedule_.learningRate = options_.learningRate;
   schedule_.seed = options_.seed;
   trainData_ = normalisedTensor(dataset.train);
+  if (options_.criticInDataUnits) {
+    const std::vector<float>& deviation = shared_.normalisation.std;
+    torch::Tensor scale =
+        torch::tensor(std::vector<double>(deviation.begin(), deviation.end()), torch::kFloat64);
+    scale = scale / scale.square().mean().sqrt();
+    criticScale_ = scale.to(torch::kFloat32).view({1, -1, 3});
+  }
+}
+
+torch::Tensor GanTrainer::criticInput(const torch::Tensor& normalised) const {
+  return criticScale_.defined() ? normalised * criticScale_.to(normalised.scalar_type()) : normalised;
 }
 
 torch::Tensor GanTrainer::normalisedTensor(const MeshSet& meshes) const {
@@ -246,8 +259,8 @@ void GanTrainer::initialiseGenerator(const AutoencoderPart& autoencoder) {
   loadParameters(*generator_, weights, "autoencoder");
 }
 
-torch::Tensor GanTrainer::gradientPenalty(const torch::Tensor& points) {
-  const torch::Tensor x = points.detach().requires_grad_(true);
+torch::Tensor GanTrainer::gradientPenalty(const torch::Tensor& criticInputs) {
+  const torch::Tensor x = criticInputs.detach().requires_grad_(true);
   const torch::Tensor scores = critic_->forward(x);
   const torch::Tensor gradient =
       torch::autograd::grad({scores.sum()}, {x}, {}, /*retain_graph=*/true, /*create_graph=*/true)[0];
@@ -268,10 +281,11 @@ bool GanTrainer::criticStep(const torch::Tensor& real, double& wasserstein) {
   float* weights = epsilon.data_ptr<float>();
   for (int64_t i = 0; i < count; ++i) weights[i] = static_cast<float>(random.uniform());
   criticOptimizer_->zero_grad();
-  const torch::Tensor scores = critic_->forward(torch::cat({real, fake}, 0));
+  const torch::Tensor realInput = criticInput(real), fakeInput = criticInput(fake);
+  const torch::Tensor scores = critic_->forward(torch::cat({realInput, fakeInput}, 0));
   const torch::Tensor realScore = scores.slice(0, 0, count).mean();
   const torch::Tensor fakeScore = scores.slice(0, count).mean();
-  const torch::Tensor interpolated = epsilon * real + (1 - epsilon) * fake;
+  const torch::Tensor interpolated = epsilon * realInput + (1 - epsilon) * fakeInput;
   const torch::Tensor loss = fakeScore - realScore + options_.gradientPenalty * gradientPenalty(interpolated);
   const double lossValue = loss.item<double>();
   wasserstein = (realScore - fakeScore).item<double>();
@@ -290,7 +304,7 @@ bool GanTrainer::generatorStep(double& loss) {
   const FrozenParameters frozen(*critic_);
   const torch::Tensor fake =
       generator_->forward(codes(options_.batchSize, streamSeed(options_.seed, Stream::GeneratorCodes, step)));
-  const torch::Tensor value = -critic_->forward(fake).mean();
+  const torch::Tensor value = -critic_->forward(criticInput(fake)).mean();
   loss = value.item<double>();
   if (!std::isfinite(loss)) return false;
   value.backward();
@@ -305,8 +319,8 @@ double GanTrainer::wassersteinEstimate(int64_t count) {
   const torch::Tensor z = codes(n, streamSeed(options_.seed, Stream::EstimateCodes, 0));
   for (int64_t begin = 0; begin < n; begin += kEvaluationBatch) {
     const int64_t end = std::min(n, begin + kEvaluationBatch);
-    realSum += critic_->forward(trainData_.slice(0, begin, end)).sum().item<double>();
-    fakeSum += critic_->forward(generator_->forward(z.slice(0, begin, end))).sum().item<double>();
+    realSum += critic_->forward(criticInput(trainData_.slice(0, begin, end))).sum().item<double>();
+    fakeSum += critic_->forward(criticInput(generator_->forward(z.slice(0, begin, end)))).sum().item<double>();
   }
   return (realSum - fakeSum) / static_cast<double>(n);
 }

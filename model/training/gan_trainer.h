@@ -37,6 +37,12 @@ struct GanOptions {
   double generatorLearningRate = 0;  // > 0: the generator's own
   double beta1 = 0.0;
   double beta2 = 0.9;
+  // The critic's view of a mesh. true: the normalised deformation times std / rms(std) per coordinate,
+  // i.e. the deformation in data units over one global scale, so that the Wasserstein distance and the
+  // penalty's unit gradient norm are in the euclidean metric of the meshes (the metric of the sample
+  // metrics). false: the normalised deformation itself, where coordinates that barely move (std near the
+  // floor) are blown up to rounding noise that a critic separates at once and a generator cannot match.
+  bool criticInDataUnits = true;
   // After each epoch, this many generated meshes (fixed codes) are scored against as many evenly spaced
   // validation meshes (fewer when the split is smaller); the epoch with the 1-NN accuracy nearest 0.5 is
   // the best one.
@@ -73,9 +79,12 @@ class GanTrainer {
   TrainingOutcome run(const std::atomic<bool>& cancel,
                       const std::function<void(const TrainingProgress&)>& onProgress, int untilEpoch = -1);
 
-  // The critic's gradient penalty lambda-free term mean_i (||grad_x D(x_i)||_2 - 1)^2 at the given
-  // normalised meshes [B, V, 3], differentiable in the critic's weights (create_graph).
-  torch::Tensor gradientPenalty(const torch::Tensor& points);
+  // What the critic sees of normalised meshes [B, V, 3] (see GanOptions::criticInDataUnits).
+  torch::Tensor criticInput(const torch::Tensor& normalised) const;
+  // The critic's gradient penalty lambda-free term mean_i (||grad_x D(x_i)||_2 - 1)^2 at the given critic
+  // inputs [B, V, 3] (criticInput of normalised meshes), differentiable in the critic's weights
+  // (create_graph).
+  torch::Tensor gradientPenalty(const torch::Tensor& criticInputs);
   // The current critic's E[D(real)] - E[D(G(z))] on the first `count` training meshes and as many fixed
   // codes, without gradients: the Wasserstein estimate the critic reports.
   double wassersteinEstimate(int64_t count);
@@ -129,6 +138,7 @@ class GanTrainer {
   SpiralEncoder critic_{nullptr};
   std::unique_ptr<torch::optim::Adam> generatorOptimizer_, criticOptimizer_;
   torch::Tensor trainData_;  // [N, V, 3] normalised
+  torch::Tensor criticScale_;  // [1, V, 3], or undefined for the normalised view
   TrainingState schedule_;   // optimizerState stays empty here: trainingState() fills it
   NamedTensors bestWeights_;
   SampleMetrics lastValidation_;

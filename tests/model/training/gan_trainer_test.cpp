@@ -167,14 +167,14 @@ TEST_F(GanTrainerTest, GradientPenaltyAndItsWeightGradientsMatchFiniteDifference
 }
 
 TEST_F(GanTrainerTest, ShortRunLowersTheWassersteinEstimateAndBringsSamplesCloser) {
-  // A smaller head (170 vertices) keeps the 240 critic steps fast. The untrained generator puts every
+  // A smaller head (170 vertices) keeps the 480 critic steps fast. The untrained generator puts every
   // sample near the mean shape: close on average, but one mode (low coverage).
-  const Dataset dataset = smallDataset(64, 64, 7, 8, 12);
+  const Dataset dataset = smallDataset(128, 64, 7, 8, 12);
   GanOptions options;
-  options.epochs = 60;  // 4 critic steps an epoch
+  options.epochs = 60;  // 8 critic steps an epoch
   options.batchSize = 16;
   options.criticSteps = 5;
-  options.criticWarmupSteps = 40;
+  options.criticWarmupSteps = 40;  // 5 epochs
   options.learningRate = 2e-3;  // the paper's settings but a larger rate: a short run must move
   options.beta1 = 0.0;
   options.beta2 = 0.9;
@@ -195,7 +195,7 @@ TEST_F(GanTrainerTest, ShortRunLowersTheWassersteinEstimateAndBringsSamplesClose
   const auto peak = std::max_element(estimates.begin(), estimates.begin() + 30);
   const double start = *peak;
   EXPECT_GT(start, 20 * std::abs(estimates.front())) << curve;  // the critic did learn
-  EXPECT_GE(peak - estimates.begin(), 10) << "the peak comes after the warm-up's 10 epochs: " << curve;
+  EXPECT_GE(peak - estimates.begin(), 5) << "the peak comes after the warm-up's 5 epochs: " << curve;
   double end = 0;
   for (size_t epoch = 50; epoch < 60; ++epoch) end += estimates[epoch] / 10;
   EXPECT_LT(end, 0.5 * start) << curve;
@@ -207,6 +207,30 @@ TEST_F(GanTrainerTest, ShortRunLowersTheWassersteinEstimateAndBringsSamplesClose
       << before.minimumMatchingDistance << " -> " << after.minimumMatchingDistance;
   EXPECT_LE(after.nearestNeighbourAccuracy, before.nearestNeighbourAccuracy);
   expectSaneMeshes(trainer.generate(16, 3), dataset.train.positions);
+}
+
+TEST_F(GanTrainerTest, TheCriticSeesDeformationsInDataUnitsUnlessAskedForNormalisedOnes) {
+  const Dataset dataset = smallDataset(8, 1, 4);
+  GanOptions options;
+  GanTrainer trainer(dataset, tinyArchitecture(), options);
+  const auto v = static_cast<int64_t>(dataset.vertexCount());
+  const torch::Tensor ones = torch::ones({1, v, 3});
+  const std::vector<float>& deviation = trainer.normalisation().std;
+  double sumOfSquares = 0;
+  for (float d : deviation) sumOfSquares += static_cast<double>(d) * d;
+  const double rms = std::sqrt(sumOfSquares / static_cast<double>(deviation.size()));
+  const torch::Tensor seen = trainer.criticInput(ones).contiguous();
+  ASSERT_EQ(seen.sizes(), ones.sizes());
+  size_t still = 0;
+  for (size_t i = 0; i < deviation.size(); ++i) {
+    EXPECT_NEAR(seen.data_ptr<float>()[i], deviation[i] / rms, 1e-5) << i;
+    if (deviation[i] <= 1e-5f) ++still;
+  }
+  EXPECT_GT(still, 0u) << "the test heads have coordinates that never move (x = 0 on the midline)";
+
+  options.criticInDataUnits = false;
+  GanTrainer normalised(dataset, tinyArchitecture(), options);
+  EXPECT_TRUE(torch::equal(normalised.criticInput(ones), ones));
 }
 
 TEST_F(GanTrainerTest, ResumingGivesTheSameWeightsAsTrainingStraightThrough) {
