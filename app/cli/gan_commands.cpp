@@ -41,6 +41,10 @@ const std::vector<OptionSpec> kTrainGanOptions = joinedOptions(
         {"critic-steps", "N", "critic updates per generator update", "5"},
         {"critic-warmup", "N", "critic-only steps before the first generator step", "0"},
         {"gp", "LAMBDA", "gradient penalty weight", "10"},
+        {"critic-input", "VIEW",
+         "what the critic sees: data (deformations in data units over one global scale) or normalised "
+         "(per-coordinate standardised, as the generator outputs)",
+         "data"},
         {"lr", "RATE", "Adam learning rate of the critic (and of the generator without --g-lr)", "1e-4"},
         {"g-lr", "RATE", "Adam learning rate of the generator (default: --lr)", ""},
         {"beta1", "B1", "Adam beta1", "0"},
@@ -52,6 +56,7 @@ const std::vector<OptionSpec> kTrainGanOptions = joinedOptions(
         {"threads", "N", "CPU threads (0: all cores)", "0"},
         {"save-every", "K", "also save the model every K epochs (0: only at the end)", "5"},
         {"samples", "N", "test meshes stored in the model file for the explorer (without --beside)", "32"},
+        {"keep", "WHICH", "generator the file carries: best (validation epoch) or last", "best"},
         {"resume", "",
          "continue the run saved in --out (optimisers, schedule and the options above but --epochs)", ""},
     });
@@ -101,6 +106,24 @@ void requireSameTemplate(const Checkpoint& checkpoint, const Dataset& dataset, c
   }
 }
 
+// The text as the inside of a JSON string.
+std::string jsonEscaped(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char escape[8];
+      std::snprintf(escape, sizeof escape, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+      out += escape;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
 torch::Tensor meshesTensor(const std::vector<float>& positions, int64_t count, size_t vertexCount) {
   return torch::from_blob(const_cast<float*>(positions.data()),
                           {count, static_cast<int64_t>(vertexCount), 3});
@@ -132,6 +155,11 @@ int runTrainGan(const std::vector<std::string>& words) {
   options.criticSteps = static_cast<int>(arguments.integer("critic-steps", 1, 100));
   options.criticWarmupSteps = static_cast<int>(arguments.integer("critic-warmup", 0, 1000000));
   options.gradientPenalty = arguments.number("gp", 0.0, 1e6);
+  const std::string criticInput = arguments.text("critic-input");
+  if (criticInput != "data" && criticInput != "normalised") {
+    throw UsageError("n3dmm train-gan: --critic-input: expected data or normalised, got '" + criticInput + "'");
+  }
+  options.criticInDataUnits = criticInput == "data";
   options.learningRate = arguments.number("lr", 1e-8, 10.0);
   if (arguments.has("g-lr")) options.generatorLearningRate = arguments.number("g-lr", 1e-8, 10.0);
   options.validationSamples = static_cast<int>(arguments.integer("validation-samples", 2, 5000));
@@ -141,6 +169,9 @@ int runTrainGan(const std::vector<std::string>& words) {
   const double validationFraction = arguments.number("validation", 0.0, 0.5);
   const auto saveEvery = arguments.integer("save-every", 0, 100000);
   const auto sampleCount = static_cast<size_t>(arguments.integer("samples", 0, 1000));
+  const std::string keep = arguments.text("keep");
+  if (keep != "best" && keep != "last")
+    throw UsageError("n3dmm train-gan: --keep: expected best or last, got '" + keep + "'");
 
   // base: the file whose structure (and other parts) the generator joins; with --resume, --out itself.
   std::optional<Checkpoint> base;
@@ -191,21 +222,24 @@ int runTrainGan(const std::vector<std::string>& words) {
   }
   std::printf(
       "generator %lld and critic %lld parameters (%s preset, latent %d%s); batch %d, %d critic steps per "
-      "generator step after %d critic-only steps, gradient penalty %g, Adam %g (generator %g), betas %g, "
-      "%g; %d threads\n",
+      "generator step after %d critic-only steps, gradient penalty %g, critic input in %s, Adam %g "
+      "(generator %g), betas %g, %g; %d threads\n",
       static_cast<long long>(parameterCount(*trainer.generator())),
       static_cast<long long>(parameterCount(*trainer.critic())), architecture.preset.c_str(),
       architecture.latentSize, warmStart ? ", generator from the autoencoder" : "", options.batchSize,
-      options.criticSteps, options.criticWarmupSteps, options.gradientPenalty, options.learningRate,
+      options.criticSteps, options.criticWarmupSteps, options.gradientPenalty,
+      options.criticInDataUnits ? "data units" : "normalised units", options.learningRate,
       options.generatorLearningRate > 0 ? options.generatorLearningRate : options.learningRate, options.beta1,
       options.beta2, torch::get_num_threads());
   std::printf(
-      "loss: the critic's Wasserstein estimate (normalised units; rises while the critic learns, then falls "
-      "as the generator catches up); validation: 1-NN accuracy of %d samples against as many validation "
-      "meshes (0.5 is ideal; the best epoch is kept)\n",
+      "loss: the critic's Wasserstein estimate (%s; rises while the critic learns, then falls as the "
+      "generator catches up); validation: 1-NN accuracy of %d samples against as many validation meshes "
+      "(0.5 is ideal); the file keeps the %s epoch's generator\n",
+      options.criticInDataUnits ? "data units over the rms of the per-coordinate std" : "normalised units",
       std::min<int>(options.validationSamples,
                     static_cast<int>(dataset.validation.count > 0 ? dataset.validation.count
-                                                                  : dataset.train.count)));
+                                                                  : dataset.train.count)),
+      keep == "best" ? "best" : "last");
 
   const PcaModel pca = base && base->pca
                            ? *base->pca
@@ -213,8 +247,18 @@ int runTrainGan(const std::vector<std::string>& words) {
   const std::vector<std::pair<std::string, std::string>> extra = {{"gan_command_line", commandLineOf(words)},
                                                                   {"n3dmm_version", N3DMM_VERSION}};
   auto save = [&] {
-    saveCheckpoint(out, exportGenerator(trainer, dataset, base ? &*base : nullptr, pca, sampleCount, extra));
+    saveCheckpoint(out, exportGenerator(trainer, dataset, base ? &*base : nullptr, pca, sampleCount, extra,
+                                        keep == "best"));
   };
+
+  if (trainer.schedule().epoch == 0) {
+    // Where the generator starts (the autoencoder's Gaussian sampling with --warm-start): the figures the
+    // epochs' validation lines compare with.
+    const SampleMetrics start =
+        trainer.sampleQuality(dataset.validation.count > 0 ? dataset.validation : dataset.train);
+    std::printf("start: validation MMD %.4f  COV %.3f  1-NNA %.3f\n", start.minimumMatchingDistance,
+                start.coverage, start.nearestNeighbourAccuracy);
+  }
 
   interrupted.store(false);
   std::signal(SIGINT, onInterrupt);
@@ -383,7 +427,8 @@ int runSampleMetrics(const std::vector<std::string>& words) {
   if (arguments.has("json")) {
     std::printf(
         "{\n  \"model\": \"%s\",\n  \"test_meshes\": %lld,\n  \"samples\": %lld,\n  \"truncation\": %g,\n",
-        modelPath.c_str(), static_cast<long long>(testCount), static_cast<long long>(count), truncation);
+        jsonEscaped(modelPath).c_str(), static_cast<long long>(testCount), static_cast<long long>(count),
+        truncation);
     std::printf("  \"reference_distance_seconds\": %.3f,\n  \"methods\": {\n", referenceSeconds);
     for (size_t i = 0; i < rows.size(); ++i) {
       const Row& row = rows[i];

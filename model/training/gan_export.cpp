@@ -53,7 +53,8 @@ SharedStructure sharedStructureOf(const Checkpoint& checkpoint) {
 
 Checkpoint exportGenerator(GanTrainer& trainer, const Dataset& dataset, const Checkpoint* beside,
                            const PcaModel& pca, size_t sampleCount,
-                           const std::vector<std::pair<std::string, std::string>>& extraMetadata) {
+                           const std::vector<std::pair<std::string, std::string>>& extraMetadata,
+                           bool bestEpoch) {
   Checkpoint checkpoint;
   if (beside) {
     if (beside->normalisation.mean != trainer.normalisation().mean ||
@@ -75,12 +76,15 @@ Checkpoint exportGenerator(GanTrainer& trainer, const Dataset& dataset, const Ch
         evenlySpacedSamples(dataset.test, sampleCount, dataset.vertexCount(), dataset.attributeNames.size());
     if (!checkpoint.sampleMeshes.attributes.empty()) checkpoint.sampleAttributeNames = dataset.attributeNames;
   }
-  checkpoint.generator = trainer.generatorPart();
+  checkpoint.generator = trainer.generatorPart(bestEpoch);
   const TrainingState& training = checkpoint.generator->training;
   setMetadata(checkpoint.metadata, "gan_epochs", std::to_string(training.epoch));
   setMetadata(checkpoint.metadata, "gan_best_epoch", std::to_string(training.bestEpoch + 1));
   setMetadata(checkpoint.metadata, "gan_validation_nna", formatted(training.bestValidationError));
   setMetadata(checkpoint.metadata, "gan_training_seconds", formatted(training.secondsTrained));
+  setMetadata(checkpoint.metadata, "gan_kept",
+              bestEpoch ? "best epoch " + std::to_string(training.bestEpoch + 1)
+                        : "last epoch " + std::to_string(training.epoch));
   for (const auto& [key, value] : extraMetadata) setMetadata(checkpoint.metadata, key, value);
   return checkpoint;
 }

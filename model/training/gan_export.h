@@ -18,9 +18,11 @@ SharedStructure sharedStructureOf(const Checkpoint& checkpoint);
 // template, hierarchy, spirals and normalisation must be the ones the trainer used. Without it the
 // checkpoint holds the generator, the given PCA and sampleCount evenly spaced test meshes. The metadata get
 // gan_epochs, gan_best_epoch, gan_validation_nna (the best epoch's validation 1-NN accuracy) and
-// gan_training_seconds (replaced when present), then extraMetadata (also replacing keys).
+// gan_training_seconds (replaced when present), then extraMetadata (also replacing keys). bestEpoch: the
+// generator of the best validation epoch, else the current one (gan_kept says which).
 Checkpoint exportGenerator(GanTrainer& trainer, const Dataset& dataset, const Checkpoint* beside,
                            const PcaModel& pca, size_t sampleCount,
-                           const std::vector<std::pair<std::string, std::string>>& extraMetadata);
+                           const std::vector<std::pair<std::string, std::string>>& extraMetadata,
+                           bool bestEpoch = true);
 
 }  // namespace n3dmm

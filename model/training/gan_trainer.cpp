@@ -512,10 +512,10 @@ void GanTrainer::resumeFrom(const TrainingState& state) {
   options_.seed = state.seed;
 }
 
-GeneratorPart GanTrainer::generatorPart() {
+GeneratorPart GanTrainer::generatorPart(bool bestEpoch) {
   GeneratorPart part;
   part.architecture = architecture_;
-  part.weights = bestOrCurrentWeights();
+  part.weights = bestEpoch ? bestOrCurrentWeights() : currentWeights();
   part.training = trainingState();
   part.prior.kind = "normal";
   part.prior.mean = torch::zeros({architecture_.latentSize}, torch::kFloat32);

@@ -107,8 +107,9 @@ class GanTrainer {
   TrainingState trainingState();
   void resumeFrom(const TrainingState& state);
 
-  // The generator part of a model file: best weights, this run's state and the prior N(0, I).
-  GeneratorPart generatorPart();
+  // The generator part of a model file: the best validation epoch's weights (or the current ones when
+  // bestEpoch is false), this run's state and the prior N(0, I).
+  GeneratorPart generatorPart(bool bestEpoch = true);
 
   SpiralDecoder& generator() { return generator_; }
   SpiralEncoder& critic() { return critic_; }

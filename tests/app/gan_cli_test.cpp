@@ -51,17 +51,35 @@ TEST_F(GanCliTest, TrainsBesideAnAutoencoderResumesSamplesAndScores) {
   ASSERT_EQ(autoencoder.status, 0) << autoencoder.output;
 
   const Result gan =
-      run("train-gan" + data + " --beside " + path("ae.n3dmm") + " --out " + path("both.n3dmm") +
-          " --epochs 1 --batch 8 --critic-steps 2 --latent 8 --save-every 0");
+      run("train-gan" + data + " --beside " + path("ae.n3dmm") + " --out " + path("both.n3dmm") + " --keep last" +
+          " --epochs 1 --batch 8 --critic-steps 2 --critic-warmup 1 --g-lr 5e-4 --latent 8 --save-every 0");
   ASSERT_EQ(gan.status, 0) << gan.output;
   EXPECT_NE(gan.output.find("epoch 1/1"), std::string::npos) << gan.output;
-  const Result resumed = run("train-gan" + data + " --out " + path("both.n3dmm") + " --epochs 2 --resume");
+  const auto kept = [](const n3dmm::Checkpoint& checkpoint) {
+    for (const auto& [key, value] : checkpoint.metadata)
+      if (key == "gan_kept") return value;
+    return std::string("(none)");
+  };
+  EXPECT_EQ(kept(n3dmm::loadCheckpoint(path("both.n3dmm"))), "last epoch 1");
+  EXPECT_NE(gan.output.find("start: validation MMD"), std::string::npos) << gan.output;
+  EXPECT_NE(gan.output.find("  validation MMD"), std::string::npos) << gan.output;
+  EXPECT_NE(gan.output.find("batch 8, 2 critic steps per generator step after 1 critic-only steps"),
+            std::string::npos)
+      << gan.output;
+  // --resume continues the run with its own options, whatever the command line says.
+  const Result resumed =
+      run("train-gan" + data + " --out " + path("both.n3dmm") + " --epochs 2 --critic-steps 7 --resume");
   ASSERT_EQ(resumed.status, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("resuming at epoch 2 of 2"), std::string::npos) << resumed.output;
+  EXPECT_NE(resumed.output.find("batch 8, 2 critic steps per generator step after 1 critic-only steps"),
+            std::string::npos)
+      << resumed.output;
+  EXPECT_EQ(resumed.output.find("start: validation"), std::string::npos) << resumed.output;
   const n3dmm::Checkpoint both = n3dmm::loadCheckpoint(path("both.n3dmm"));
   ASSERT_TRUE(both.autoencoder && both.generator && both.pca);
   EXPECT_EQ(both.generator->training.epoch, 2);
   EXPECT_EQ(both.generator->architecture.latentSize, 8);
+  EXPECT_EQ(kept(both).rfind("best epoch ", 0), 0u) << kept(both);
   EXPECT_EQ(both.autoencoder->architecture.latentSize, 16);
 
   const Result sample =
@@ -105,6 +123,12 @@ TEST_F(GanCliTest, BadRequestsFailWithOneClearLine) {
   const Result badSource = run("sample --model x.n3dmm --out " + path("s") + " --source gaussian");
   EXPECT_EQ(badSource.status, 2);
   EXPECT_NE(badSource.output.find("--source"), std::string::npos) << badSource.output;
+  for (const char* option : {"--critic-input pixels", "--keep middle"}) {
+    const Result bad = run("train-gan --data " + path("nothing") + " --out " + path("g.n3dmm") + " " + option);
+    EXPECT_EQ(bad.status, 2) << option << "\n" << bad.output;
+    EXPECT_NE(bad.output.find(std::string(option).substr(0, std::string(option).find(' '))), std::string::npos)
+        << bad.output;
+  }
   const Result missing = run("sample --model " + path("missing.n3dmm") + " --out " + path("s"));
   EXPECT_EQ(missing.status, 1);
   EXPECT_NE(missing.output.find("missing.n3dmm"), std::string::npos) << missing.output;
