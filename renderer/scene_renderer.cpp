@@ -1,6 +1,7 @@
 #include "renderer/scene_renderer.h"
 
 #include <algorithm>
+#include <string>
 #include <glm/gtc/matrix_inverse.hpp>
 
 #include "renderer/gl_state_guard.h"
@@ -8,8 +9,44 @@
 namespace n3dmm {
 namespace {
 
+// Blinn-Phong under a studio three-point light set fixed in view space (key upper left, cool fill from
+// the right, rim from behind) plus a sky/ground ambient, so no surface facing the camera goes black.
+// Lighting is computed in linear space and returned as sRGB. Shared by the vertex shader (smooth shading)
+// and the fragment shader (flat shading).
+const char* const lightingFunctions = R"glsl(
+uniform float specularStrength;
+uniform float shininess;
+
+const vec3 lightDirections[3] = vec3[3](normalize(vec3(-0.45, 0.60, 0.65)),
+                                        normalize(vec3(0.70, 0.00, 0.55)),
+                                        normalize(vec3(0.15, 0.55, -0.80)));
+const vec3 lightColours[3] = vec3[3](vec3(1.00, 0.96, 0.90) * 1.00,
+                                     vec3(0.80, 0.88, 1.00) * 0.28,
+                                     vec3(1.00, 1.00, 1.00) * 0.50);
+const vec3 skyAmbient = vec3(0.19, 0.20, 0.22);
+const vec3 groundAmbient = vec3(0.09, 0.085, 0.08);
+
+vec3 shade(vec3 n, vec3 viewPosition, vec3 albedo) {
+  vec3 toEye = normalize(-viewPosition);
+  vec3 linear = albedo * mix(groundAmbient, skyAmbient, 0.5 + 0.5 * n.y);
+  for (int i = 0; i < 3; ++i) {
+    float diffuse = max(dot(n, lightDirections[i]), 0.0);
+    vec3 halfway = normalize(lightDirections[i] + toEye);
+    float highlight = diffuse > 0.0 ? pow(max(dot(n, halfway), 0.0), shininess) : 0.0;
+    linear += lightColours[i] * (albedo * diffuse + specularStrength * highlight);
+  }
+  return pow(clamp(linear, 0.0, 1.0), vec3(1.0 / 2.2));
+}
+)glsl";
+
+// Smooth shading is lit per vertex, both sides at once (open meshes show their inside, lit as a surface
+// facing the camera), and the fragment shader only picks a side: a software rasteriser (llvmpipe under
+// Xvfb) pays for every fragment instruction, and the meshes have a few pixels per triangle, where
+// per-vertex and per-pixel lighting look the same. Flat shading lights each fragment with its triangle's
+// plane from screen-space derivatives. The geometry shader runs only for the wireframe overlay. Each
+// combination is its own program (FLAT, WIREFRAME defines): llvmpipe runs both sides of a branch even on a
+// uniform, which cost a third of the frame.
 const char* const meshVertexShader = R"glsl(
-#version 330 core
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec3 normal;
 layout(location = 2) in vec3 vertexColour;
@@ -17,45 +54,55 @@ layout(location = 2) in vec3 vertexColour;
 uniform mat4 modelView;
 uniform mat4 projection;
 uniform mat3 normalMatrix;
+uniform vec3 materialColour;
+uniform bool useVertexColours;
 
-out VertexData {
+out Surface {
   vec3 viewPosition;
-  vec3 viewNormal;
-  vec3 colour;
-} vertexOut;
+  vec3 albedo;  // linear
+  vec3 frontColour;  // lit, sRGB
+  vec3 backColour;
+} surfaceOut;
 
 void main() {
   vec4 viewPosition = modelView * vec4(position, 1.0);
-  vertexOut.viewPosition = viewPosition.xyz;
-  vertexOut.viewNormal = normalMatrix * normal;
-  vertexOut.colour = vertexColour;
+  surfaceOut.viewPosition = viewPosition.xyz;
+  surfaceOut.albedo = pow(clamp(useVertexColours ? vertexColour : materialColour, 0.0, 1.0), vec3(2.2));
+#ifdef FLAT
+  surfaceOut.frontColour = vec3(0.0);
+  surfaceOut.backColour = vec3(0.0);
+#else
+  vec3 n = normalize(normalMatrix * normal);
+  surfaceOut.frontColour = shade(n, viewPosition.xyz, surfaceOut.albedo);
+  surfaceOut.backColour = shade(-n, viewPosition.xyz, surfaceOut.albedo);
+#endif
   gl_Position = projection * viewPosition;
 }
 )glsl";
 
-// Adds what a fragment cannot know alone: the triangle's own normal (flat shading) and the window-space
-// distance to each edge (single-pass wireframe after Baerentzen et al., "Single-pass Wireframe
-// Rendering", SIGGRAPH 2006), which gives lines of constant pixel width without a second pass.
-const char* const meshGeometryShader = R"glsl(
-#version 330 core
+// Adds the window-space distance to each edge (single-pass wireframe after Baerentzen et al.,
+// "Single-pass Wireframe Rendering", SIGGRAPH 2006), which gives lines of constant pixel width without a
+// second pass.
+const char* const wireframeGeometryShader = R"glsl(
 layout(triangles) in;
 layout(triangle_strip, max_vertices = 3) out;
 
 uniform vec2 viewportSize;
 
-in VertexData {
+in Surface {
   vec3 viewPosition;
-  vec3 viewNormal;
-  vec3 colour;
-} vertexIn[];
+  vec3 albedo;
+  vec3 frontColour;
+  vec3 backColour;
+} surfaceIn[];
 
-out FragmentData {
+out WireframeSurface {
   vec3 viewPosition;
-  vec3 viewNormal;
-  vec3 colour;
+  vec3 albedo;
+  vec3 frontColour;
+  vec3 backColour;
   noperspective vec3 edgeDistance;
-  flat vec3 faceNormal;
-} fragmentOut;
+} surfaceOut;
 
 vec2 windowPosition(int i) {
   return 0.5 * viewportSize * gl_in[i].gl_Position.xy / gl_in[i].gl_Position.w;
@@ -72,17 +119,13 @@ void main() {
     vec3 edgeLengths = max(vec3(length(p2 - p1), length(p2 - p0), length(p1 - p0)), vec3(1e-6));
     heights = doubleArea / edgeLengths;
   }
-  vec3 doubleAreaNormal = cross(vertexIn[1].viewPosition - vertexIn[0].viewPosition,
-                                vertexIn[2].viewPosition - vertexIn[0].viewPosition);
-  float normalLength = length(doubleAreaNormal);
-  vec3 faceNormal = normalLength > 0.0 ? doubleAreaNormal / normalLength : vec3(0.0, 0.0, 1.0);
   for (int i = 0; i < 3; ++i) {
-    fragmentOut.viewPosition = vertexIn[i].viewPosition;
-    fragmentOut.viewNormal = vertexIn[i].viewNormal;
-    fragmentOut.colour = vertexIn[i].colour;
-    fragmentOut.edgeDistance = vec3(0.0);
-    fragmentOut.edgeDistance[i] = heights[i];
-    fragmentOut.faceNormal = faceNormal;
+    surfaceOut.viewPosition = surfaceIn[i].viewPosition;
+    surfaceOut.albedo = surfaceIn[i].albedo;
+    surfaceOut.frontColour = surfaceIn[i].frontColour;
+    surfaceOut.backColour = surfaceIn[i].backColour;
+    surfaceOut.edgeDistance = vec3(0.0);
+    surfaceOut.edgeDistance[i] = heights[i];
     gl_Position = gl_in[i].gl_Position;
     EmitVertex();
   }
@@ -90,68 +133,51 @@ void main() {
 }
 )glsl";
 
-// Blinn-Phong under a studio three-point light set fixed in view space (key upper left, cool fill from
-// the right, rim from behind) plus a sky/ground ambient, so no surface facing the camera goes black.
-// Lighting is computed in linear space and written as sRGB.
+// With WIREFRAME it reads the geometry shader's edge distances.
 const char* const meshFragmentShader = R"glsl(
-#version 330 core
-in FragmentData {
+#ifdef WIREFRAME
+in WireframeSurface {
   vec3 viewPosition;
-  vec3 viewNormal;
-  vec3 colour;
+  vec3 albedo;
+  vec3 frontColour;
+  vec3 backColour;
   noperspective vec3 edgeDistance;
-  flat vec3 faceNormal;
-} fragmentIn;
-
-uniform vec3 materialColour;
-uniform bool useVertexColours;
-uniform bool flatShading;
-uniform bool wireframe;
+} surfaceIn;
 uniform vec3 wireframeColour;
 uniform float wireframeWidth;
-uniform float specularStrength;
-uniform float shininess;
+#else
+in Surface {
+  vec3 viewPosition;
+  vec3 albedo;
+  vec3 frontColour;
+  vec3 backColour;
+} surfaceIn;
+#endif
 
 out vec4 fragmentColour;
 
-const vec3 lightDirections[3] = vec3[3](normalize(vec3(-0.45, 0.60, 0.65)),
-                                        normalize(vec3(0.70, 0.00, 0.55)),
-                                        normalize(vec3(0.15, 0.55, -0.80)));
-const vec3 lightColours[3] = vec3[3](vec3(1.00, 0.96, 0.90) * 1.00,
-                                     vec3(0.80, 0.88, 1.00) * 0.28,
-                                     vec3(1.00, 1.00, 1.00) * 0.50);
-const vec3 skyAmbient = vec3(0.19, 0.20, 0.22);
-const vec3 groundAmbient = vec3(0.09, 0.085, 0.08);
-
-vec3 toLinear(vec3 srgb) { return pow(clamp(srgb, 0.0, 1.0), vec3(2.2)); }
-vec3 toSrgb(vec3 linear) { return pow(clamp(linear, 0.0, 1.0), vec3(1.0 / 2.2)); }
-
 void main() {
-  vec3 n = flatShading ? fragmentIn.faceNormal : normalize(fragmentIn.viewNormal);
-  // Open meshes show their inside: light it as a surface facing the camera.
-  if (!gl_FrontFacing) n = -n;
-  vec3 toEye = normalize(-fragmentIn.viewPosition);
-  vec3 albedo = toLinear(useVertexColours ? fragmentIn.colour : materialColour);
-
-  vec3 linear = albedo * mix(groundAmbient, skyAmbient, 0.5 + 0.5 * n.y);
-  for (int i = 0; i < 3; ++i) {
-    float diffuse = max(dot(n, lightDirections[i]), 0.0);
-    vec3 halfway = normalize(lightDirections[i] + toEye);
-    float highlight = diffuse > 0.0 ? pow(max(dot(n, halfway), 0.0), shininess) : 0.0;
-    linear += lightColours[i] * (albedo * diffuse + specularStrength * highlight);
-  }
-  vec3 colour = toSrgb(linear);
-
-  if (wireframe) {
-    // Box-filtered coverage of a line wireframeWidth pixels wide centred on the nearest edge.
-    vec3 edges = fragmentIn.edgeDistance;
-    float distance = min(edges.x, min(edges.y, edges.z));
-    float coverage = clamp(0.5 * wireframeWidth + 0.5 - distance, 0.0, 1.0);
-    colour = mix(colour, wireframeColour, coverage);
-  }
+#ifdef FLAT
+  // The triangle's plane, facing the camera by construction.
+  vec3 n = normalize(cross(dFdx(surfaceIn.viewPosition), dFdy(surfaceIn.viewPosition)));
+  vec3 colour = shade(n, surfaceIn.viewPosition, surfaceIn.albedo);
+#else
+  vec3 colour = gl_FrontFacing ? surfaceIn.frontColour : surfaceIn.backColour;
+#endif
+#ifdef WIREFRAME
+  // Box-filtered coverage of a line wireframeWidth pixels wide centred on the nearest edge.
+  vec3 edges = surfaceIn.edgeDistance;
+  float distance = min(edges.x, min(edges.y, edges.z));
+  float coverage = clamp(0.5 * wireframeWidth + 0.5 - distance, 0.0, 1.0);
+  colour = mix(colour, wireframeColour, coverage);
+#endif
   fragmentColour = vec4(colour, 1.0);
 }
 )glsl";
+
+std::string glsl(const char* body, const char* defines = "", const char* functions = "") {
+  return std::string("#version 330 core\n") + defines + functions + body;
+}
 
 // One triangle larger than the viewport, at the far plane.
 const char* const backgroundVertexShader = R"glsl(
@@ -212,17 +238,42 @@ BoundingBox Scene::bounds() const {
   return box;
 }
 
+namespace {
+
+ShaderProgram meshProgram(bool flat, bool wireframe) {
+  const std::string defines =
+      std::string(flat ? "#define FLAT\n" : "") + (wireframe ? "#define WIREFRAME\n" : "");
+  const std::string name = std::string(flat ? "flat" : "smooth") + (wireframe ? " wireframe" : "") + " mesh";
+  return ShaderProgram(name, {glsl(meshVertexShader, defines.c_str(), lightingFunctions),
+                              wireframe ? glsl(wireframeGeometryShader) : std::string(),
+                              glsl(meshFragmentShader, defines.c_str(), lightingFunctions)});
+}
+
+}  // namespace
+
 SceneRenderer::SceneRenderer()
-    : meshProgram_("mesh", {meshVertexShader, meshGeometryShader, meshFragmentShader}),
+    : meshPrograms_{meshProgram(false, false), meshProgram(true, false), meshProgram(false, true),
+                    meshProgram(true, true)},
       backgroundProgram_("background", {backgroundVertexShader, "", backgroundFragmentShader}) {}
 
 void SceneRenderer::drawBackground(const Background& background, const Viewport& viewport) const {
+  // Always passing and writing the far depth makes the gradient double as the depth clear.
+  drawGradient(background, viewport, GL_ALWAYS, true);
+}
+
+void SceneRenderer::drawBackgroundBehindScene(const Background& background, const Viewport& viewport) const {
+  // At the far plane, LEQUAL passes only where nothing was drawn: covered pixels are never shaded twice.
+  drawGradient(background, viewport, GL_LEQUAL, false);
+}
+
+void SceneRenderer::drawGradient(const Background& background, const Viewport& viewport, GLenum depthFunction,
+                                 bool writeDepth) const {
   if (viewport.width <= 0 || viewport.height <= 0) return;
   GlStateGuard guard;
   setCommonState();
   useViewport(viewport);
-  // Always passing and writing the far depth makes the gradient double as the depth clear.
-  glDepthFunc(GL_ALWAYS);
+  glDepthFunc(depthFunction);
+  glDepthMask(writeDepth ? GL_TRUE : GL_FALSE);
   glUseProgram(backgroundProgram_.id());
   backgroundProgram_.set("topColour", background.top);
   backgroundProgram_.set("bottomColour", background.bottom);
@@ -236,24 +287,26 @@ void SceneRenderer::drawScene(const Scene& scene, const OrbitCamera& camera, con
   setCommonState();
   useViewport(viewport);
   glDepthFunc(GL_LESS);
-  glUseProgram(meshProgram_.id());
   const glm::mat4 view = camera.viewMatrix();
-  meshProgram_.set("projection", camera.projectionMatrix(viewport.aspect()));
-  meshProgram_.set("viewportSize", glm::vec2(viewport.width, viewport.height));
+  const glm::mat4 projection = camera.projectionMatrix(viewport.aspect());
   for (const SceneItem& item : scene.items) {
     if (item.mesh == nullptr) continue;
-    const glm::mat4 modelView = view * item.model;
     const MeshStyle& style = item.style;
-    meshProgram_.set("modelView", modelView);
-    meshProgram_.set("normalMatrix", glm::inverseTranspose(glm::mat3(modelView)));
-    meshProgram_.set("materialColour", style.colour);
-    meshProgram_.set("useVertexColours", style.useVertexColours && item.mesh->hasVertexColours());
-    meshProgram_.set("flatShading", style.flatShading);
-    meshProgram_.set("wireframe", style.wireframe);
-    meshProgram_.set("wireframeColour", style.wireframeColour);
-    meshProgram_.set("wireframeWidth", style.wireframeWidth);
-    meshProgram_.set("specularStrength", style.specular);
-    meshProgram_.set("shininess", std::max(style.shininess, 1.0f));
+    const ShaderProgram& program = meshPrograms_[(style.flatShading ? 1 : 0) + (style.wireframe ? 2 : 0)];
+    glUseProgram(program.id());
+    const glm::mat4 modelView = view * item.model;
+    program.set("projection", projection);
+    program.set("modelView", modelView);
+    program.set("normalMatrix", glm::inverseTranspose(glm::mat3(modelView)));
+    program.set("materialColour", style.colour);
+    program.set("useVertexColours", style.useVertexColours && item.mesh->hasVertexColours());
+    program.set("specularStrength", style.specular);
+    program.set("shininess", std::max(style.shininess, 1.0f));
+    if (style.wireframe) {
+      program.set("viewportSize", glm::vec2(viewport.width, viewport.height));
+      program.set("wireframeColour", style.wireframeColour);
+      program.set("wireframeWidth", style.wireframeWidth);
+    }
     item.mesh->draw();
   }
 }

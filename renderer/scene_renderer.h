@@ -1,6 +1,7 @@
 #pragma once
 // Draws meshes with soft three-point lighting over a gradient background into the bound framebuffer:
 // the one drawing path shared by offscreen pictures and the explorer window.
+#include <array>
 #include <glm/glm.hpp>
 #include <vector>
 
@@ -35,11 +36,18 @@ class SceneRenderer {
   // Fills the viewport with the gradient and resets its depth to the far plane, so it also serves as
   // the per-viewport clear.
   void drawBackground(const Background& background, const Viewport& viewport) const;
+  // The same gradient drawn after the scene, only where nothing was drawn (depth still at the far plane);
+  // the caller has cleared the depth. Cheaper where a software rasteriser shades every pixel.
+  void drawBackgroundBehindScene(const Background& background, const Viewport& viewport) const;
   // Draws the items seen by the camera into the viewport, depth-tested against what is there.
   void drawScene(const Scene& scene, const OrbitCamera& camera, const Viewport& viewport) const;
 
  private:
-  ShaderProgram meshProgram_;
+  void drawGradient(const Background& background, const Viewport& viewport, GLenum depthFunction,
+                    bool writeDepth) const;
+
+  // Smooth, flat, smooth with the wireframe overlay, flat with it.
+  std::array<ShaderProgram, 4> meshPrograms_;
   ShaderProgram backgroundProgram_;
   GlVertexArray emptyVertexArray_;  // the core profile draws only with a vertex array bound
 };

@@ -206,6 +206,10 @@ void ExplorerApp::layoutViews() {
   const glm::ivec2 framebuffer = window_->framebufferSize();
   const glm::ivec2 window = window_->windowSize();
   const float scale = window.x > 0 ? static_cast<float>(framebuffer.x) / static_cast<float>(window.x) : 1.0f;
+  const ScreenRect whole = ui_->sceneArea();
+  const int sceneLeft = static_cast<int>(std::lround(whole.x * scale));
+  sceneViewport_ = Viewport{sceneLeft, 0, std::max(1, framebuffer.x - sceneLeft),
+                            std::max(1, framebuffer.y - static_cast<int>(std::lround(whole.y * scale)))};
   const ScreenRect scene = ui_->viewArea();
   const int left = static_cast<int>(std::lround(scene.x * scale));
   const int top = static_cast<int>(std::lround(scene.y * scale));
@@ -296,8 +300,6 @@ void ExplorerApp::updateHover() {
 }
 
 void ExplorerApp::drawViews() {
-  const glm::ivec2 size = window_->framebufferSize();
-  renderer_->drawBackground(Background{}, Viewport{0, 0, size.x, size.y});
   MeshStyle style;
   style.flatShading = ui_->display().flatShading;
   style.wireframe = ui_->display().wireframe;
@@ -308,6 +310,8 @@ void ExplorerApp::drawViews() {
     scene.items.push_back(SceneItem{meshes_[i].get(), itemStyle, glm::mat4(1.0f)});
     renderer_->drawScene(scene, camera_, viewports_[i]);
   }
+  // Behind the meshes and only in the scene (the views and the colour bar's strip): the panel covers the rest.
+  renderer_->drawBackgroundBehindScene(Background{}, sceneViewport_);
 }
 
 Image ExplorerApp::screenshot() {

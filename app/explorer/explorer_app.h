@@ -85,6 +85,7 @@ class ExplorerApp {
   std::vector<std::unique_ptr<GpuMesh>> meshes_;
   uint64_t uploadedVersion_ = 0;
   std::vector<Viewport> viewports_;
+  Viewport sceneViewport_;  // all of the scene area: the views and the colour bar's strip
   std::vector<ScreenRect> viewRects_;
   std::optional<InjectedInput> injected_;
   bool previousLeft_ = false, previousRight_ = false;
