@@ -12,6 +12,13 @@ endif()
 option(N3DMM_WERROR "Treat warnings in project code as errors" OFF)
 option(N3DMM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(N3DMM_BUILD_GUI "Build the renderer, UI and explorer (needs GLFW and OpenGL)" ON)
+option(N3DMM_SANITIZE_THREAD "Instrument our code with ThreadSanitizer (docs/background-training.md)" OFF)
+if(N3DMM_SANITIZE_THREAD)
+  # Everything built here, tests included. LibTorch and libgomp stay uninstrumented, so TSan cannot see
+  # OpenMP's barriers: run instrumented tests with one torch thread (docs/background-training.md).
+  add_compile_options(-fsanitize=thread)
+  add_link_options(-fsanitize=thread)
+endif()
 
 # Warnings apply to our targets only; system headers (LibTorch, ImGui) are included as SYSTEM.
 add_library(n3dmm_warnings INTERFACE)

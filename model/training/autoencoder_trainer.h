@@ -40,6 +40,10 @@ struct TrainingProgress {
   double meshesPerSecond = 0;
   double etaSeconds = 0;
   bool epochFinished = false;      // once per epoch, after validation
+  // GAN only: this step's critic loss (E[D(fake)] - E[D(real)] + the gradient penalty) and the latest
+  // generator step's loss (-E[D(fake)]; 0 before the first).
+  double criticLoss = 0;
+  double generatorLoss = 0;
 };
 
 enum class TrainingOutcome { Finished, Cancelled, NonFinite };

@@ -267,7 +267,7 @@ torch::Tensor GanTrainer::gradientPenalty(const torch::Tensor& criticInputs) {
   return (gradient.flatten(1).norm(2, 1) - 1).square().mean();
 }
 
-bool GanTrainer::criticStep(const torch::Tensor& real, double& wasserstein) {
+bool GanTrainer::criticStep(const torch::Tensor& real, double& wasserstein, double& loss) {
   const int64_t count = real.size(0);
   const auto step = static_cast<uint64_t>(schedule_.globalStep);
   torch::Tensor fake;
@@ -286,14 +286,14 @@ bool GanTrainer::criticStep(const torch::Tensor& real, double& wasserstein) {
   const torch::Tensor realScore = scores.slice(0, 0, count).mean();
   const torch::Tensor fakeScore = scores.slice(0, count).mean();
   const torch::Tensor interpolated = epsilon * realInput + (1 - epsilon) * fakeInput;
-  const torch::Tensor loss = fakeScore - realScore + options_.gradientPenalty * gradientPenalty(interpolated);
-  const double lossValue = loss.item<double>();
+  const torch::Tensor value = fakeScore - realScore + options_.gradientPenalty * gradientPenalty(interpolated);
+  loss = value.item<double>();
   wasserstein = (realScore - fakeScore).item<double>();
-  if (!std::isfinite(lossValue)) {
-    wasserstein = lossValue;
+  if (!std::isfinite(loss)) {
+    wasserstein = loss;
     return false;
   }
-  loss.backward();
+  value.backward();
   criticOptimizer_->step();
   return true;
 }
@@ -375,7 +375,7 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
 
   // Running sums of the epoch so far; an epoch resumed mid-way restarts them (the schedule keeps per-epoch
   // means only).
-  double estimateSum = 0;
+  double estimateSum = 0, generatorLoss = 0;
   int64_t estimateCount = 0;
   for (; schedule_.epoch < lastEpoch; ++schedule_.epoch) {
     const std::vector<int64_t> order = epochOrder(dataset_.train.count, options_.seed, schedule_.epoch);
@@ -386,8 +386,8 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
       const int64_t begin = schedule_.stepInEpoch * options_.batchSize;
       const int64_t end = std::min(trainCount, begin + options_.batchSize);
       const torch::Tensor batch = trainData_.index_select(0, orderTensor.slice(0, begin, end));
-      double estimate = 0, generatorLoss = 0;
-      bool finite = criticStep(batch, estimate);
+      double estimate = 0, criticLoss = 0;
+      bool finite = criticStep(batch, estimate, criticLoss);
       if (finite && isGeneratorStep(schedule_.globalStep)) finite = generatorStep(generatorLoss);
       if (!finite) {
         loadWeights(lastGoodWeights);
@@ -411,6 +411,8 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
       progress.stepInEpoch = schedule_.stepInEpoch + 1;
       progress.stepsPerEpoch = stepsPerEpoch;
       progress.trainLoss = estimateSum / static_cast<double>(estimateCount);
+      progress.criticLoss = criticLoss;
+      progress.generatorLoss = generatorLoss;
       progress.validationError =
           schedule_.validationErrorPerEpoch.empty() ? -1 : schedule_.validationErrorPerEpoch.back();
       const double stepsDone = static_cast<double>(schedule_.globalStep - stepsBefore);

@@ -126,7 +126,7 @@ class GanTrainer {
   torch::Tensor codes(int64_t count, uint64_t stream) const;
   NamedTensors copyOfWeights() const;
   void loadWeights(const NamedTensors& weights);
-  bool criticStep(const torch::Tensor& real, double& wasserstein);
+  bool criticStep(const torch::Tensor& real, double& wasserstein, double& loss);
   bool generatorStep(double& loss);
   double generatorLearningRate() const;
 

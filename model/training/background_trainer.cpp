@@ -1,0 +1,686 @@
+#include "model/training/background_trainer.h"
+
+#include <ATen/Parallel.h>
+#include <omp.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <optional>
+#include <set>
+#include <stdexcept>
+
+#include "model/training/gan_export.h"
+#include "model/training/gan_trainer.h"
+#include "model/training/model_export.h"
+#include "model/training/reconstruction_error.h"
+
+namespace n3dmm {
+namespace {
+
+// Enough for minutes of steps between two drains; beyond that the oldest go (the UI is not looking).
+constexpr size_t kMaxPendingEvents = 10000;
+// Training codes behind a live snapshot's latent Gaussian (the sliders' sigma units): encoding them costs
+// about as much as a few training steps.
+constexpr size_t kSnapshotStatisticsMeshes = 128;
+// Test meshes behind a snapshot's network and PCA errors: a few tenths of a second per snapshot.
+constexpr size_t kSnapshotTestMeshes = 256;
+constexpr int64_t kEncodeBatch = 64;
+constexpr int kBackgroundNiceIncrement = 10;
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+std::string formatted(double value) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.6f", value);
+  return text;
+}
+
+void setMetadata(std::vector<std::pair<std::string, std::string>>& metadata, const std::string& key,
+                 const std::string& value) {
+  for (auto& entry : metadata) {
+    if (entry.first == key) {
+      entry.second = value;
+      return;
+    }
+  }
+  metadata.emplace_back(key, value);
+}
+
+// Both trainers seed torch's global generator and draw their initial weights from it while they are
+// constructed: two runs constructing at once would interleave their draws and lose reproducibility.
+std::mutex& initialisationMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
+// Torch initialises each thread's OpenMP team size lazily, from its process-wide default, on the thread's
+// first parallel call: trigger that first, so that the setting below (this thread only) sticks.
+int useThreadsOnThisThread(int requested) {
+  const int threads =
+      requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  at::get_num_threads();
+  omp_set_num_threads(threads);
+  return at::get_num_threads();
+}
+
+// Linux keeps a nice value per thread and threads inherit it when created, so this covers the OpenMP
+// workers this thread starts later. Raising one's own nice value needs no privilege.
+void lowerThisThreadsPriority() {
+  errno = 0;
+  const int current = getpriority(PRIO_PROCESS, static_cast<id_t>(gettid()));
+  if (errno != 0) return;  // the run then only competes harder with the UI
+  setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), current + kBackgroundNiceIncrement);
+}
+
+MeshSet evenlySpacedMeshes(const MeshSet& from, size_t wanted, size_t vertexCount, size_t attributeCount) {
+  MeshSet picked;
+  const size_t count = std::min(wanted, from.count);
+  for (size_t k = 0; k < count; ++k) {
+    const size_t index = k * from.count / count;
+    const float* mesh = from.mesh(index, vertexCount);
+    picked.positions.insert(picked.positions.end(), mesh, mesh + vertexCount * 3);
+    picked.labels.push_back(from.labels[index]);
+    if (attributeCount > 0 && !from.attributes.empty()) {
+      const auto begin = from.attributes.begin() + static_cast<std::ptrdiff_t>(index * attributeCount);
+      picked.attributes.insert(picked.attributes.end(), begin,
+                               begin + static_cast<std::ptrdiff_t>(attributeCount));
+    }
+  }
+  picked.count = count;
+  return picked;
+}
+
+// The unit of the data's coordinates, as n3dmm train finds it: the synthetic faces are in millimetres, a
+// dataset folder may say so in units.txt (n3dmm synth writes it).
+std::string unitsOf(const TrainingRequest& request) {
+  if (request.generateDefaultDataset) return "mm";
+  std::ifstream file(request.dataset.directory / "units.txt");
+  std::string line;
+  std::getline(file, line);
+  while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
+  return line;
+}
+
+Dataset requestedDataset(const TrainingRequest& request) {
+  Dataset dataset = request.generateDefaultDataset ? generateSyntheticDataset(request.synthetic)
+                                                   : loadDataset(request.dataset);
+  if (request.validationFraction > 0 && dataset.train.count >= 2) {
+    splitValidation(dataset, request.validationFraction, request.seed);
+  }
+  return dataset;
+}
+
+// The file's metadata beyond what the exporters write.
+std::vector<std::pair<std::string, std::string>> extraMetadataOf(const TrainingRequest& request) {
+  std::vector<std::pair<std::string, std::string>> metadata = request.extraMetadata;
+  const std::string units = unitsOf(request);
+  if (!units.empty()) setMetadata(metadata, "units", units);
+  return metadata;
+}
+
+NamedTensors copyOfParameters(torch::nn::Module& module) {
+  NamedTensors weights;
+  for (const auto& item : module.named_parameters())
+    weights.emplace_back(item.key(), item.value().detach().clone());
+  return weights;
+}
+
+// Mean and covariance of the network's codes of the meshes, as exportModel computes them for all of the
+// training split.
+LatentStatistics codeStatistics(AutoencoderTrainer& trainer, const MeshSet& meshes, size_t vertexCount) {
+  torch::NoGradGuard noGrad;
+  std::vector<float> normalised = meshes.positions;
+  trainer.normalisation().normalise(normalised.data(), meshes.count);
+  const auto count = static_cast<int64_t>(meshes.count);
+  const torch::Tensor input =
+      torch::from_blob(normalised.data(), {count, static_cast<int64_t>(vertexCount), 3});
+  std::vector<torch::Tensor> codes;
+  for (int64_t begin = 0; begin < count; begin += kEncodeBatch) {
+    codes.push_back(trainer.network()->encode(input.slice(0, begin, std::min(count, begin + kEncodeBatch))));
+  }
+  const torch::Tensor z = torch::cat(codes).to(torch::kFloat64);
+  LatentStatistics statistics;
+  statistics.mean = z.mean(0);
+  const torch::Tensor centred = z - statistics.mean;
+  statistics.covariance =
+      torch::matmul(centred.t(), centred) / std::max<double>(1.0, static_cast<double>(count) - 1.0);
+  return statistics;
+}
+
+// The saved schedule counts training time only: the trainers' clocks also ran while the run was paused.
+void excludePausedTime(Checkpoint& checkpoint, double pausedSeconds) {
+  if (checkpoint.autoencoder) {
+    TrainingState& training = checkpoint.autoencoder->training;
+    training.secondsTrained = std::max(0.0, training.secondsTrained - pausedSeconds);
+    setMetadata(checkpoint.metadata, "training_seconds", formatted(training.secondsTrained));
+  }
+  if (checkpoint.generator) {
+    TrainingState& training = checkpoint.generator->training;
+    training.secondsTrained = std::max(0.0, training.secondsTrained - pausedSeconds);
+    setMetadata(checkpoint.metadata, "gan_training_seconds", formatted(training.secondsTrained));
+  }
+}
+
+// testMeshes: where to measure the network's and PCA's errors (none: not measured).
+std::shared_ptr<const TrainingSnapshot> makeSnapshot(Checkpoint checkpoint, int64_t epoch, int64_t globalStep,
+                                                     const MeshSet& testMeshes) {
+  auto snapshot = std::make_shared<TrainingSnapshot>();
+  snapshot->epoch = epoch;
+  snapshot->globalStep = globalStep;
+  if (checkpoint.autoencoder) {
+    snapshot->model = std::make_shared<MorphableModel>(std::move(checkpoint));
+    // Shares the model's own copy rather than keeping a second one.
+    snapshot->checkpoint = std::shared_ptr<const Checkpoint>(snapshot->model, &snapshot->model->checkpoint());
+    if (testMeshes.count > 0) {
+      MorphableModel& model = *snapshot->model;
+      const float* truth = testMeshes.positions.data();
+      const size_t v = model.vertexCount();
+      const std::vector<float> codes = model.encode(truth, testMeshes.count);
+      snapshot->networkTestError =
+          reconstructionErrors(truth, model.decode(codes.data(), testMeshes.count).data(), testMeshes.count, v).mean;
+      if (snapshot->checkpoint->pca) {
+        const std::vector<float> pcaCodes = model.pcaEncode(truth, testMeshes.count);
+        snapshot->pcaTestError =
+            reconstructionErrors(truth, model.pcaDecode(pcaCodes.data(), testMeshes.count).data(), testMeshes.count, v)
+                .mean;
+      }
+      snapshot->testMeshesMeasured = testMeshes.count;
+    }
+  } else {
+    snapshot->checkpoint = std::make_shared<const Checkpoint>(std::move(checkpoint));
+  }
+  return snapshot;
+}
+
+// What the run's thread needs of either kind of trainer. Each owns its dataset (the trainers keep a
+// reference to it) and everything it builds on it.
+class ModelRun {
+ public:
+  virtual ~ModelRun() = default;
+  virtual TrainingOutcome train(const std::atomic<bool>& stop,
+                                const std::function<void(const TrainingProgress&)>& onProgress,
+                                int untilEpoch) = 0;
+  virtual const TrainingState& schedule() const = 0;
+  virtual const std::string& lastError() const = 0;
+  // The last epoch's validation sample metrics (all zero for an autoencoder).
+  virtual SampleMetrics sampleMetrics() const = 0;
+  // The model file: best weights, resume state, statistics of the whole training split.
+  virtual Checkpoint modelFile() = 0;
+  // The current weights for the live preview, cheap enough to build every epoch.
+  virtual Checkpoint liveCheckpoint() = 0;
+  // Where snapshots measure the network's test error (empty: they do not).
+  virtual const MeshSet& snapshotTestMeshes() const = 0;
+};
+
+class AutoencoderRun final : public ModelRun {
+ public:
+  AutoencoderRun(const TrainingRequest& request, Dataset dataset)
+      : dataset_(std::move(dataset)), sampleCount_(request.sampleCount), metadata_(extraMetadataOf(request)) {
+    TrainingOptions options;
+    options.epochs = request.epochs;
+    options.batchSize = request.batchSize;
+    options.learningRate = request.learningRate;
+    options.seed = request.seed;
+    {
+      const std::lock_guard<std::mutex> lock(initialisationMutex());
+      trainer_ = std::make_unique<AutoencoderTrainer>(dataset_, request.architecture, options);
+    }
+    const size_t v = dataset_.vertexCount(), attributeCount = dataset_.attributeNames.size();
+    statisticsMeshes_ = evenlySpacedMeshes(dataset_.train, kSnapshotStatisticsMeshes, v, 0);
+    sampleMeshes_ = evenlySpacedMeshes(dataset_.test, sampleCount_, v, attributeCount);
+    testMeshes_ = evenlySpacedMeshes(dataset_.test, kSnapshotTestMeshes, v, 0);
+  }
+
+  // Separate from construction so that a stop can be honoured between the two long preparations.
+  void fitPca() {
+    pca_ = fitPcaBaseline(dataset_, trainer_->normalisation(), trainer_->architecture().latentSize);
+  }
+
+  TrainingOutcome train(const std::atomic<bool>& stop,
+                        const std::function<void(const TrainingProgress&)>& onProgress,
+                        int untilEpoch) override {
+    return trainer_->run(stop, onProgress, untilEpoch);
+  }
+  const TrainingState& schedule() const override { return trainer_->schedule(); }
+  const std::string& lastError() const override { return trainer_->lastError(); }
+  SampleMetrics sampleMetrics() const override { return {}; }
+  const MeshSet& snapshotTestMeshes() const override { return testMeshes_; }
+
+  Checkpoint modelFile() override {
+    return exportModel(*trainer_, dataset_, pca_, sampleCount_, metadata_).first;
+  }
+
+  Checkpoint liveCheckpoint() override {
+    Checkpoint checkpoint;
+    checkpoint.templateMesh = dataset_.templateMesh;
+    checkpoint.hierarchy = trainer_->hierarchy();
+    checkpoint.spirals = trainer_->spirals();
+    checkpoint.normalisation = trainer_->normalisation();
+    AutoencoderPart part;
+    part.architecture = trainer_->architecture();
+    part.weights = copyOfParameters(*trainer_->network());
+    part.training = trainer_->schedule();
+    part.latentStatistics = codeStatistics(*trainer_, statisticsMeshes_, dataset_.vertexCount());
+    checkpoint.autoencoder = std::move(part);
+    checkpoint.pca = pca_;
+    checkpoint.metadata = metadata_;
+    setMetadata(checkpoint.metadata, "dataset", dataset_.description);
+    setMetadata(checkpoint.metadata, "epochs", std::to_string(trainer_->schedule().epoch));
+    checkpoint.sampleMeshes = sampleMeshes_;
+    if (!sampleMeshes_.attributes.empty()) checkpoint.sampleAttributeNames = dataset_.attributeNames;
+    return checkpoint;
+  }
+
+ private:
+  Dataset dataset_;
+  size_t sampleCount_;
+  std::vector<std::pair<std::string, std::string>> metadata_;
+  std::unique_ptr<AutoencoderTrainer> trainer_;
+  PcaModel pca_;
+  MeshSet statisticsMeshes_, sampleMeshes_, testMeshes_;
+};
+
+class GanRun final : public ModelRun {
+ public:
+  GanRun(const TrainingRequest& request, Dataset dataset, std::optional<Checkpoint> beside)
+      : dataset_(std::move(dataset)),
+        beside_(std::move(beside)),
+        sampleCount_(request.sampleCount),
+        metadata_(extraMetadataOf(request)) {
+    Architecture architecture = request.architecture;
+    std::optional<SharedStructure> shared;
+    if (beside_) {
+      // The generator decodes on the autoencoder's hierarchy: the levels and spirals are the file's.
+      const Architecture& structure = beside_->autoencoder->architecture;
+      architecture.factors = structure.factors;
+      architecture.hops = structure.hops;
+      architecture.dilation = structure.dilation;
+      shared = sharedStructureOf(*beside_);
+    }
+    GanOptions options;
+    options.epochs = request.epochs;
+    options.batchSize = request.batchSize;
+    options.learningRate = request.learningRate;
+    options.seed = request.seed;
+    {
+      const std::lock_guard<std::mutex> lock(initialisationMutex());
+      trainer_ = std::make_unique<GanTrainer>(dataset_, architecture, options, shared ? &*shared : nullptr);
+    }
+    sampleMeshes_ = evenlySpacedMeshes(dataset_.test, sampleCount_, dataset_.vertexCount(),
+                                       dataset_.attributeNames.size());
+  }
+
+  void fitPca() {
+    pca_ = beside_ && beside_->pca
+               ? *beside_->pca
+               : fitPcaBaseline(dataset_, trainer_->normalisation(), trainer_->architecture().latentSize);
+  }
+
+  TrainingOutcome train(const std::atomic<bool>& stop,
+                        const std::function<void(const TrainingProgress&)>& onProgress,
+                        int untilEpoch) override {
+    return trainer_->run(stop, onProgress, untilEpoch);
+  }
+  const TrainingState& schedule() const override { return trainer_->schedule(); }
+  const std::string& lastError() const override { return trainer_->lastError(); }
+  SampleMetrics sampleMetrics() const override { return trainer_->lastValidation(); }
+  const MeshSet& snapshotTestMeshes() const override { return noMeshes_; }
+
+  Checkpoint modelFile() override {
+    return exportGenerator(*trainer_, dataset_, beside_ ? &*beside_ : nullptr, pca_, sampleCount_, metadata_);
+  }
+
+  Checkpoint liveCheckpoint() override {
+    Checkpoint checkpoint;
+    if (beside_) {
+      checkpoint = *beside_;  // its tensors are shared, never written
+    } else {
+      checkpoint.templateMesh = dataset_.templateMesh;
+      checkpoint.hierarchy = trainer_->hierarchy();
+      checkpoint.spirals = trainer_->spirals();
+      checkpoint.normalisation = trainer_->normalisation();
+      checkpoint.pca = pca_;
+      checkpoint.sampleMeshes = sampleMeshes_;
+      if (!sampleMeshes_.attributes.empty()) checkpoint.sampleAttributeNames = dataset_.attributeNames;
+      setMetadata(checkpoint.metadata, "dataset", dataset_.description);
+    }
+    for (const auto& [key, value] : metadata_) setMetadata(checkpoint.metadata, key, value);
+    setMetadata(checkpoint.metadata, "gan_epochs", std::to_string(trainer_->schedule().epoch));
+    GeneratorPart part;
+    part.architecture = trainer_->architecture();
+    part.weights = trainer_->currentWeights();
+    part.training = trainer_->schedule();
+    const int d = part.architecture.latentSize;
+    part.prior.kind = "normal";
+    part.prior.mean = torch::zeros({d}, torch::kFloat32);
+    part.prior.scale = torch::ones({d}, torch::kFloat32);
+    checkpoint.generator = std::move(part);
+    return checkpoint;
+  }
+
+ private:
+  Dataset dataset_;
+  std::optional<Checkpoint> beside_;
+  size_t sampleCount_;
+  std::vector<std::pair<std::string, std::string>> metadata_;
+  std::unique_ptr<GanTrainer> trainer_;
+  PcaModel pca_;
+  MeshSet sampleMeshes_, noMeshes_;
+};
+
+// The file a GAN is stored beside, checked against the dataset as n3dmm train-gan does.
+Checkpoint besideCheckpoint(const std::filesystem::path& path, const Dataset& dataset) {
+  Checkpoint checkpoint = loadCheckpoint(path);
+  if (!checkpoint.autoencoder) {
+    throw std::runtime_error(path.string() + ": holds no autoencoder to store the generator beside");
+  }
+  if (checkpoint.templateMesh.vertexCount() != dataset.vertexCount() ||
+      checkpoint.templateMesh.triangles != dataset.templateMesh.triangles) {
+    throw std::runtime_error(path.string() + ": its template differs from " + dataset.description +
+                             "'s (not the same topology)");
+  }
+  checkpoint.generator.reset();
+  return checkpoint;
+}
+
+}  // namespace
+
+void TrainingRequest::validate() const {
+  auto fail = [](const std::string& field, const std::string& problem) {
+    throw std::invalid_argument("training request: " + field + ": " + problem);
+  };
+  if (generateDefaultDataset) {
+    if (synthetic.trainCount < 1 || synthetic.testCount < 1) {
+      fail("synthetic", "expected at least 1 training and 1 test mesh, got " +
+                            std::to_string(synthetic.trainCount) + " and " +
+                            std::to_string(synthetic.testCount));
+    }
+  } else if (dataset.directory.empty() && dataset.trainNpy.empty()) {
+    fail("dataset",
+         "expected a dataset folder (or train/test .npy files and a template), or the default dataset");
+  }
+  if (!(validationFraction >= 0 && validationFraction <= 0.5)) {
+    fail("validation fraction", "expected 0 .. 0.5, got " + std::to_string(validationFraction));
+  }
+  try {
+    architecture.validate();
+  } catch (const std::invalid_argument& error) {
+    fail("architecture", error.what());
+  }
+  if (epochs < 1) fail("epochs", "expected >= 1, got " + std::to_string(epochs));
+  if (batchSize < 1) fail("batch size", "expected >= 1, got " + std::to_string(batchSize));
+  if (!(learningRate > 0) || !std::isfinite(learningRate)) {
+    fail("learning rate", "expected a positive number, got " + std::to_string(learningRate));
+  }
+  if (threads < 0) fail("threads", "expected >= 0 (0: all cores), got " + std::to_string(threads));
+  if (kind != ModelKind::Gan && !besideModel.empty()) {
+    fail("beside model", "only a GAN is stored beside another model's autoencoder");
+  }
+  if (output.empty()) fail("output", "expected a model file path");
+  const std::filesystem::path folder = output.parent_path();
+  if (!folder.empty() && !std::filesystem::is_directory(folder)) {
+    fail("output", "'" + output.string() + "': the folder '" + folder.string() + "' does not exist");
+  }
+  if (std::filesystem::is_directory(output)) fail("output", "'" + output.string() + "' is a folder");
+  if (saveEveryEpochs < 0)
+    fail("save every", "expected >= 0 epochs (0: only at the end), got " + std::to_string(saveEveryEpochs));
+  if (snapshotEverySteps < 0) {
+    fail("snapshot every", "expected >= 0 steps (0: every epoch), got " + std::to_string(snapshotEverySteps));
+  }
+  std::set<std::string> keys;
+  for (const auto& [key, value] : extraMetadata) {
+    if (key.empty()) fail("extra metadata", "empty key (value '" + value + "')");
+    if (!keys.insert(key).second) fail("extra metadata", "key '" + key + "' given twice");
+  }
+}
+
+double defaultLearningRate(ModelKind kind) {
+  return kind == ModelKind::Gan ? 1e-4 : 1e-3;
+}
+
+const char* trainerStateName(TrainerState state) {
+  switch (state) {
+    case TrainerState::Idle:
+      return "idle";
+    case TrainerState::Preparing:
+      return "preparing";
+    case TrainerState::Running:
+      return "running";
+    case TrainerState::Paused:
+      return "paused";
+    case TrainerState::Saving:
+      return "saving";
+    case TrainerState::Finished:
+      return "finished";
+    case TrainerState::Failed:
+      return "failed";
+    case TrainerState::Stopped:
+      return "stopped";
+  }
+  return "unknown";
+}
+
+bool isFinal(TrainerState state) {
+  return state == TrainerState::Finished || state == TrainerState::Failed || state == TrainerState::Stopped;
+}
+
+BackgroundTrainer::~BackgroundTrainer() {
+  stop();
+  wait();
+}
+
+void BackgroundTrainer::start(const TrainingRequest& request) {
+  request.validate();
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (thread_.joinable() && !isFinal(pending_.state)) {
+      throw std::logic_error(std::string("BackgroundTrainer::start: a run is still ") +
+                             trainerStateName(pending_.state) +
+                             "; stop it and wait for its final state first");
+    }
+  }
+  wait();
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    stopRequested_.store(false);
+    pauseRequested_ = false;
+    pending_ = TrainerUpdate{};
+    pending_.state = TrainerState::Preparing;
+  }
+  thread_ = std::thread(&BackgroundTrainer::runThread, this, request);
+}
+
+void BackgroundTrainer::pause() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  pauseRequested_ = true;
+}
+
+void BackgroundTrainer::resume() {
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    pauseRequested_ = false;
+  }
+  pauseChanged_.notify_all();
+}
+
+void BackgroundTrainer::stop() {
+  {
+    // Under the mutex, so that a run about to wait for a resume cannot miss it.
+    const std::lock_guard<std::mutex> lock(mutex_);
+    stopRequested_.store(true);
+  }
+  pauseChanged_.notify_all();
+}
+
+void BackgroundTrainer::wait() {
+  if (thread_.joinable()) thread_.join();
+}
+
+TrainerUpdate BackgroundTrainer::drain() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  TrainerUpdate update;
+  update.state = pending_.state;
+  update.message = pending_.message;
+  update.events.swap(pending_.events);
+  update.droppedEvents = std::exchange(pending_.droppedEvents, 0);
+  update.snapshot = std::move(pending_.snapshot);
+  pending_.snapshot.reset();
+  update.saved = std::exchange(pending_.saved, false);
+  update.trainerThreads = pending_.trainerThreads;
+  return update;
+}
+
+void BackgroundTrainer::setState(TrainerState state, const std::string& message) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  pending_.state = state;
+  pending_.message = message;
+}
+
+void BackgroundTrainer::publishEvent(const TrainingEvent& event) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (pending_.events.size() >= kMaxPendingEvents) {
+    pending_.events.erase(pending_.events.begin());
+    ++pending_.droppedEvents;
+  }
+  pending_.events.push_back(event);
+}
+
+void BackgroundTrainer::publishSnapshot(std::shared_ptr<const TrainingSnapshot> snapshot) {
+  std::shared_ptr<const TrainingSnapshot> replaced;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    replaced = std::exchange(pending_.snapshot, std::move(snapshot));
+  }
+  // An undrained older snapshot is freed here, outside the lock the UI takes.
+}
+
+void BackgroundTrainer::markSaved() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  pending_.saved = true;
+}
+
+double BackgroundTrainer::waitWhilePaused() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (!pauseRequested_ || stopRequested_.load()) return 0;
+  const auto began = Clock::now();
+  pending_.state = TrainerState::Paused;
+  pauseChanged_.wait(lock, [this] { return !pauseRequested_ || stopRequested_.load(); });
+  pending_.state = TrainerState::Running;
+  return secondsSince(began);
+}
+
+void BackgroundTrainer::runThread(TrainingRequest request) {
+  try {
+    if (request.backgroundPriority) lowerThisThreadsPriority();
+    const int threads = useThreadsOnThisThread(request.threads);
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      pending_.trainerThreads = threads;
+    }
+    auto stoppedBeforeTraining = [this] {
+      if (!stopRequested_.load()) return false;
+      setState(TrainerState::Stopped, "stopped before training started; nothing was saved");
+      return true;
+    };
+
+    Dataset dataset = requestedDataset(request);
+    if (stoppedBeforeTraining()) return;
+    std::unique_ptr<ModelRun> run;
+    if (request.kind == ModelKind::Autoencoder) {
+      auto autoencoder = std::make_unique<AutoencoderRun>(request, std::move(dataset));
+      if (stoppedBeforeTraining()) return;
+      autoencoder->fitPca();
+      run = std::move(autoencoder);
+    } else {
+      std::optional<Checkpoint> beside;
+      if (!request.besideModel.empty()) beside = besideCheckpoint(request.besideModel, dataset);
+      auto gan = std::make_unique<GanRun>(request, std::move(dataset), std::move(beside));
+      if (stoppedBeforeTraining()) return;
+      gan->fitPca();
+      run = std::move(gan);
+    }
+    if (stoppedBeforeTraining()) return;
+    setState(TrainerState::Running);
+
+    const auto started = Clock::now();
+    double pausedSeconds = 0;
+    const int64_t firstStep = run->schedule().globalStep;
+    auto onProgress = [&](const TrainingProgress& progress) {
+      TrainingEvent event;
+      event.progress = progress;
+      event.globalStep = run->schedule().globalStep;
+      const double trainingSeconds = secondsSince(started) - pausedSeconds;
+      const double stepsPerSecond =
+          trainingSeconds > 0 ? static_cast<double>(event.globalStep - firstStep) / trainingSeconds : 0;
+      event.progress.meshesPerSecond = stepsPerSecond * request.batchSize;
+      const double stepsLeft = static_cast<double>(
+          (progress.epochs - progress.epoch) * progress.stepsPerEpoch - progress.stepInEpoch);
+      event.progress.etaSeconds = stepsPerSecond > 0 ? stepsLeft / stepsPerSecond : 0;
+      if (progress.epochFinished) event.sampleMetrics = run->sampleMetrics();
+      publishEvent(event);
+      // Not when stopping: the snapshot of the saved file follows, and a stop should not wait for this one.
+      const bool snapshotDue =
+          !stopRequested_.load() &&
+          (request.snapshotEverySteps > 0
+               ? !progress.epochFinished && event.globalStep % request.snapshotEverySteps == 0
+               : progress.epochFinished);
+      if (snapshotDue) {
+        const int64_t epochsDone = progress.epochFinished ? progress.epoch + 1 : progress.epoch;
+        publishSnapshot(
+            makeSnapshot(run->liveCheckpoint(), epochsDone, event.globalStep, run->snapshotTestMeshes()));
+      }
+      pausedSeconds += waitWhilePaused();
+    };
+    auto save = [&] {
+      setState(TrainerState::Saving);
+      Checkpoint checkpoint = run->modelFile();
+      excludePausedTime(checkpoint, pausedSeconds);
+      saveCheckpoint(request.output, checkpoint);
+      markSaved();
+      return checkpoint;
+    };
+
+    // Stretches of saveEveryEpochs epochs, as n3dmm train runs them, so that a crash loses at most that much.
+    TrainingOutcome outcome = TrainingOutcome::Finished;
+    while (run->schedule().epoch < request.epochs) {
+      const int stretchEnd = request.saveEveryEpochs > 0
+                                 ? std::min<int>(request.epochs, static_cast<int>(run->schedule().epoch) +
+                                                                     request.saveEveryEpochs)
+                                 : request.epochs;
+      outcome = run->train(stopRequested_, onProgress, stretchEnd);
+      if (outcome != TrainingOutcome::Finished) break;
+      if (run->schedule().epoch < request.epochs) {
+        save();
+        setState(TrainerState::Running);
+      }
+    }
+
+    Checkpoint saved = save();
+    const TrainingState schedule = run->schedule();
+    publishSnapshot(makeSnapshot(std::move(saved), schedule.epoch, schedule.globalStep, run->snapshotTestMeshes()));
+    const std::string where = "saved " + request.output.string();
+    if (outcome == TrainingOutcome::Finished) {
+      setState(TrainerState::Finished, where + " after " + std::to_string(schedule.epoch) + " epochs");
+    } else if (outcome == TrainingOutcome::Cancelled) {
+      setState(TrainerState::Stopped, "stopped in epoch " + std::to_string(schedule.epoch + 1) + " after " +
+                                          std::to_string(schedule.stepInEpoch) + " of its steps; " + where);
+    } else {
+      setState(TrainerState::Failed, run->lastError() + "; " + where);
+    }
+  } catch (const std::exception& error) {
+    setState(TrainerState::Failed, error.what());
+  }
+}
+
+}  // namespace n3dmm

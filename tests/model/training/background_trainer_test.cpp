@@ -1,0 +1,494 @@
+// GCC 12 reports a false -Wstringop-overflow inside std::vector<float> copies here (GCC bug 106199).
+#pragma GCC diagnostic ignored "-Wstringop-overflow"
+
+#include "model/training/background_trainer.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <thread>
+
+#include "model/core/random.h"
+#include "model/training/mesh_generator.h"
+#include "model/training/model_export.h"
+#include "tests/model/geometry/test_meshes.h"
+
+namespace n3dmm {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// The trainer tests' data: a head-like sphere with two "eyes", smoothly and randomly deformed; real meshes
+// in correspondence, small enough to train in a test.
+Dataset smallDataset(size_t trainCount, size_t testCount, uint64_t seed) {
+  Dataset dataset;
+  dataset.templateMesh = testing::sphereMesh(14, 20, 50.0f);
+  testing::appendMesh(dataset.templateMesh, testing::sphereMesh(6, 8, 6.0f, -18, 10, 46));
+  testing::appendMesh(dataset.templateMesh, testing::sphereMesh(6, 8, 6.0f, 18, 10, 46));
+  const size_t v = dataset.templateMesh.vertexCount();
+  Random random(seed);
+  auto fill = [&](MeshSet& set, size_t count, const std::string& prefix) {
+    set.count = count;
+    set.positions.resize(count * v * 3);
+    for (size_t m = 0; m < count; ++m) {
+      float* out = set.positions.data() + m * v * 3;
+      const double sx = 1 + 0.15 * random.normal(), sy = 1 + 0.15 * random.normal();
+      const double bump = 8 * random.normal(), angle = 0.4 * random.uniform();
+      for (size_t i = 0; i < v; ++i) {
+        const float* p = &dataset.templateMesh.positions[3 * i];
+        const double y = p[1] < 0 ? p[1] * std::cos(angle) - p[2] * std::sin(angle) : p[1];
+        const double z = p[1] < 0 ? p[1] * std::sin(angle) + p[2] * std::cos(angle) : p[2];
+        out[3 * i] = static_cast<float>(sx * p[0]);
+        out[3 * i + 1] = static_cast<float>(sy * y);
+        out[3 * i + 2] = static_cast<float>(z + bump * std::exp(-(p[0] * p[0] + y * y) / 400.0));
+      }
+      set.labels.push_back(prefix + std::to_string(m));
+    }
+  };
+  fill(dataset.train, trainCount, "train/");
+  fill(dataset.test, testCount, "test/");
+  return dataset;
+}
+
+Architecture tinyArchitecture() {
+  Architecture architecture = Architecture::fromPreset("simple", 8);
+  architecture.factors = {4, 4};
+  architecture.encoderFilters = {16, 16};
+  architecture.decoderFilters = {16, 16, 16};
+  architecture.hops = {1, 1, 1};
+  architecture.dilation = {1, 1, 1};
+  architecture.preset = "custom";
+  return architecture;
+}
+
+// A scratch folder per test, removed afterwards; the dataset goes there in the Neural3DMM layout, as the
+// Train panel would find it on disk.
+class BackgroundTrainerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    // This thread's own torch work (loading, decoding) on one thread, as the trainer's in these tests.
+    threads_ = torch::get_num_threads();
+    torch::set_num_threads(1);
+    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    folder_ = fs::temp_directory_path() / ("n3dmm-background-" + std::to_string(::getpid()) + "-" + name);
+    fs::remove_all(folder_);
+    fs::create_directories(folder_ / "data");
+    const Dataset dataset = smallDataset(34, 4, 11);
+    writeNeural3dmmDataset(folder_ / "data", dataset.templateMesh, {}, dataset.train, dataset.test);
+    std::ofstream(folder_ / "data" / "units.txt") << "mm\n";
+  }
+  void TearDown() override {
+    fs::remove_all(folder_);
+    torch::set_num_threads(threads_);
+  }
+
+  // One thread, so that runs are bit-for-bit repeatable; 32 training meshes at batch 16: 2 steps an epoch.
+  TrainingRequest request(const std::string& output, int epochs) const {
+    TrainingRequest request;
+    request.dataset.directory = folder_ / "data";
+    request.validationFraction = 0.05;
+    request.architecture = tinyArchitecture();
+    request.epochs = epochs;
+    request.batchSize = 16;
+    request.threads = 1;
+    request.output = folder_ / output;
+    request.saveEveryEpochs = 0;
+    request.sampleCount = 3;
+    request.extraMetadata = {{"trained_by", "background trainer test"}};
+    return request;
+  }
+
+  fs::path folder_;
+  int threads_ = 1;
+};
+
+// Drains like a UI frame loop until the state is final (or the deadline passes), collecting everything.
+struct Drained {
+  TrainerState state = TrainerState::Idle;
+  std::string message;
+  std::vector<TrainingEvent> events;
+  std::vector<std::shared_ptr<const TrainingSnapshot>> snapshots;
+  bool saved = false;
+  int trainerThreads = 0;
+
+  void take(TrainerUpdate update) {
+    state = update.state;
+    message = update.message;
+    events.insert(events.end(), update.events.begin(), update.events.end());
+    if (update.snapshot) snapshots.push_back(update.snapshot);
+    saved = saved || update.saved;
+    trainerThreads = update.trainerThreads;
+  }
+};
+
+template <typename Condition>
+bool drainUntil(BackgroundTrainer& trainer, Drained& drained, Condition condition, double seconds = 60) {
+  const auto start = Clock::now();
+  while (secondsSince(start) < seconds) {
+    drained.take(trainer.drain());
+    if (condition(drained)) return true;
+    std::this_thread::sleep_for(2ms);
+  }
+  return false;
+}
+
+Drained drainToTheEnd(BackgroundTrainer& trainer) {
+  Drained drained;
+  EXPECT_TRUE(drainUntil(
+      trainer, drained, [](const Drained& d) { return isFinal(d.state); }, 120))
+      << "still " << trainerStateName(drained.state);
+  trainer.wait();
+  drained.take(trainer.drain());
+  return drained;
+}
+
+void expectSameParameters(const NamedTensors& a, const NamedTensors& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].first, b[i].first);
+    EXPECT_TRUE(torch::equal(a[i].second, b[i].second)) << a[i].first;
+  }
+}
+
+TEST_F(BackgroundTrainerTest, ShortRunFinishesAndWritesALoadableCheckpoint) {
+  TrainingRequest plain = request("short.n3dmm", 3);
+  plain.saveEveryEpochs = 2;
+  BackgroundTrainer trainer;
+  trainer.start(plain);
+  const Drained drained = drainToTheEnd(trainer);
+
+  ASSERT_EQ(drained.state, TrainerState::Finished) << drained.message;
+  EXPECT_NE(drained.message.find("short.n3dmm"), std::string::npos) << drained.message;
+  EXPECT_TRUE(drained.saved);
+  EXPECT_EQ(drained.trainerThreads, 1);
+  std::vector<int> finishedEpochs;
+  for (const TrainingEvent& event : drained.events) {
+    if (event.progress.epochFinished) finishedEpochs.push_back(event.progress.epoch);
+    EXPECT_GT(event.progress.meshesPerSecond, 0);
+    EXPECT_GE(event.progress.etaSeconds, 0);
+    EXPECT_TRUE(std::isfinite(event.progress.trainLoss));
+  }
+  EXPECT_EQ(finishedEpochs, (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(drained.events.back().globalStep, 3 * 2);
+  EXPECT_DOUBLE_EQ(drained.events.back().progress.etaSeconds, 0);
+  EXPECT_GT(drained.events.back().progress.validationError, 0);
+
+  MorphableModel model = MorphableModel::load(plain.output);
+  const Checkpoint& file = model.checkpoint();
+  EXPECT_EQ(file.autoencoder->training.epoch, 3);
+  EXPECT_FALSE(file.autoencoder->training.optimizerState.empty());
+  EXPECT_EQ(file.sampleMeshes.count, 3u);
+  auto metadata = [&](const std::string& key) {
+    for (const auto& [name, value] : file.metadata) {
+      if (name == key) return value;
+    }
+    return std::string("(missing)");
+  };
+  EXPECT_EQ(metadata("units"), "mm");
+  EXPECT_EQ(metadata("trained_by"), "background trainer test");
+  EXPECT_EQ(metadata("epochs"), "3");
+  const std::vector<float> decoded = model.decode(model.checkpoint()
+                                                      .autoencoder->latentStatistics.mean.to(torch::kFloat32)
+                                                      .contiguous()
+                                                      .data_ptr<float>(),
+                                                  1);
+  ASSERT_EQ(decoded.size(), model.vertexCount() * 3);
+  for (float value : decoded) ASSERT_TRUE(std::isfinite(value));
+
+  // The last snapshot is the file's content: what the viewer follows is what was saved.
+  ASSERT_FALSE(drained.snapshots.empty());
+  const TrainingSnapshot& last = *drained.snapshots.back();
+  EXPECT_EQ(last.epoch, 3);
+  ASSERT_TRUE(last.model);
+  EXPECT_EQ(last.checkpoint.get(), &last.model->checkpoint());
+  expectSameParameters(last.checkpoint->autoencoder->weights, file.autoencoder->weights);
+}
+
+TEST_F(BackgroundTrainerTest, PausedAndResumedRunGivesTheWeightsOfAnUninterruptedOne) {
+  TrainingRequest plain = request("straight.n3dmm", 4);
+  plain.saveEveryEpochs = 3;
+  {
+    BackgroundTrainer straight;
+    straight.start(plain);
+    ASSERT_EQ(drainToTheEnd(straight).state, TrainerState::Finished);
+  }
+
+  TrainingRequest paused = plain;
+  paused.output = folder_ / "paused.n3dmm";
+  BackgroundTrainer trainer;
+  const auto started = Clock::now();
+  trainer.start(paused);
+  trainer.pause();  // the run waits after its current step: the first, as it is still preparing
+  Drained drained;
+  double pausedSeconds = 0;
+  // Twice: after the first step, and again mid-run (wherever the run is when the request comes).
+  for (int round = 0; round < 2; ++round) {
+    ASSERT_TRUE(
+        drainUntil(trainer, drained, [](const Drained& d) { return d.state == TrainerState::Paused; }))
+        << trainerStateName(drained.state) << ": " << drained.message;
+    const int64_t stepWhenPaused = drained.events.back().globalStep;
+    const auto pauseStarted = Clock::now();
+    std::this_thread::sleep_for(300ms);
+    drained.take(trainer.drain());
+    EXPECT_EQ(drained.state, TrainerState::Paused);
+    EXPECT_EQ(drained.events.back().globalStep, stepWhenPaused) << "a paused run took a step";
+    trainer.resume();
+    pausedSeconds += secondsSince(pauseStarted);
+    if (round == 0) {
+      ASSERT_TRUE(drainUntil(trainer, drained, [&](const Drained& d) {
+        return d.events.back().globalStep >= stepWhenPaused + 2;
+      }));
+      trainer.pause();
+    }
+  }
+  const Drained rest = drainToTheEnd(trainer);
+  const double wallSeconds = secondsSince(started);
+  ASSERT_EQ(rest.state, TrainerState::Finished) << rest.message;
+
+  const Checkpoint a = loadCheckpoint(plain.output);
+  const Checkpoint b = loadCheckpoint(paused.output);
+  expectSameParameters(a.autoencoder->weights, b.autoencoder->weights);
+  const TrainingState& sa = a.autoencoder->training;
+  const TrainingState& sb = b.autoencoder->training;
+  EXPECT_EQ(sa.trainLossPerEpoch, sb.trainLossPerEpoch);
+  EXPECT_EQ(sa.validationErrorPerEpoch, sb.validationErrorPerEpoch);
+  EXPECT_EQ(sa.globalStep, sb.globalStep);
+  EXPECT_DOUBLE_EQ(sa.learningRate, sb.learningRate);
+  // The resume states (current weights, Adam's moments) agree too: one more epoch from each gives the same
+  // weights. (Their bytes differ: Adam's state is keyed by parameter addresses.)
+  auto oneMoreEpoch = [&](const Checkpoint& file) {
+    Dataset dataset = loadDataset(plain.dataset);
+    splitValidation(dataset, plain.validationFraction, plain.seed);
+    TrainingOptions options;
+    options.epochs = plain.epochs + 1;
+    options.batchSize = plain.batchSize;
+    options.learningRate = plain.learningRate;
+    options.seed = plain.seed;
+    AutoencoderTrainer resumed(dataset, plain.architecture, options);
+    resumed.resumeFrom(file.autoencoder->training);
+    const std::atomic<bool> cancel{false};
+    EXPECT_EQ(resumed.run(cancel, nullptr), TrainingOutcome::Finished);
+    NamedTensors weights;
+    for (const auto& item : resumed.network()->named_parameters())
+      weights.emplace_back(item.key(), item.value().clone());
+    return weights;
+  };
+  expectSameParameters(oneMoreEpoch(a), oneMoreEpoch(b));
+  // Time spent paused is not training time.
+  EXPECT_LE(sb.secondsTrained, wallSeconds - 0.8 * pausedSeconds);
+}
+
+TEST_F(BackgroundTrainerTest, StopReactsWithinOneSecondAndSavesAResumableFile) {
+  BackgroundTrainer trainer;
+  trainer.start(request("stopped.n3dmm", 100000));
+  Drained drained;
+  ASSERT_TRUE(drainUntil(trainer, drained, [](const Drained& d) { return d.events.size() >= 5; }))
+      << trainerStateName(drained.state) << ": " << drained.message;
+  const auto stopped = Clock::now();
+  trainer.stop();
+  EXPECT_LT(secondsSince(stopped), 0.01) << "stop() waits";
+  // Reacting: training ends after the current step and the run saves.
+  ASSERT_TRUE(drainUntil(
+      trainer, drained, [](const Drained& d) { return d.state == TrainerState::Saving || isFinal(d.state); },
+      5));
+  EXPECT_LT(secondsSince(stopped), 1.0);
+  trainer.wait();
+  drained.take(trainer.drain());
+  ASSERT_EQ(drained.state, TrainerState::Stopped) << drained.message;
+  EXPECT_TRUE(drained.saved);
+  EXPECT_NE(drained.message.find("stopped.n3dmm"), std::string::npos) << drained.message;
+
+  const Checkpoint file = loadCheckpoint(folder_ / "stopped.n3dmm");
+  const TrainingState& training = file.autoencoder->training;
+  EXPECT_EQ(training.globalStep, drained.events.back().globalStep);
+  EXPECT_EQ(training.epoch * 2 + training.stepInEpoch, training.globalStep);
+  EXPECT_FALSE(training.optimizerState.empty());
+}
+
+TEST_F(BackgroundTrainerTest, StopWhilePausedSavesAndEnds) {
+  BackgroundTrainer trainer;
+  trainer.start(request("paused-stop.n3dmm", 100000));
+  trainer.pause();
+  Drained drained;
+  ASSERT_TRUE(drainUntil(trainer, drained, [](const Drained& d) { return d.state == TrainerState::Paused; }));
+  const auto stopped = Clock::now();
+  trainer.stop();
+  ASSERT_TRUE(drainUntil(
+      trainer, drained, [](const Drained& d) { return d.state != TrainerState::Paused; }, 5));
+  EXPECT_LT(secondsSince(stopped), 1.0);
+  trainer.wait();
+  drained.take(trainer.drain());
+  EXPECT_EQ(drained.state, TrainerState::Stopped) << drained.message;
+  EXPECT_EQ(loadCheckpoint(folder_ / "paused-stop.n3dmm").autoencoder->training.globalStep,
+            drained.events.back().globalStep);
+}
+
+TEST_F(BackgroundTrainerTest, SnapshotsReachTheViewerAsIndependentCopies) {
+  TrainingRequest plain = request("snapshots.n3dmm", 3);
+  plain.snapshotEverySteps = 2;  // an epoch is 2 steps: one live snapshot per epoch, then the file's
+  BackgroundTrainer trainer;
+  trainer.start(plain);
+  Drained drained;
+  ASSERT_TRUE(drainUntil(trainer, drained, [](const Drained& d) { return !d.snapshots.empty(); }));
+  const std::shared_ptr<const TrainingSnapshot> first = drained.snapshots.front();
+  NamedTensors firstWeights;
+  for (const auto& [name, value] : first->checkpoint->autoencoder->weights)
+    firstWeights.emplace_back(name, value.clone());
+  const Drained rest = drainToTheEnd(trainer);
+  drained.snapshots.insert(drained.snapshots.end(), rest.snapshots.begin(), rest.snapshots.end());
+  ASSERT_EQ(rest.state, TrainerState::Finished) << rest.message;
+
+  // Snapshots may be skipped when two arrive between drains, never reordered; the last, the file's, may
+  // come at the step of the last live one.
+  ASSERT_GE(drained.snapshots.size(), 2u);
+  for (size_t i = 1; i < drained.snapshots.size(); ++i) {
+    const bool last = i + 1 == drained.snapshots.size();
+    EXPECT_GE(drained.snapshots[i]->globalStep, drained.snapshots[i - 1]->globalStep + (last ? 0 : 1));
+  }
+  EXPECT_EQ(first->globalStep % 2, 0);
+  // A snapshot is the weights of its moment: training on does not reach into it.
+  expectSameParameters(first->checkpoint->autoencoder->weights, firstWeights);
+  const Checkpoint file = loadCheckpoint(plain.output);
+  bool differs = false;
+  for (size_t i = 0; i < firstWeights.size(); ++i) {
+    differs = differs || !torch::equal(firstWeights[i].second, file.autoencoder->weights[i].second);
+  }
+  EXPECT_TRUE(differs) << "the snapshot after step 2 already holds the final weights";
+
+  // A live snapshot is a complete model: it passes the file checks, and decodes.
+  EXPECT_NO_THROW(validateCheckpoint(*first->checkpoint, "snapshot"));
+  ASSERT_TRUE(first->model);
+  EXPECT_EQ(first->checkpoint->sampleMeshes.count, 3u);
+  const Checkpoint& live = *first->checkpoint;
+  EXPECT_EQ(live.autoencoder->latentStatistics.covariance.size(0), 8);
+  const std::vector<float> code(8, 0.5f);
+  const std::vector<float> decoded = first->model->decode(code.data(), 1);
+  ASSERT_EQ(decoded.size(), first->model->vertexCount() * 3);
+  for (float value : decoded) ASSERT_TRUE(std::isfinite(value));
+
+  // Each snapshot measures its weights and the PCA baseline on the test split (4 meshes here); the last
+  // one's figures are those of the file's weights.
+  const TrainingSnapshot& last = *drained.snapshots.back();
+  EXPECT_EQ(first->testMeshesMeasured, 4u);
+  EXPECT_GT(first->networkTestError, 0);
+  EXPECT_GT(first->pcaTestError, 0);
+  const ModelEvaluation evaluation = evaluateModel(file, loadDataset(plain.dataset).test);
+  EXPECT_NEAR(last.networkTestError, evaluation.network.mean, 1e-4 * evaluation.network.mean);
+  EXPECT_NEAR(last.pcaTestError, evaluation.pca.mean, 1e-4 * evaluation.pca.mean);
+}
+
+TEST_F(BackgroundTrainerTest, FailuresArriveAsAFailedStateWithTheMessage) {
+  TrainingRequest missing = request("missing.n3dmm", 2);
+  missing.dataset.directory = folder_ / "no-such-data";
+  BackgroundTrainer trainer;
+  ASSERT_NO_THROW(trainer.start(missing));
+  const Drained drained = drainToTheEnd(trainer);
+  EXPECT_EQ(drained.state, TrainerState::Failed);
+  EXPECT_NE(drained.message.find("no-such-data"), std::string::npos) << drained.message;
+  EXPECT_FALSE(fs::exists(missing.output));
+
+  // A request that cannot work is refused before anything starts, naming the field.
+  TrainingRequest noEpochs = request("never.n3dmm", 0);
+  try {
+    trainer.start(noEpochs);
+    FAIL() << "a request for 0 epochs started";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("epochs"), std::string::npos) << error.what();
+  }
+  TrainingRequest nowhere = request("never.n3dmm", 1);
+  nowhere.output = folder_ / "no-such-folder" / "model.n3dmm";
+  EXPECT_THROW(trainer.start(nowhere), std::invalid_argument);
+  EXPECT_EQ(trainer.drain().state, TrainerState::Failed)
+      << "the refused requests replaced the last run's state";
+}
+
+TEST_F(BackgroundTrainerTest, DestroyingARunningTrainerStopsSavesAndJoins) {
+  {
+    BackgroundTrainer trainer;
+    trainer.start(request("destroyed.n3dmm", 100000));
+    Drained drained;
+    ASSERT_TRUE(drainUntil(trainer, drained, [](const Drained& d) { return !d.events.empty(); }));
+    // A second start while running is a programming error, and leaves the run alone.
+    EXPECT_THROW(trainer.start(request("second.n3dmm", 1)), std::logic_error);
+  }
+  const Checkpoint file = loadCheckpoint(folder_ / "destroyed.n3dmm");
+  EXPECT_GE(file.autoencoder->training.globalStep, 1);
+  EXPECT_FALSE(fs::exists(folder_ / "second.n3dmm"));
+}
+
+TEST_F(BackgroundTrainerTest, ThreadCountAppliesToTheTrainerThreadOnly) {
+  torch::set_num_threads(2);
+  BackgroundTrainer trainer;
+  trainer.start(request("threads.n3dmm", 1));
+  const Drained drained = drainToTheEnd(trainer);
+  EXPECT_EQ(drained.trainerThreads, 1);
+  // Threads that start torch later take its process-wide default: still this thread's 2.
+  int laterThread = 0;
+  std::thread([&] { laterThread = torch::get_num_threads(); }).join();
+  EXPECT_EQ(laterThread, 2) << "the trainer changed torch's default";
+  EXPECT_EQ(torch::get_num_threads(), 2) << "the trainer changed this thread's count";
+  torch::set_num_threads(1);
+  EXPECT_EQ(drained.state, TrainerState::Finished) << drained.message;
+}
+
+TEST_F(BackgroundTrainerTest, GanRunReportsItsEstimateAndSampleMetricsAndJoinsAnAutoencoder) {
+  const TrainingRequest autoencoder = request("autoencoder.n3dmm", 1);
+  {
+    BackgroundTrainer trainer;
+    trainer.start(autoencoder);
+    ASSERT_EQ(drainToTheEnd(trainer).state, TrainerState::Finished);
+  }
+  TrainingRequest gan = request("gan.n3dmm", 3);  // 6 steps: the fifth is the first generator step
+  gan.kind = ModelKind::Gan;
+  gan.learningRate = defaultLearningRate(ModelKind::Gan);
+  gan.besideModel = autoencoder.output;
+  BackgroundTrainer trainer;
+  trainer.start(gan);
+  const Drained drained = drainToTheEnd(trainer);
+  ASSERT_EQ(drained.state, TrainerState::Finished) << drained.message;
+  int epochs = 0, withGeneratorLoss = 0;
+  for (const TrainingEvent& event : drained.events) {
+    EXPECT_TRUE(std::isfinite(event.progress.trainLoss));
+    if (!event.progress.epochFinished) {
+      // The critic's loss includes the (positive) penalty, so it is never minus the estimate exactly.
+      EXPECT_TRUE(std::isfinite(event.progress.criticLoss));
+      EXPECT_NE(event.progress.criticLoss, 0);
+      if (event.progress.generatorLoss != 0) ++withGeneratorLoss;
+      continue;
+    }
+    ++epochs;
+    EXPECT_DOUBLE_EQ(event.sampleMetrics.nearestNeighbourAccuracy, event.progress.validationError);
+    EXPECT_GT(event.sampleMetrics.minimumMatchingDistance, 0);
+    EXPECT_GT(event.sampleMetrics.coverage, 0);
+  }
+  EXPECT_EQ(epochs, 3);
+  EXPECT_GT(withGeneratorLoss, 0) << "no step reported a generator loss";
+
+  // Beside an autoencoder, the snapshots are models the explorer shows, with the generator in them.
+  ASSERT_GE(drained.snapshots.size(), 2u);
+  for (const auto& snapshot : drained.snapshots) {
+    ASSERT_TRUE(snapshot->model);
+    ASSERT_TRUE(snapshot->checkpoint->generator);
+    EXPECT_NO_THROW(MeshGenerator{*snapshot->checkpoint}.sample(2, 1));
+  }
+  const Checkpoint file = loadCheckpoint(gan.output);
+  ASSERT_TRUE(file.autoencoder && file.generator);
+  EXPECT_EQ(file.generator->training.epoch, 3);
+  expectSameParameters(file.autoencoder->weights, loadCheckpoint(autoencoder.output).autoencoder->weights);
+}
+
+}  // namespace
+}  // namespace n3dmm
