@@ -95,6 +95,10 @@ void AppWindow::requestClose() {
   glfwSetWindowShouldClose(window_, GLFW_TRUE);
 }
 
+void AppWindow::cancelClose() {
+  glfwSetWindowShouldClose(window_, GLFW_FALSE);
+}
+
 void AppWindow::beginFrame() {
   glfwPollEvents();
   ImGui_ImplOpenGL3_NewFrame();

@@ -22,6 +22,8 @@ class AppWindow {
 
   bool shouldClose() const;
   void requestClose();
+  // Withdraws a close request (the user's or requestClose()'s), e.g. to ask a question first.
+  void cancelClose();
   // Polls events and starts the ImGui frame (backends, then ImGui::NewFrame()).
   void beginFrame();
   // Renders ImGui's draw data into the bound framebuffer (the window's or an offscreen target of the

@@ -122,6 +122,39 @@ void Explorer::setModel(std::shared_ptr<MorphableModel> model, const std::string
   resetForModel();
 }
 
+void Explorer::updateModel(std::shared_ptr<MorphableModel> model, const std::string& displayName) {
+  if (!model) throw std::invalid_argument("Explorer::updateModel: no model");
+  const bool sameShape = model_ && model->latentSize() == model_->latentSize() &&
+                         model->vertexCount() == model_->vertexCount() &&
+                         model->checkpoint().templateMesh.triangles == model_->checkpoint().templateMesh.triangles;
+  if (!sameShape) {
+    setModel(std::move(model), displayName);
+    return;
+  }
+  const std::vector<float> sliders = slidersFromCode(code_);
+  model_ = std::move(model);
+  gaussian_ = LatentGaussian::fromStatistics(model_->checkpoint().autoencoder->latentStatistics);
+  generator_ = model_->checkpoint().generator ? std::make_shared<MeshGenerator>(model_->checkpoint()) : nullptr;
+  modelName_ = displayName;
+  modelPath_.clear();
+  meanErrorNetwork_.clear();
+  meanErrorPca_.clear();
+  hover_.reset();
+  refitSemanticDirections();
+  if (selected_ && sampleCount(selected_->split) > selected_->index) {
+    const float* truth = samplePositions(*selected_);
+    code_ = model_->encode(truth, 1);
+    selectedNetwork_ = model_->decode(code_.data(), 1);
+    selectedPca_ = reconstruct(truth, Reconstructor::Pca);
+  } else {
+    clearSelection();
+    code_ = codeFromSliders(sliders);
+  }
+  // Earlier codes belong to the earlier weights.
+  history_.reset(code_);
+  viewsDirty_ = true;
+}
+
 void Explorer::resetForModel() {
   const int d = latentSize();
   code_ = gaussian_.mean;

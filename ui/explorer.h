@@ -86,6 +86,11 @@ class Explorer {
   void openModel(const std::filesystem::path& path);
   // Takes a model built elsewhere (the trainer's snapshot); keeps the dataset when the topology matches.
   void setModel(std::shared_ptr<MorphableModel> model, const std::string& displayName);
+  // A newer version of the shown model (the next snapshot of a training run): when the latent size and
+  // topology match, the user's place stays (slider positions in sigma units, locks, the selected mesh,
+  // which is encoded again, interpolation and analogy choices) and everything derived from the weights is
+  // recomputed; otherwise the same as setModel.
+  void updateModel(std::shared_ptr<MorphableModel> model, const std::string& displayName);
   bool hasModel() const { return model_ != nullptr; }
   MorphableModel& model() { return *model_; }
   const std::string& modelName() const { return modelName_; }

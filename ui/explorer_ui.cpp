@@ -10,6 +10,7 @@ namespace n3dmm {
 namespace {
 
 constexpr const char* kErrorPopup = "Error##explorer";
+constexpr const char* kClosePopup = "Training in progress##close";
 
 // Up to about five round tick values covering [low, high].
 std::vector<float> niceTicks(float low, float high) {
@@ -47,7 +48,7 @@ ExplorerUi::ExplorerUi(Explorer& explorer, ExplorerSettings& settings) : explore
 }
 
 PanelContext ExplorerUi::context() {
-  return PanelContext{explorer_, settings_, items_, browser_, display_, requests_, panelState_, error_};
+  return PanelContext{explorer_, settings_, items_, browser_, display_, requests_, panelState_, training_, error_};
 }
 
 bool ExplorerUi::openModel(const std::filesystem::path& path) {
@@ -73,11 +74,15 @@ ScreenRect ExplorerUi::viewArea() const {
 void ExplorerUi::build(float deltaSeconds) {
   items_.beginFrame();
   requests_ = UiRequests{};
+  // The run's news, once per frame: snapshots reach the views of this frame.
+  training_.update(explorer_, settings_);
+  if (quitWhenStopped_ && !training_.active()) requests_.quit = true;
   handleShortcuts();
   drawMenuBar();
   drawSidePanel();
   handleBrowserResult();
   drawErrorModal();
+  drawCloseModal();
   explorer_.advanceInterpolation(deltaSeconds);
 }
 
@@ -169,6 +174,10 @@ void ExplorerUi::drawSidePanel() {
     if (ImGui::CollapsingHeader("Dataset", ImGuiTreeNodeFlags_DefaultOpen)) drawDatasetPanel(panel);
     if (ImGui::CollapsingHeader("Operations", ImGuiTreeNodeFlags_DefaultOpen)) drawOperationsPanel(panel);
     if (ImGui::CollapsingHeader("Export", ImGuiTreeNodeFlags_DefaultOpen)) drawExportPanel(panel);
+    // Open by itself while a run goes on, so its progress is in view.
+    if (training_.active()) ImGui::SetNextItemOpen(true, ImGuiCond_Once);
+    if (ImGui::CollapsingHeader("Train")) drawTrainPanel(panel);
+    items_.note("train/header");
   }
   ImGui::End();
 }
@@ -188,6 +197,8 @@ void ExplorerUi::handleBrowserResult() {
     } catch (const std::exception& error) {
       error_ = "Could not open the dataset " + chosen->string() + ":\n" + error.what();
     }
+  } else if (purpose == kTrainDatasetPurpose) {
+    training_.form().datasetFolder = chosen->string();
   } else if (purpose.rfind("Save a screenshot", 0) == 0) {
     requests_.screenshot = *chosen;
   } else if (purpose == kExportMeshPurpose || purpose == kExportWalkPurpose) {
@@ -214,6 +225,41 @@ void ExplorerUi::drawErrorModal() {
     ImGui::CloseCurrentPopup();
   }
   items_.note("error/ok");
+  ImGui::EndPopup();
+}
+
+bool ExplorerUi::mayClose() {
+  if (!training_.active()) return true;
+  confirmClose_ = true;
+  return false;
+}
+
+void ExplorerUi::drawCloseModal() {
+  if (confirmClose_ && !ImGui::IsPopupOpen(kClosePopup)) ImGui::OpenPopup(kClosePopup);
+  if (!ImGui::BeginPopupModal(kClosePopup, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+  ImGui::PushTextWrapPos(520);
+  if (quitWhenStopped_) {
+    ImGui::Text("Stopping the run and saving %s ...", training_.runningRequest().output.string().c_str());
+  } else {
+    ImGui::TextWrapped("A training run is in progress. Stop it and save it to %s before quitting?",
+                       training_.runningRequest().output.string().c_str());
+    if (ImGui::Button("Stop, save and quit")) {
+      quitWhenStopped_ = true;
+      training_.stop();
+    }
+    items_.note("close/stop-and-quit");
+    ImGui::SameLine();
+    if (ImGui::Button("Keep training")) {
+      confirmClose_ = false;
+      ImGui::CloseCurrentPopup();
+    }
+    items_.note("close/keep");
+  }
+  ImGui::PopTextWrapPos();
+  if (!training_.active()) {
+    confirmClose_ = false;
+    ImGui::CloseCurrentPopup();
+  }
   ImGui::EndPopup();
 }
 

@@ -39,6 +39,11 @@ class ExplorerUi {
   void showError(const std::string& message) { error_ = message; }
   const std::string& pendingError() const { return error_; }
 
+  // The window wants to close: true when it may now; during a training run it asks first (stop and save,
+  // or keep training) and the quit request follows once the run has saved.
+  bool mayClose();
+  TrainingSession& training() { return training_; }
+
   UiRequests& requests() { return requests_; }
   DisplayStyle& display() { return display_; }
   const ItemLocator& items() const { return items_; }
@@ -50,6 +55,7 @@ class ExplorerUi {
   void handleShortcuts();
   void handleBrowserResult();
   void drawErrorModal();
+  void drawCloseModal();
 
   Explorer& explorer_;
   ExplorerSettings& settings_;
@@ -58,6 +64,9 @@ class ExplorerUi {
   DisplayStyle display_;
   UiRequests requests_;
   PanelState panelState_;
+  TrainingSession training_;
+  bool confirmClose_ = false;     // the close question is to be shown
+  bool quitWhenStopped_ = false;  // the user chose to stop, save and quit
   std::string error_;
   float menuHeight_ = 0;
 };

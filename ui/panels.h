@@ -9,6 +9,7 @@
 #include "ui/explorer_settings.h"
 #include "ui/file_browser.h"
 #include "ui/item_locator.h"
+#include "ui/training_session.h"
 
 namespace n3dmm {
 
@@ -32,11 +33,13 @@ struct PanelState {
   float samplingTruncation = 1.0f;
   bool exportWithHeatmap = false;
   int walkSteps = 30;
+  bool lossLogScale = false;
 };
 
 // The file browser's purposes whose results the explorer UI acts on.
 inline constexpr char kExportMeshPurpose[] = "Export the mesh (.obj, .ply, .glb or .gltf)";
 inline constexpr char kExportWalkPurpose[] = "Export the interpolation walk (.glb or .gltf)";
+inline constexpr char kTrainDatasetPurpose[] = "Choose the training data folder";
 
 struct PanelContext {
   Explorer& explorer;
@@ -46,6 +49,7 @@ struct PanelContext {
   DisplayStyle& display;
   UiRequests& requests;
   PanelState& state;
+  TrainingSession& training;
   std::string& error;  // a non-empty message opens the error modal
 };
 
@@ -56,6 +60,7 @@ void drawDatasetPanel(PanelContext& context);
 void drawViewPanel(PanelContext& context);
 void drawOperationsPanel(PanelContext& context);
 void drawExportPanel(PanelContext& context);
+void drawTrainPanel(PanelContext& context);
 void openExportMeshBrowser(PanelContext& context);
 void openExportWalkBrowser(PanelContext& context);
 

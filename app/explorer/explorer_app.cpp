@@ -10,6 +10,7 @@
 #include <iostream>
 #include <numeric>
 #include <stdexcept>
+#include <thread>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -323,16 +324,44 @@ Image ExplorerApp::screenshot() {
   });
 }
 
+std::filesystem::path ExplorerApp::startBenchTraining() {
+  TrainingSession& session = ui_->training();
+  TrainingForm& form = session.form();
+  form.generateDefaultDataset = options_.benchTraining == "default";
+  if (!form.generateDefaultDataset) form.datasetFolder = options_.benchTraining;
+  form.epochs = 1000;  // longer than any benchmark: it is stopped afterwards
+  form.saveEveryEpochs = 0;
+  const std::filesystem::path folder =
+      std::filesystem::temp_directory_path() / ("n3dmm-bench-training-" + std::to_string(::getpid()));
+  form.output = (folder / "bench.n3dmm").string();
+  session.start(explorer_);
+  // The viewer keeps the opened model, so that both benchmarks decode the same network.
+  session.setFollowing(false, explorer_);
+  // Frames go on while the run prepares, as a user would see them, but only training frames count.
+  while (session.state() != TrainerState::Running) {
+    if (isFinal(session.state())) throw std::runtime_error("the background run ended: " + session.message());
+    frame(1.0 / 60.0);
+  }
+  statistics_ = FrameStatistics{};
+  return folder;
+}
+
 int ExplorerApp::run() {
   if (!options_.scripted()) {
     auto last = Clock::now();
-    while (!window_->shouldClose()) {
+    for (;;) {
+      if (window_->shouldClose()) {
+        if (ui_->mayClose()) break;
+        window_->cancelClose();  // the question about the training run shows in the next frame
+      }
       const auto now = Clock::now();
       frame(std::chrono::duration<double>(now - last).count());
       last = now;
     }
     return 0;
   }
+  const std::filesystem::path trainingFolder = options_.benchTraining.empty() ? std::filesystem::path()
+                                                                              : startBenchTraining();
   const int frames = options_.benchFrames > 0 ? options_.benchFrames : options_.frames > 0 ? options_.frames : 3;
   for (int i = 0; i < frames; ++i) {
     if (options_.benchFrames > 0 && explorer_.hasModel()) {
@@ -364,6 +393,27 @@ int ExplorerApp::run() {
     std::printf("before drawing (events, panels, decode, upload): mean %.2f ms, p95 %.2f ms; swap (waits for the "
                 "drawing): mean %.2f ms, p95 %.2f ms\n",
                 cpu.mean, cpu.p95, swap.mean, swap.p95);
+  }
+  if (!trainingFolder.empty()) {
+    TrainingSession& session = ui_->training();
+    if (const auto& latest = session.latestEvent()) {
+      std::printf("background training (%s, %d threads, lowered priority): %.1f meshes/s, epoch %d, step %lld of %lld\n",
+                  options_.benchTraining.c_str(), session.trainerThreads(), latest->progress.meshesPerSecond,
+                  latest->progress.epoch + 1, static_cast<long long>(latest->progress.stepInEpoch),
+                  static_cast<long long>(latest->progress.stepsPerEpoch));
+    }
+    const auto stopped = Clock::now();
+    session.stop();
+    while (session.state() == TrainerState::Running || session.state() == TrainerState::Paused) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      session.update(explorer_, settings_);
+    }
+    std::printf("stop: left training after %.0f ms; ", millisecondsSince(stopped));
+    session.wait();
+    session.update(explorer_, settings_);
+    std::printf("%s after %.1f s in all\n", trainerStateName(session.state()), millisecondsSince(stopped) / 1000);
+    std::error_code ignored;
+    std::filesystem::remove_all(trainingFolder, ignored);
   }
   return 0;
 }

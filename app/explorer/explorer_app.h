@@ -64,6 +64,8 @@ class ExplorerApp {
   glm::ivec2 windowSize() const { return window_->windowSize(); }
 
  private:
+  // --bench-training: starts the run, frames until it trains, returns its scratch folder.
+  std::filesystem::path startBenchTraining();
   void applyInjectedInput();
   void uploadViews();
   void layoutViews();

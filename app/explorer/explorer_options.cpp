@@ -38,6 +38,8 @@ const char* explorerUsage() {
          "  --frames N           render N frames and exit 0\n"
          "  --screenshot FILE    write the last frame to a PNG (3 frames unless --frames says otherwise)\n"
          "  --bench-frames N     change the code every frame for N frames; print frame and decode times\n"
+         "  --bench-training D   meanwhile train an autoencoder in the background on D (a dataset folder, or\n"
+         "                       'default' for the default synthetic faces); also print its meshes/s\n"
          "  --version, --help\n";
 }
 
@@ -72,6 +74,8 @@ ExplorerOptions parseExplorerOptions(int argc, const char* const* argv) {
       options.frames = parseCount(word, value(), 1, 1000000);
     } else if (word == "--bench-frames") {
       options.benchFrames = parseCount(word, value(), 1, 1000000);
+    } else if (word == "--bench-training") {
+      options.benchTraining = value();
     } else if (word == "--msaa") {
       options.msaa = parseCount(word, value(), 0, 16);
     } else if (word == "--width") {
@@ -85,6 +89,9 @@ ExplorerOptions parseExplorerOptions(int argc, const char* const* argv) {
     } else {
       throw std::runtime_error("one model file at a time: '" + options.model + "' and '" + word + "'");
     }
+  }
+  if (!options.benchTraining.empty() && options.benchFrames == 0) {
+    throw std::runtime_error("--bench-training needs --bench-frames");
   }
   return options;
 }

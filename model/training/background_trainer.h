@@ -57,7 +57,7 @@ struct TrainingRequest {
   int batchSize = 16;
   double learningRate = 1e-3;      // Adam's initial rate; defaultLearningRate(kind) is the command line's
   uint64_t seed = 1;               // initialisation, validation split, shuffling (and the GAN's codes)
-  int threads = 0;                 // OpenMP threads of the trainer thread; 0: all cores but one (at least 1)
+  int threads = 0;                 // OpenMP threads of the trainer thread; 0: all cores, as n3dmm train
   bool backgroundPriority = true;  // nice +10 for the trainer thread and its workers (see above)
 
   // GAN only (may be empty): store the generator beside this file's autoencoder, sharing its template,

@@ -2,6 +2,7 @@
 // rendered offscreen and checked by its pixels, and the scripted command line.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cmath>
@@ -11,6 +12,7 @@
 #include <memory>
 
 #include "app/explorer/explorer_app.h"
+#include "model/data/synthetic_faces.h"
 
 namespace n3dmm {
 namespace {
@@ -237,6 +239,50 @@ TEST_F(ExplorerWindowGLTest, ChoosingTwoMeshesAndInterpolating) {
   const float before = interpolation.alpha;
   for (int i = 0; i < 10; ++i) frame();
   EXPECT_NE(interpolation.alpha, before);
+}
+
+// The Train panel end to end: a run started by a click trains in the background while frames go on, the
+// viewer follows its snapshots, and closing the window asks first, then stops, saves and lets it close.
+TEST_F(ExplorerWindowGLTest, TrainingFromThePanelFollowsTheRunAndClosingAsksToStopAndSave) {
+  const std::filesystem::path folder =
+      std::filesystem::temp_directory_path() / ("n3dmm-train-panel-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(folder);
+  SyntheticDatasetOptions data;
+  data.trainCount = 40;
+  data.testCount = 6;
+  const Dataset dataset = generateSyntheticDataset(data);
+  writeNeural3dmmDataset(folder / "data", dataset.templateMesh, dataset.attributeNames, dataset.train, dataset.test);
+
+  open();
+  TrainingSession& session = app_->ui().training();
+  TrainingForm& form = session.form();
+  form.generateDefaultDataset = false;
+  form.datasetFolder = (folder / "data").string();
+  form.latentSize = 8;
+  form.epochs = 1000;
+  form.threads = 1;
+  form.output = (folder / "run.n3dmm").string();
+  const Image before = app_->screenshot();
+
+  click("train/header");
+  click("train/start");
+  ASSERT_TRUE(session.active()) << app_->ui().pendingError();
+  for (int i = 0; i < 3000 && app_->explorer().latentSize() != 8; ++i) frame();
+  ASSERT_EQ(app_->explorer().latentSize(), 8) << "the viewer did not follow the run";
+  EXPECT_NE(app_->explorer().modelName().find("training: run.n3dmm"), std::string::npos);
+  item("train/progress");
+  EXPECT_GT(differingPixels(before, app_->screenshot()), 1000u) << "the snapshot's face looks like the bundled one";
+
+  EXPECT_FALSE(app_->ui().mayClose()) << "a window with a run in progress closed without asking";
+  frame();
+  click("close/stop-and-quit");
+  for (int i = 0; i < 3000 && !app_->ui().requests().quit; ++i) frame();
+  EXPECT_TRUE(app_->ui().requests().quit);
+  EXPECT_EQ(session.state(), TrainerState::Stopped) << session.message();
+  EXPECT_TRUE(app_->ui().mayClose());
+  EXPECT_NO_THROW(MorphableModel::load(folder / "run.n3dmm"));
+  app_.reset();
+  std::filesystem::remove_all(folder);
 }
 
 int runExplorer(const std::string& arguments, std::string& output) {

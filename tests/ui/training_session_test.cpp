@@ -1,0 +1,242 @@
+// The explorer's training session, driven as the Train panel drives it: the form, start, pause, resume,
+// stop, the per-frame update, and the viewer following the run. Real runs on a small dataset of the
+// default synthetic faces.
+#include "ui/training_session.h"
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "model/data/synthetic_faces.h"
+
+namespace n3dmm {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+class TrainingSessionTest : public ::testing::Test {
+ protected:
+  // 38 training meshes (2 validation) at batch 16: 3 steps an epoch.
+  static void SetUpTestSuite() {
+    data_ = new fs::path(fs::temp_directory_path() / ("n3dmm-session-data-" + std::to_string(::getpid())));
+    SyntheticDatasetOptions options;
+    options.trainCount = 40;
+    options.testCount = 6;
+    options.seed = 3;
+    const Dataset dataset = generateSyntheticDataset(options);
+    writeNeural3dmmDataset(*data_, dataset.templateMesh, dataset.attributeNames, dataset.train, dataset.test);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*data_);
+    delete data_;
+    data_ = nullptr;
+  }
+  void SetUp() override {
+    // One torch thread here and in the run: repeatable, and what a ThreadSanitizer build can check.
+    threads_ = torch::get_num_threads();
+    torch::set_num_threads(1);
+    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    folder_ = fs::temp_directory_path() / ("n3dmm-session-" + std::to_string(::getpid()) + "-" + name);
+    fs::remove_all(folder_);
+    TrainingForm& form = session_.form();
+    form.generateDefaultDataset = false;
+    form.datasetFolder = data_->string();
+    form.latentSize = 8;
+    form.epochs = 2;
+    form.threads = 1;
+    form.saveEveryEpochs = 0;
+    form.output = (folder_ / "runs" / "face.n3dmm").string();  // the folder does not exist yet
+  }
+  void TearDown() override {
+    session_.stop();
+    session_.wait();
+    fs::remove_all(folder_);
+    torch::set_num_threads(threads_);
+  }
+
+  // Frames at about 60 Hz until the condition holds; false after the deadline.
+  bool framesUntil(const std::function<bool()>& condition, double seconds = 300) {
+    const auto start = Clock::now();
+    while (!condition()) {
+      if (secondsSince(start) > seconds) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(16));
+      session_.update(explorer_, settings_);
+    }
+    return true;
+  }
+
+  static fs::path* data_;
+  fs::path folder_;
+  int threads_ = 1;
+  Explorer explorer_;
+  ExplorerSettings settings_;
+  TrainingSession session_;
+};
+fs::path* TrainingSessionTest::data_ = nullptr;
+
+TEST_F(TrainingSessionTest, AShortRunFromTheFormFinishesSavesAndJoinsTheRecentFiles) {
+  session_.start(explorer_);
+  EXPECT_TRUE(session_.active());
+  ASSERT_TRUE(framesUntil([&] { return !session_.active(); }));
+  ASSERT_EQ(session_.state(), TrainerState::Finished) << session_.message();
+  const fs::path output = folder_ / "runs" / "face.n3dmm";
+  EXPECT_EQ(session_.finishedModel(), output);
+  ASSERT_FALSE(settings_.recentModels.empty());
+  EXPECT_EQ(fs::path(settings_.recentModels.front()), fs::absolute(output));
+  EXPECT_NE(session_.message().find("face.n3dmm"), std::string::npos) << session_.message();
+
+  // What the panel plots: per-step losses, a validation error per epoch, test errors per snapshot.
+  const TrainingCurves& curves = session_.curves();
+  EXPECT_EQ(curves.trainLoss.size(), 6u);  // 2 epochs of 3 steps
+  EXPECT_EQ(curves.validation.size(), 2u);
+  ASSERT_FALSE(curves.networkTestError.empty());
+  EXPECT_EQ(curves.networkTestError.size(), curves.pcaTestError.size());
+  EXPECT_GT(curves.networkTestError.back().y, 0);
+  EXPECT_DOUBLE_EQ(session_.progressFraction(), 1.0);
+
+  // The viewer followed the run to its saved model, and the file opens like any other.
+  ASSERT_TRUE(explorer_.hasModel());
+  EXPECT_EQ(explorer_.latentSize(), 8);
+  EXPECT_NE(explorer_.modelName().find("epoch 2"), std::string::npos) << explorer_.modelName();
+  explorer_.openModel(session_.finishedModel());
+  EXPECT_EQ(explorer_.model().checkpoint().autoencoder->training.epoch, 2);
+  EXPECT_EQ(explorer_.model().checkpoint().sampleMeshes.count, 6u);
+}
+
+TEST_F(TrainingSessionTest, PauseResumeAndStopActPromptlyAndStopSaves) {
+  session_.form().epochs = 1000;
+  session_.start(explorer_);
+  ASSERT_TRUE(framesUntil([&] { return session_.latestEvent().has_value(); }));
+
+  session_.pause();
+  ASSERT_TRUE(framesUntil([&] { return session_.state() == TrainerState::Paused; }, 5));
+  const int64_t pausedAt = session_.latestEvent()->globalStep;
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  session_.update(explorer_, settings_);
+  EXPECT_EQ(session_.state(), TrainerState::Paused);
+  EXPECT_EQ(session_.latestEvent()->globalStep, pausedAt) << "a paused run went on training";
+
+  session_.resume();
+  ASSERT_TRUE(framesUntil([&] { return session_.latestEvent()->globalStep > pausedAt; }, 10));
+
+  const auto stopped = Clock::now();
+  session_.stop();
+  ASSERT_TRUE(framesUntil([&] { return session_.state() != TrainerState::Running; }, 5));
+  EXPECT_LT(secondsSince(stopped), 1.0) << "the run kept training after stop";
+  ASSERT_TRUE(framesUntil([&] { return !session_.active(); }));
+  EXPECT_EQ(session_.state(), TrainerState::Stopped) << session_.message();
+  EXPECT_EQ(session_.finishedModel(), folder_ / "runs" / "face.n3dmm");
+  EXPECT_TRUE(fs::exists(session_.finishedModel()));
+  EXPECT_FALSE(settings_.recentModels.empty());
+}
+
+TEST_F(TrainingSessionTest, TheViewerFollowsOnlyWhenAskedAndKeepsAnOpenedModelOtherwise) {
+  explorer_.openModel(fs::path(N3DMM_SOURCE_DIR) / "resources" / "default-face-model.n3dmm");
+  session_.setFollowing(false, explorer_);
+  session_.form().epochs = 1000;
+  session_.start(explorer_);
+  ASSERT_TRUE(framesUntil([&] { return session_.latestSnapshot() != nullptr; }));
+  EXPECT_EQ(explorer_.latentSize(), 16) << "the viewer left the opened model while not following";
+  EXPECT_FALSE(explorer_.modelPath().empty());
+
+  session_.setFollowing(true, explorer_);
+  EXPECT_EQ(explorer_.latentSize(), 8);
+  EXPECT_NE(explorer_.modelName().find("training: face.n3dmm"), std::string::npos) << explorer_.modelName();
+  // The next snapshot replaces the model and keeps the user's slider.
+  explorer_.setSliderValue(2, 1.5f);
+  explorer_.commitEdit();
+  const int64_t shown = session_.latestSnapshot()->epoch;
+  ASSERT_TRUE(framesUntil([&] { return session_.latestSnapshot()->epoch > shown; }));
+  EXPECT_NE(explorer_.modelName().find("epoch " + std::to_string(session_.latestSnapshot()->epoch)),
+            std::string::npos)
+      << explorer_.modelName();
+  EXPECT_NEAR(explorer_.sliderValue(2), 1.5f, 1e-4f);
+}
+
+TEST_F(TrainingSessionTest, ABadFormIsRefusedNamingTheFieldAndNothingStarts) {
+  TrainingForm& form = session_.form();
+  form.datasetFolder.clear();
+  try {
+    session_.start(explorer_);
+    FAIL() << "started without data";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("dataset"), std::string::npos) << error.what();
+  }
+  form.datasetFolder = data_->string();
+  form.kind = ModelKind::Gan;  // beside the open model, but none is open
+  try {
+    session_.start(explorer_);
+    FAIL() << "a GAN beside no model started";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("beside model"), std::string::npos) << error.what();
+  }
+  form.kind = ModelKind::Autoencoder;
+  form.preset = "enormous";
+  EXPECT_THROW(session_.start(explorer_), std::invalid_argument);
+  EXPECT_FALSE(session_.started());
+  EXPECT_FALSE(fs::exists(folder_ / "runs"));
+
+  // A missing folder passes the form and fails in the run, with the message in the panel.
+  form.preset = "simple";
+  form.datasetFolder = (folder_ / "no-such-data").string();
+  session_.start(explorer_);
+  ASSERT_TRUE(framesUntil([&] { return !session_.active(); }));
+  EXPECT_EQ(session_.state(), TrainerState::Failed);
+  EXPECT_NE(session_.message().find("no-such-data"), std::string::npos) << session_.message();
+  EXPECT_TRUE(session_.finishedModel().empty());
+}
+
+// Sets an environment variable for the scope, restoring (or removing) it afterwards.
+class ScopedEnvironment {
+ public:
+  ScopedEnvironment(const char* name, const char* value) : name_(name) {
+    if (const char* old = std::getenv(name)) previous_ = old;
+    if (value) {
+      setenv(name, value, 1);
+    } else {
+      unsetenv(name);
+    }
+  }
+  ~ScopedEnvironment() {
+    if (previous_) {
+      setenv(name_, previous_->c_str(), 1);
+    } else {
+      unsetenv(name_);
+    }
+  }
+
+ private:
+  const char* name_;
+  std::optional<std::string> previous_;
+};
+
+TEST(TrainingSessionFolderTest, DefaultRunFolderFollowsTheEnvironment) {
+  {
+    const ScopedEnvironment runs("N3DMM_RUNS_DIR", "/tmp/n3dmm-runs-here");
+    EXPECT_EQ(TrainingSession::defaultRunFolder(), fs::path("/tmp/n3dmm-runs-here"));
+  }
+  const ScopedEnvironment runs("N3DMM_RUNS_DIR", nullptr);
+  {
+    const ScopedEnvironment data("XDG_DATA_HOME", "/tmp/xdg-data");
+    EXPECT_EQ(TrainingSession::defaultRunFolder(), fs::path("/tmp/xdg-data/n3dmm/runs"));
+  }
+  const ScopedEnvironment data("XDG_DATA_HOME", nullptr);
+  const ScopedEnvironment home("HOME", "/home/someone");
+  EXPECT_EQ(TrainingSession::defaultRunFolder(), fs::path("/home/someone/.local/share/n3dmm/runs"));
+}
+
+}  // namespace
+}  // namespace n3dmm
