@@ -105,6 +105,12 @@ void AppWindow::beginFrame() {
   ImGui_ImplGlfw_NewFrame();
 }
 
+bool AppWindow::waitEvents(double timeoutSeconds) {
+  const double start = glfwGetTime();
+  glfwWaitEventsTimeout(timeoutSeconds);
+  return glfwGetTime() - start < 0.9 * timeoutSeconds;
+}
+
 void AppWindow::renderImGui() const {
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
 }

@@ -26,6 +26,9 @@ class AppWindow {
   void cancelClose();
   // Polls events and starts the ImGui frame (backends, then ImGui::NewFrame()).
   void beginFrame();
+  // Sleeps until an event arrives or the timeout passes (the next beginFrame() handles the events); true
+  // when it woke early, i.e. something happened.
+  bool waitEvents(double timeoutSeconds);
   // Renders ImGui's draw data into the bound framebuffer (the window's or an offscreen target of the
   // framebuffer's size).
   void renderImGui() const;

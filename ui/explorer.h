@@ -150,6 +150,7 @@ class Explorer {
 
   // Latent operations; each result becomes the current code (undoable).
   InterpolationState& interpolation() { return interpolation_; }
+  const InterpolationState& interpolation() const { return interpolation_; }
   void setInterpolationAlpha(float alpha, bool recordUndo);  // needs both ends chosen
   void advanceInterpolation(double seconds);  // while playing: ping-pong over [0, 1]
   AnalogyState& analogy() { return analogy_; }

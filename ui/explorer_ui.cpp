@@ -228,6 +228,11 @@ void ExplorerUi::drawErrorModal() {
   ImGui::EndPopup();
 }
 
+double ExplorerUi::idlePause() const {
+  if (explorer_.interpolation().playing) return 0;
+  return training_.active() ? 0.1 : 0.5;
+}
+
 bool ExplorerUi::mayClose() {
   if (!training_.active()) return true;
   confirmClose_ = true;

@@ -43,6 +43,9 @@ class ExplorerUi {
   // or keep training) and the quit request follows once the run has saved.
   bool mayClose();
   TrainingSession& training() { return training_; }
+  // How long the window may sleep waiting for input before the next frame: 0 while something moves by
+  // itself (interpolation playing), a tenth of a second while a training run reports progress, else half.
+  double idlePause() const;
 
   UiRequests& requests() { return requests_; }
   DisplayStyle& display() { return display_; }

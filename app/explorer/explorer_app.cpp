@@ -346,22 +346,66 @@ std::filesystem::path ExplorerApp::startBenchTraining() {
   return folder;
 }
 
+void ExplorerApp::finishBenchTraining(const std::filesystem::path& folder) {
+  TrainingSession& session = ui_->training();
+  if (const auto& latest = session.latestEvent()) {
+    std::printf("background training (%s, %d threads, lowered priority): %.1f meshes/s, epoch %d, step %lld of %lld\n",
+                options_.benchTraining.c_str(), session.trainerThreads(), latest->progress.meshesPerSecond,
+                latest->progress.epoch + 1, static_cast<long long>(latest->progress.stepInEpoch),
+                static_cast<long long>(latest->progress.stepsPerEpoch));
+  }
+  const auto stopped = Clock::now();
+  session.stop();
+  while (session.state() == TrainerState::Running || session.state() == TrainerState::Paused) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    session.update(explorer_, settings_);
+  }
+  std::printf("stop: left training after %.0f ms; ", millisecondsSince(stopped));
+  session.wait();
+  session.update(explorer_, settings_);
+  std::printf("%s after %.1f s in all\n", trainerStateName(session.state()), millisecondsSince(stopped) / 1000);
+  std::error_code ignored;
+  std::filesystem::remove_all(folder, ignored);
+}
+
+int ExplorerApp::frameLoop(double seconds) {
+  // After input, frames go on for a moment so that ImGui's hover states and popups settle.
+  constexpr double kSettleSeconds = 0.25;
+  const auto start = Clock::now();
+  auto last = start, lastInput = start;
+  int frames = 0;
+  for (;;) {
+    if (seconds > 0 && millisecondsSince(start) >= 1000 * seconds) return frames;
+    if (window_->shouldClose()) {
+      if (ui_->mayClose()) return frames;
+      window_->cancelClose();  // the question about the training run shows in the next frame
+      lastInput = Clock::now();
+    }
+    const auto now = Clock::now();
+    frame(std::chrono::duration<double>(now - last).count());
+    ++frames;
+    last = now;
+    const double pause = ui_->idlePause();
+    if (pause > 0 && millisecondsSince(lastInput) > 1000 * kSettleSeconds && window_->waitEvents(pause)) {
+      lastInput = Clock::now();
+    }
+  }
+}
+
 int ExplorerApp::run() {
   if (!options_.scripted()) {
-    auto last = Clock::now();
-    for (;;) {
-      if (window_->shouldClose()) {
-        if (ui_->mayClose()) break;
-        window_->cancelClose();  // the question about the training run shows in the next frame
-      }
-      const auto now = Clock::now();
-      frame(std::chrono::duration<double>(now - last).count());
-      last = now;
-    }
+    frameLoop(0);
     return 0;
   }
   const std::filesystem::path trainingFolder = options_.benchTraining.empty() ? std::filesystem::path()
                                                                               : startBenchTraining();
+  if (options_.benchIdleSeconds > 0) {
+    const int frames = frameLoop(options_.benchIdleSeconds);
+    std::printf("idle window for %.0f s: %d frames drawn (%.1f per second)\n", options_.benchIdleSeconds, frames,
+                frames / options_.benchIdleSeconds);
+    if (!trainingFolder.empty()) finishBenchTraining(trainingFolder);
+    return 0;
+  }
   const int frames = options_.benchFrames > 0 ? options_.benchFrames : options_.frames > 0 ? options_.frames : 3;
   for (int i = 0; i < frames; ++i) {
     if (options_.benchFrames > 0 && explorer_.hasModel()) {
@@ -394,27 +438,7 @@ int ExplorerApp::run() {
                 "drawing): mean %.2f ms, p95 %.2f ms\n",
                 cpu.mean, cpu.p95, swap.mean, swap.p95);
   }
-  if (!trainingFolder.empty()) {
-    TrainingSession& session = ui_->training();
-    if (const auto& latest = session.latestEvent()) {
-      std::printf("background training (%s, %d threads, lowered priority): %.1f meshes/s, epoch %d, step %lld of %lld\n",
-                  options_.benchTraining.c_str(), session.trainerThreads(), latest->progress.meshesPerSecond,
-                  latest->progress.epoch + 1, static_cast<long long>(latest->progress.stepInEpoch),
-                  static_cast<long long>(latest->progress.stepsPerEpoch));
-    }
-    const auto stopped = Clock::now();
-    session.stop();
-    while (session.state() == TrainerState::Running || session.state() == TrainerState::Paused) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-      session.update(explorer_, settings_);
-    }
-    std::printf("stop: left training after %.0f ms; ", millisecondsSince(stopped));
-    session.wait();
-    session.update(explorer_, settings_);
-    std::printf("%s after %.1f s in all\n", trainerStateName(session.state()), millisecondsSince(stopped) / 1000);
-    std::error_code ignored;
-    std::filesystem::remove_all(trainingFolder, ignored);
-  }
+  if (!trainingFolder.empty()) finishBenchTraining(trainingFolder);
   return 0;
 }
 

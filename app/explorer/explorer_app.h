@@ -66,6 +66,12 @@ class ExplorerApp {
  private:
   // --bench-training: starts the run, frames until it trains, returns its scratch folder.
   std::filesystem::path startBenchTraining();
+  // Prints the run's throughput, stops it (timing the stop), removes its folder.
+  void finishBenchTraining(const std::filesystem::path& folder);
+  // The interactive loop: frames when something changes (input, playback, a training run's progress),
+  // sleeping in between so the cores stay free for a background run. Until the window may close, or for
+  // `seconds` when > 0. Returns the frames drawn.
+  int frameLoop(double seconds);
   void applyInjectedInput();
   void uploadViews();
   void layoutViews();

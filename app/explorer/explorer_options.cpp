@@ -38,8 +38,10 @@ const char* explorerUsage() {
          "  --frames N           render N frames and exit 0\n"
          "  --screenshot FILE    write the last frame to a PNG (3 frames unless --frames says otherwise)\n"
          "  --bench-frames N     change the code every frame for N frames; print frame and decode times\n"
-         "  --bench-training D   meanwhile train an autoencoder in the background on D (a dataset folder, or\n"
-         "                       'default' for the default synthetic faces); also print its meshes/s\n"
+         "  --bench-idle S       run the window's own frame loop for S seconds without input (it redraws only\n"
+         "                       when something changes); print the frames drawn\n"
+         "  --bench-training D   during either benchmark, train an autoencoder in the background on D (a\n"
+         "                       dataset folder, or 'default' for the default synthetic faces); print its meshes/s\n"
          "  --version, --help\n";
 }
 
@@ -74,6 +76,8 @@ ExplorerOptions parseExplorerOptions(int argc, const char* const* argv) {
       options.frames = parseCount(word, value(), 1, 1000000);
     } else if (word == "--bench-frames") {
       options.benchFrames = parseCount(word, value(), 1, 1000000);
+    } else if (word == "--bench-idle") {
+      options.benchIdleSeconds = parseCount(word, value(), 1, 86400);
     } else if (word == "--bench-training") {
       options.benchTraining = value();
     } else if (word == "--msaa") {
@@ -90,8 +94,11 @@ ExplorerOptions parseExplorerOptions(int argc, const char* const* argv) {
       throw std::runtime_error("one model file at a time: '" + options.model + "' and '" + word + "'");
     }
   }
-  if (!options.benchTraining.empty() && options.benchFrames == 0) {
-    throw std::runtime_error("--bench-training needs --bench-frames");
+  if (!options.benchTraining.empty() && options.benchFrames == 0 && options.benchIdleSeconds == 0) {
+    throw std::runtime_error("--bench-training needs --bench-frames or --bench-idle");
+  }
+  if (options.benchFrames > 0 && options.benchIdleSeconds > 0) {
+    throw std::runtime_error("--bench-frames and --bench-idle: one benchmark at a time");
   }
   return options;
 }

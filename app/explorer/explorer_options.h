@@ -16,13 +16,14 @@ struct ExplorerOptions {
   std::string screenshot;
   int frames = 0;       // > 0: scripted, exit after that many frames
   int benchFrames = 0;  // > 0: scripted benchmark, a latent change every frame
-  std::string benchTraining;  // with benchFrames: "default" or a dataset folder to train on meanwhile
+  double benchIdleSeconds = 0;  // > 0: scripted, the interactive loop without input for that long
+  std::string benchTraining;    // with a benchmark: "default" or a dataset folder to train on meanwhile
   int width = 0, height = 0;  // 0: the remembered window size
   int msaa = -1;              // multisampling; -1: 4, or none on a software rasteriser
   bool help = false;
   bool version = false;
 
-  bool scripted() const { return frames > 0 || benchFrames > 0 || !screenshot.empty(); }
+  bool scripted() const { return frames > 0 || benchFrames > 0 || benchIdleSeconds > 0 || !screenshot.empty(); }
 };
 
 // Throws std::runtime_error naming the bad argument.

@@ -318,6 +318,16 @@ TEST(ExplorerCommandLineGLTest, ScriptedScreenshotAndErrors) {
   output.clear();
   EXPECT_EQ(runExplorer("--bench-frames 40", output), 0) << output;
   EXPECT_NE(output.find("p95"), std::string::npos) << output;
+  output.clear();
+  EXPECT_EQ(runExplorer("--bench-training default --frames 1", output), 1);
+  EXPECT_NE(output.find("--bench-training needs --bench-frames or --bench-idle"), std::string::npos) << output;
+  output.clear();
+  EXPECT_EQ(runExplorer("--bench-idle 1", output), 0) << output;
+  EXPECT_NE(output.find("idle window for 1 s"), std::string::npos) << output;
+  output.clear();
+  // A run that cannot start fails the benchmark with the run's message.
+  EXPECT_EQ(runExplorer("--bench-idle 1 --bench-training /nonexistent-data", output), 1);
+  EXPECT_NE(output.find("nonexistent-data"), std::string::npos) << output;
 }
 
 }  // namespace
