@@ -43,6 +43,7 @@ if(N3DMM_BUILD_GUI)
   add_subdirectory(ui)
 endif()
 add_subdirectory(app)
+add_subdirectory(packaging)
 
 if(N3DMM_BUILD_TESTS)
   enable_testing()

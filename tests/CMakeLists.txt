@@ -46,15 +46,15 @@ if(N3DMM_BUILD_GUI AND N3DMM_GL_TEST_SOURCES)
 endif()
 
 # The explorer: its state and panels without a window (n3dmm_ui_tests), and the real window driven by
-# injected input, rendered offscreen under Xvfb (n3dmm_explorer_tests, *GLTest). Settings go to a
-# scratch config directory, never the user's.
+# injected input, rendered offscreen under Xvfb (n3dmm_explorer_tests, *GLTest). Settings and training
+# runs go to scratch directories, never the user's.
 if(N3DMM_BUILD_GUI AND TARGET n3dmm_explorer_app)
   file(GLOB_RECURSE N3DMM_UI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ui/*.cpp)
   add_executable(n3dmm_ui_tests ${N3DMM_UI_TEST_SOURCES})
   target_link_libraries(n3dmm_ui_tests PRIVATE n3dmm::ui GTest::gtest GTest::gtest_main n3dmm_warnings)
   target_compile_definitions(n3dmm_ui_tests PRIVATE N3DMM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(n3dmm_ui_tests DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "N3DMM_CONFIG_DIR=${CMAKE_BINARY_DIR}/test-config")
+    PROPERTIES ENVIRONMENT "N3DMM_CONFIG_DIR=${CMAKE_BINARY_DIR}/test-config;N3DMM_RUNS_DIR=${CMAKE_BINARY_DIR}/test-runs")
 
   file(GLOB_RECURSE N3DMM_EXPLORER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/explorer/*.cpp)
   add_executable(n3dmm_explorer_tests ${N3DMM_EXPLORER_TEST_SOURCES})
@@ -64,5 +64,12 @@ if(N3DMM_BUILD_GUI AND TARGET n3dmm_explorer_app)
     N3DMM_EXPLORER="$<TARGET_FILE:n3dmm-explorer>")
   add_dependencies(n3dmm_explorer_tests n3dmm-explorer)
   gtest_discover_tests(n3dmm_explorer_tests DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "N3DMM_CONFIG_DIR=${CMAKE_BINARY_DIR}/test-config")
+    PROPERTIES ENVIRONMENT "N3DMM_CONFIG_DIR=${CMAKE_BINARY_DIR}/test-config;N3DMM_RUNS_DIR=${CMAKE_BINARY_DIR}/test-runs")
+endif()
+
+# The .deb built, unpacked into a scratch root, and its programs run from there (packaging/README.md).
+if(N3DMM_BUILD_GUI AND TARGET n3dmm-explorer)
+  add_test(NAME PackageInstallTest
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/packaging/package_test.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(PackageInstallTest PROPERTIES TIMEOUT 600)
 endif()

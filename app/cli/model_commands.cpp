@@ -60,14 +60,26 @@ std::vector<float> parseCode(const std::string& text, int latentSize) {
 int runEval(const std::vector<std::string>& words) {
   if (printHelpIfAsked(words, "eval",
                        "Mean, std and median per-vertex euclidean error (data units) of the network and of PCA\n"
-                       "on a dataset's test split.",
+                       "on a dataset's test split (without a dataset: on the test meshes the model file stores).",
                        kEvalOptions)) {
     return 0;
   }
   const Arguments arguments("eval", kEvalOptions, words);
   const std::string modelPath = arguments.requiredText("model");
   const Checkpoint checkpoint = loadCheckpoint(modelPath);
-  const Dataset dataset = loadDataset(datasetSourceFrom(arguments));
+  // Without dataset options: the test meshes stored in the model file.
+  const bool ownMeshes = !arguments.has("data") && !arguments.has("train") && !arguments.has("test");
+  Dataset dataset;
+  if (ownMeshes) {
+    if (checkpoint.sampleMeshes.count == 0) {
+      throw std::runtime_error(modelPath + ": stores no test meshes; name a dataset with --data");
+    }
+    dataset.templateMesh = checkpoint.templateMesh;
+    dataset.test = checkpoint.sampleMeshes;
+    dataset.description = "the model file's own test meshes";
+  } else {
+    dataset = loadDataset(datasetSourceFrom(arguments));
+  }
   requireSameTopology(dataset.templateMesh, checkpoint.templateMesh, dataset.description);
   const ModelEvaluation evaluation = evaluateModel(checkpoint, dataset.test);
   const MorphableModel model(checkpoint);

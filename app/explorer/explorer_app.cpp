@@ -82,7 +82,11 @@ ExplorerApp::ExplorerApp(const ExplorerOptions& options) : options_(options) {
   const std::filesystem::path model = options.model.empty() ? defaultModelPath() : std::filesystem::path(options.model);
   attempt([&] {
     explorer_.openModel(model);
-    if (!options.scripted()) settings_.addRecentModel(model);
+    if (options.scripted()) {
+      std::cout << "model " << model.string() << "\n";  // which file a scripted run shows (an installed one?)
+    } else {
+      settings_.addRecentModel(model);
+    }
   });
   if (explorer_.hasModel()) {
     attempt([&] {

@@ -107,6 +107,20 @@ TEST_F(CliTest, SynthThenDatasetThenHierarchy) {
   EXPECT_EQ(bytes(path("faces/train.npy")), bytes(path("again/train.npy")));
 }
 
+TEST_F(CliTest, EvalWithoutADatasetUsesTheModelFilesOwnTestMeshes) {
+  const std::string model = std::string(N3DMM_SOURCE_DIR) + "/resources/default-face-model.n3dmm";
+  const Result table = run("eval --model " + model);
+  ASSERT_EQ(table.status, 0) << table.output;
+  EXPECT_NE(table.output.find("24 test meshes of the model file's own test meshes"), std::string::npos) << table.output;
+  const Result json = run("eval --model " + model + " --json");
+  ASSERT_EQ(json.status, 0) << json.output;
+  // The bundled meshes are a sample of the test split: the network beats PCA on them too.
+  const double network = std::stod(json.output.substr(json.output.find("\"mean\": ") + 8));
+  const double pca = std::stod(json.output.substr(json.output.rfind("\"mean\": ") + 8));
+  EXPECT_GT(network, 0.05);
+  EXPECT_LT(network, pca);
+}
+
 TEST_F(CliTest, HierarchyReportsEveryLevelWithPerLevelHops) {
   const Result synth = run("synth --out " + path("faces") + " --count 2 --test-count 1");
   ASSERT_EQ(synth.status, 0) << synth.output;
