@@ -24,6 +24,16 @@ target_compile_definitions(n3dmm_model_tests PRIVATE
   ${N3DMM_EXPORT_TEST_DEFINITIONS})
 gtest_discover_tests(n3dmm_model_tests DISCOVERY_TIMEOUT 60)
 
+# Crash safety: a writer process killed with SIGKILL mid-save, again and again (tests/crash).
+add_executable(n3dmm_crash_writer ${CMAKE_CURRENT_SOURCE_DIR}/crash/crash_writer.cpp)
+target_link_libraries(n3dmm_crash_writer PRIVATE n3dmm::model n3dmm_warnings)
+add_executable(n3dmm_crash_tests ${CMAKE_CURRENT_SOURCE_DIR}/crash/crash_safety_test.cpp)
+target_link_libraries(n3dmm_crash_tests PRIVATE n3dmm::model GTest::gtest GTest::gtest_main n3dmm_warnings)
+target_compile_definitions(n3dmm_crash_tests PRIVATE N3DMM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  N3DMM_CRASH_WRITER="$<TARGET_FILE:n3dmm_crash_writer>")
+add_dependencies(n3dmm_crash_tests n3dmm_crash_writer)
+gtest_discover_tests(n3dmm_crash_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
 # CLI tests run the built n3dmm binary end to end.
 file(GLOB_RECURSE N3DMM_APP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 if(N3DMM_APP_TEST_SOURCES)

@@ -10,7 +10,8 @@ namespace n3dmm {
 
 // Calls write(stream) on a temporary file next to path and renames it into place. Throws
 // std::runtime_error naming the path if the directory is not writable, the disk is full or write()
-// throws; the temporary file is removed and any existing file at path is left untouched.
+// throws; the temporary file is removed and any existing file at path is left untouched. Temporary files
+// of this path left by writers that were killed are removed first.
 void writeFileAtomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);
 
 // Reads a whole file into a string; throws std::runtime_error naming the path when it can't.

@@ -1,0 +1,62 @@
+// n3dmm_crash_writer: the victim of the crash-safety test. Loads a model, prepares two versions (A and B)
+// of a checkpoint and of a mesh export, and then writes them in turn forever with the library's own
+// save functions, until it is killed:
+//   n3dmm_crash_writer MODEL CHECKPOINT_OUT EXPORT_OUT           writes A, B, A, ... ; "ready" once set up
+//   n3dmm_crash_writer MODEL CHECKPOINT_OUT EXPORT_OUT --once V  writes version V (a or b) once and exits
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "model/io/export_mesh.h"
+#include "model/training/checkpoint.h"
+#include "model/training/morphable_model.h"
+
+namespace {
+
+struct Version {
+  n3dmm::Checkpoint checkpoint;
+  n3dmm::ExportMesh mesh;
+};
+
+Version makeVersion(const n3dmm::Checkpoint& base, n3dmm::MorphableModel& model, const std::string& name,
+                    float latentValue) {
+  Version version;
+  version.checkpoint = base;
+  version.checkpoint.metadata.emplace_back("crash_test_version", name);
+  const std::vector<float> code(static_cast<size_t>(model.latentSize()), latentValue);
+  version.mesh = n3dmm::makeExportMesh(model.decode(code.data(), 1), base.templateMesh.triangles);
+  return version;
+}
+
+void write(const Version& version, const char* checkpointPath, const char* exportPath) {
+  n3dmm::saveCheckpoint(checkpointPath, version.checkpoint);
+  n3dmm::ExportInfo info;
+  info.name = "crash test";
+  n3dmm::exportMesh(exportPath, version.mesh, info);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 4 && !(argc == 6 && std::strcmp(argv[4], "--once") == 0)) {
+    std::fprintf(stderr, "usage: n3dmm_crash_writer MODEL CHECKPOINT_OUT EXPORT_OUT [--once a|b]\n");
+    return 2;
+  }
+  try {
+    const n3dmm::Checkpoint base = n3dmm::loadCheckpoint(argv[1]);
+    n3dmm::MorphableModel model(base);
+    const Version a = makeVersion(base, model, "a", 0.0f), b = makeVersion(base, model, "b", 1.5f);
+    if (argc == 6) {
+      write(std::strcmp(argv[5], "b") == 0 ? b : a, argv[2], argv[3]);
+      return 0;
+    }
+    std::printf("ready\n");
+    std::fflush(stdout);
+    for (unsigned long i = 0;; ++i) write(i % 2 == 0 ? a : b, argv[2], argv[3]);
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "n3dmm_crash_writer: %s\n", error.what());
+    return 1;
+  }
+}
