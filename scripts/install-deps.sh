@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every build and test dependency of n3dmm from Debian 12 packages, then the pinned glTF
-# validator the export tests run (npm ci in tools/gltf-validator). Idempotent.
+# validator the export tests run (npm ci in tools/gltf-validator). Idempotent. With the argument
+# `fuzz`, also clang and libFuzzer (scripts/fuzz.sh).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
@@ -14,6 +15,8 @@ packages=(
   assimp-testmodels
   nodejs npm
 )
+# scripts/fuzz.sh: clang and libFuzzer.
+if [ "${1:-}" = fuzz ]; then packages+=(clang-14 libclang-rt-14-dev); fi
 
 missing=()
 for package in "${packages[@]}"; do
