@@ -3,11 +3,20 @@
 # build-fuzz/ and runs each from its seed corpus (fuzz/corpus/, plus Debian's assimp test models for the
 # mesh readers):
 #   bash scripts/fuzz.sh [RUNS]     RUNS executions per target (default 1000000)
+#   bash scripts/fuzz.sh SECONDSs   each target for that long instead (e.g. 600s)
 # A crash, leak, 10 s hang or sanitizer report stops that target, keeps the input in
 # build-fuzz/findings/TARGET/ and makes the script exit non-zero.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-runs="${1:-1000000}"
+budget="${1:-1000000}"
+if [[ "$budget" =~ ^[0-9]+s$ ]]; then
+  limit=(-max_total_time="${budget%s}")
+elif [[ "$budget" =~ ^[0-9]+$ ]]; then
+  limit=(-runs="$budget")
+else
+  echo "fuzz.sh: expected a number of runs (1000000) or of seconds (600s), got '$budget'" >&2
+  exit 2
+fi
 build="${N3DMM_FUZZ_BUILD_DIR:-$root/build-fuzz}"
 bash "$root/scripts/install-deps.sh" fuzz
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
@@ -32,9 +41,9 @@ for target in checkpoint npy mesh; do
       selector=$((selector + 1))
     done
   fi
-  echo "fuzz: $target, $runs runs from $(ls "$corpus" | wc -l) inputs"
+  echo "fuzz: $target, ${limit[0]#-} from $(ls "$corpus" | wc -l) inputs"
   start=$(date +%s)
-  if ! "$build/fuzz/${target}_fuzzer" -runs="$runs" -timeout=10 -rss_limit_mb=2048 -max_len="${max_len[$target]}" \
+  if ! "$build/fuzz/${target}_fuzzer" "${limit[@]}" -timeout=10 -rss_limit_mb=2048 -max_len="${max_len[$target]}" \
       -artifact_prefix="$findings/" -print_final_stats=1 "$corpus" >"$build/$target.log" 2>&1; then
     status=1
     grep -E "ERROR|SUMMARY|Test unit written" "$build/$target.log" || tail -20 "$build/$target.log"
