@@ -76,6 +76,11 @@ void ExplorerUi::build(float deltaSeconds) {
   requests_ = UiRequests{};
   // The run's news, once per frame: snapshots reach the views of this frame.
   training_.update(explorer_, settings_);
+  if (training_.active() && !trainingWasActive_) {
+    scrollToTraining_ = true;
+    anchoredAfterSnapshot_ = 0;
+  }
+  trainingWasActive_ = training_.active();
   if (quitWhenStopped_ && !training_.active()) requests_.quit = true;
   handleShortcuts();
   drawMenuBar();
@@ -166,6 +171,9 @@ void ExplorerUi::drawSidePanel() {
   if (ImGui::Begin("Explorer", nullptr, flags)) {
     // Remember a width the user dragged, for the next frame's layout and the next run.
     settings_.panelWidth = ImGui::GetWindowWidth();
+    if (ImGui::IsWindowHovered(ImGuiHoveredFlags_ChildWindows) && ImGui::GetIO().MouseWheel != 0) {
+      scrollToTraining_ = false;
+    }
     PanelContext panel = context();
     if (ImGui::CollapsingHeader("Model", ImGuiTreeNodeFlags_DefaultOpen)) drawModelPanel(panel);
     if (ImGui::CollapsingHeader("View and heatmap", ImGuiTreeNodeFlags_DefaultOpen)) drawViewPanel(panel);
@@ -174,10 +182,17 @@ void ExplorerUi::drawSidePanel() {
     if (ImGui::CollapsingHeader("Dataset", ImGuiTreeNodeFlags_DefaultOpen)) drawDatasetPanel(panel);
     if (ImGui::CollapsingHeader("Operations", ImGuiTreeNodeFlags_DefaultOpen)) drawOperationsPanel(panel);
     if (ImGui::CollapsingHeader("Export", ImGuiTreeNodeFlags_DefaultOpen)) drawExportPanel(panel);
-    // Open by itself while a run goes on, so its progress is in view.
+    // Open by itself while a run goes on, and scrolled into view when one starts, so its progress shows.
     if (training_.active()) ImGui::SetNextItemOpen(true, ImGuiCond_Once);
-    if (ImGui::CollapsingHeader("Train")) drawTrainPanel(panel);
+    const bool trainOpen = ImGui::CollapsingHeader("Train");
     items_.note("train/header");
+    if (scrollToTraining_ && trainOpen) {
+      // Held until the first snapshot's curves are laid out (a scroll is clamped to the content there
+      // is, and the section grows with its curves), unless the user scrolls the panel.
+      ImGui::SetScrollHereY(0.0f);
+      if (training_.latestSnapshot() || !training_.active()) scrollToTraining_ = ++anchoredAfterSnapshot_ < 3;
+    }
+    if (trainOpen) drawTrainPanel(panel);
   }
   ImGui::End();
 }

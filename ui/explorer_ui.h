@@ -70,6 +70,9 @@ class ExplorerUi {
   TrainingSession training_;
   bool confirmClose_ = false;     // the close question is to be shown
   bool quitWhenStopped_ = false;  // the user chose to stop, save and quit
+  bool trainingWasActive_ = false;
+  bool scrollToTraining_ = false;  // a run just started: bring the Train section to the top
+  int anchoredAfterSnapshot_ = 0;
   std::string error_;
   float menuHeight_ = 0;
 };

@@ -339,8 +339,9 @@ std::filesystem::path ExplorerApp::startBenchTraining() {
       std::filesystem::temp_directory_path() / ("n3dmm-bench-training-" + std::to_string(::getpid()));
   form.output = (folder / "bench.n3dmm").string();
   session.start(explorer_);
-  // The viewer keeps the opened model, so that both benchmarks decode the same network.
-  session.setFollowing(false, explorer_);
+  // Dragging: the viewer keeps the opened model, so that the slider benchmark with and without training
+  // decodes the same network. Idle: it follows the run, as a user watching it would.
+  session.setFollowing(options_.benchFrames == 0, explorer_);
   // Frames go on while the run prepares, as a user would see them, but only training frames count.
   while (session.state() != TrainerState::Running) {
     if (isFinal(session.state())) throw std::runtime_error("the background run ended: " + session.message());
@@ -407,6 +408,10 @@ int ExplorerApp::run() {
     const int frames = frameLoop(options_.benchIdleSeconds);
     std::printf("idle window for %.0f s: %d frames drawn (%.1f per second)\n", options_.benchIdleSeconds, frames,
                 frames / options_.benchIdleSeconds);
+    if (!options_.screenshot.empty()) {
+      savePng(options_.screenshot, screenshot());
+      std::cout << "wrote " << options_.screenshot << "\n";
+    }
     if (!trainingFolder.empty()) finishBenchTraining(trainingFolder);
     return 0;
   }
