@@ -76,6 +76,18 @@ TEST_F(CliTest, BadCommandLinesFailWithOneClearLine) {
   const Result noTemplate = run("hierarchy");
   EXPECT_EQ(noTemplate.status, 2);
   EXPECT_NE(noTemplate.output.find("--template"), std::string::npos);
+  // The parser's own refusals, each one line, exit 2.
+  const std::pair<const char*, const char*> refusals[] = {
+      {"hierarchy --template", "n3dmm hierarchy: --template needs a value (FILE)"},
+      {"eval --model x.n3dmm --json=1", "n3dmm eval: --json takes no value"},
+      {"hierarchy stray", "n3dmm hierarchy: unexpected argument 'stray' (see n3dmm hierarchy --help)"},
+      {"dataset", "n3dmm: give --data DIR, or all of --train, --test and --template"},
+  };
+  for (const auto& [arguments, message] : refusals) {
+    const Result result = run(arguments);
+    EXPECT_EQ(result.status, 2) << arguments;
+    EXPECT_EQ(result.output, std::string(message) + "\n") << arguments;
+  }
 }
 
 TEST_F(CliTest, SynthThenDatasetThenHierarchy) {
