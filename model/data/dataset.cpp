@@ -469,4 +469,21 @@ void writeNeural3dmmDataset(const fs::path& directory, const Mesh& templateMesh,
   });
 }
 
+MeshSet evenlySpacedMeshes(const MeshSet& from, size_t wanted, size_t vertexCount, size_t attributeCount) {
+  MeshSet picked;
+  const size_t count = std::min(wanted, from.count);
+  for (size_t k = 0; k < count; ++k) {
+    const size_t index = k * from.count / count;
+    const float* mesh = from.mesh(index, vertexCount);
+    picked.positions.insert(picked.positions.end(), mesh, mesh + vertexCount * 3);
+    picked.labels.push_back(from.labels[index]);
+    if (attributeCount > 0 && !from.attributes.empty()) {
+      const auto begin = from.attributes.begin() + static_cast<std::ptrdiff_t>(index * attributeCount);
+      picked.attributes.insert(picked.attributes.end(), begin, begin + static_cast<std::ptrdiff_t>(attributeCount));
+    }
+  }
+  picked.count = count;
+  return picked;
+}
+
 }  // namespace n3dmm

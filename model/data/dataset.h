@@ -22,6 +22,10 @@ struct MeshSet {
   }
 };
 
+// Up to `wanted` meshes of `from` at evenly spaced indices (k * count / wanted), with their labels and,
+// when attributeCount > 0 and `from` has them, their attributes.
+MeshSet evenlySpacedMeshes(const MeshSet& from, size_t wanted, size_t vertexCount, size_t attributeCount);
+
 struct Dataset {
   Mesh templateMesh;
   std::vector<std::string> attributeNames;  // generating parameters or labels per mesh, when recorded

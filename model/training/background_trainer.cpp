@@ -9,7 +9,6 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <functional>
 #include <optional>
@@ -40,23 +39,6 @@ double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-std::string formatted(double value) {
-  char text[64];
-  std::snprintf(text, sizeof text, "%.6f", value);
-  return text;
-}
-
-void setMetadata(std::vector<std::pair<std::string, std::string>>& metadata, const std::string& key,
-                 const std::string& value) {
-  for (auto& entry : metadata) {
-    if (entry.first == key) {
-      entry.second = value;
-      return;
-    }
-  }
-  metadata.emplace_back(key, value);
-}
-
 // Both trainers seed torch's global generator and draw their initial weights from it while they are
 // constructed: two runs constructing at once would interleave their draws and lose reproducibility.
 std::mutex& initialisationMutex() {
@@ -81,24 +63,6 @@ void lowerThisThreadsPriority() {
   const int current = getpriority(PRIO_PROCESS, static_cast<id_t>(gettid()));
   if (errno != 0) return;  // the run then only competes harder with the UI
   setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), current + kBackgroundNiceIncrement);
-}
-
-MeshSet evenlySpacedMeshes(const MeshSet& from, size_t wanted, size_t vertexCount, size_t attributeCount) {
-  MeshSet picked;
-  const size_t count = std::min(wanted, from.count);
-  for (size_t k = 0; k < count; ++k) {
-    const size_t index = k * from.count / count;
-    const float* mesh = from.mesh(index, vertexCount);
-    picked.positions.insert(picked.positions.end(), mesh, mesh + vertexCount * 3);
-    picked.labels.push_back(from.labels[index]);
-    if (attributeCount > 0 && !from.attributes.empty()) {
-      const auto begin = from.attributes.begin() + static_cast<std::ptrdiff_t>(index * attributeCount);
-      picked.attributes.insert(picked.attributes.end(), begin,
-                               begin + static_cast<std::ptrdiff_t>(attributeCount));
-    }
-  }
-  picked.count = count;
-  return picked;
 }
 
 // The unit of the data's coordinates, as n3dmm train finds it: the synthetic faces are in millimetres, a
@@ -163,12 +127,12 @@ void excludePausedTime(Checkpoint& checkpoint, double pausedSeconds) {
   if (checkpoint.autoencoder) {
     TrainingState& training = checkpoint.autoencoder->training;
     training.secondsTrained = std::max(0.0, training.secondsTrained - pausedSeconds);
-    setMetadata(checkpoint.metadata, "training_seconds", formatted(training.secondsTrained));
+    setMetadata(checkpoint.metadata, "training_seconds", metadataNumber(training.secondsTrained));
   }
   if (checkpoint.generator) {
     TrainingState& training = checkpoint.generator->training;
     training.secondsTrained = std::max(0.0, training.secondsTrained - pausedSeconds);
-    setMetadata(checkpoint.metadata, "gan_training_seconds", formatted(training.secondsTrained));
+    setMetadata(checkpoint.metadata, "gan_training_seconds", metadataNumber(training.secondsTrained));
   }
 }
 

@@ -2,6 +2,7 @@
 
 #include <climits>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 #include <unordered_set>
@@ -789,6 +790,23 @@ Checkpoint decodeCheckpoint(const ArchiveReader& archive) {
 
   validateCheckpoint(checkpoint, source);
   return checkpoint;
+}
+
+void setMetadata(std::vector<std::pair<std::string, std::string>>& metadata, const std::string& key,
+                 const std::string& value) {
+  for (auto& entry : metadata) {
+    if (entry.first == key) {
+      entry.second = value;
+      return;
+    }
+  }
+  metadata.emplace_back(key, value);
+}
+
+std::string metadataNumber(double value) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.6f", value);
+  return text;
 }
 
 Checkpoint loadCheckpoint(const std::filesystem::path& path) {

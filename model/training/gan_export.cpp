@@ -1,47 +1,8 @@
 #include "model/training/gan_export.h"
 
-#include <cstdio>
 #include <stdexcept>
 
 namespace n3dmm {
-namespace {
-
-std::string formatted(double value) {
-  char text[64];
-  std::snprintf(text, sizeof text, "%.6f", value);
-  return text;
-}
-
-void setMetadata(std::vector<std::pair<std::string, std::string>>& metadata, const std::string& key,
-                 const std::string& value) {
-  for (auto& entry : metadata) {
-    if (entry.first == key) {
-      entry.second = value;
-      return;
-    }
-  }
-  metadata.emplace_back(key, value);
-}
-
-MeshSet evenlySpacedSamples(const MeshSet& from, size_t wanted, size_t vertexCount, size_t attributeCount) {
-  MeshSet samples;
-  const size_t count = std::min(wanted, from.count);
-  for (size_t k = 0; k < count; ++k) {
-    const size_t index = k * from.count / count;
-    const float* mesh = from.mesh(index, vertexCount);
-    samples.positions.insert(samples.positions.end(), mesh, mesh + vertexCount * 3);
-    samples.labels.push_back(from.labels[index]);
-    if (attributeCount > 0 && !from.attributes.empty()) {
-      const auto begin = from.attributes.begin() + static_cast<std::ptrdiff_t>(index * attributeCount);
-      samples.attributes.insert(samples.attributes.end(), begin,
-                                begin + static_cast<std::ptrdiff_t>(attributeCount));
-    }
-  }
-  samples.count = count;
-  return samples;
-}
-
-}  // namespace
 
 SharedStructure sharedStructureOf(const Checkpoint& checkpoint) {
   SharedStructure structure;
@@ -73,15 +34,15 @@ Checkpoint exportGenerator(GanTrainer& trainer, const Dataset& dataset, const Ch
     checkpoint.pca = pca;
     checkpoint.metadata = {{"dataset", dataset.description}};
     checkpoint.sampleMeshes =
-        evenlySpacedSamples(dataset.test, sampleCount, dataset.vertexCount(), dataset.attributeNames.size());
+        evenlySpacedMeshes(dataset.test, sampleCount, dataset.vertexCount(), dataset.attributeNames.size());
     if (!checkpoint.sampleMeshes.attributes.empty()) checkpoint.sampleAttributeNames = dataset.attributeNames;
   }
   checkpoint.generator = trainer.generatorPart(bestEpoch);
   const TrainingState& training = checkpoint.generator->training;
   setMetadata(checkpoint.metadata, "gan_epochs", std::to_string(training.epoch));
   setMetadata(checkpoint.metadata, "gan_best_epoch", std::to_string(training.bestEpoch + 1));
-  setMetadata(checkpoint.metadata, "gan_validation_nna", formatted(training.bestValidationError));
-  setMetadata(checkpoint.metadata, "gan_training_seconds", formatted(training.secondsTrained));
+  setMetadata(checkpoint.metadata, "gan_validation_nna", metadataNumber(training.bestValidationError));
+  setMetadata(checkpoint.metadata, "gan_training_seconds", metadataNumber(training.secondsTrained));
   setMetadata(checkpoint.metadata, "gan_kept",
               bestEpoch ? "best epoch " + std::to_string(training.bestEpoch + 1)
                         : "last epoch " + std::to_string(training.epoch));

@@ -1,37 +1,9 @@
 #include "model/training/model_export.h"
 
-#include <cstdio>
-
 #include "model/training/morphable_model.h"
 #include "model/training/semantic_directions.h"
 
 namespace n3dmm {
-namespace {
-
-std::string formatted(double value) {
-  char text[64];
-  std::snprintf(text, sizeof text, "%.6f", value);
-  return text;
-}
-
-MeshSet evenlySpacedSamples(const MeshSet& from, size_t wanted, size_t vertexCount, size_t attributeCount) {
-  MeshSet samples;
-  const size_t count = std::min(wanted, from.count);
-  for (size_t k = 0; k < count; ++k) {
-    const size_t index = k * from.count / count;
-    const float* mesh = from.mesh(index, vertexCount);
-    samples.positions.insert(samples.positions.end(), mesh, mesh + vertexCount * 3);
-    samples.labels.push_back(from.labels[index]);
-    if (attributeCount > 0 && !from.attributes.empty()) {
-      const auto begin = from.attributes.begin() + static_cast<std::ptrdiff_t>(index * attributeCount);
-      samples.attributes.insert(samples.attributes.end(), begin, begin + static_cast<std::ptrdiff_t>(attributeCount));
-    }
-  }
-  samples.count = count;
-  return samples;
-}
-
-}  // namespace
 
 ModelEvaluation evaluateModel(const Checkpoint& checkpoint, const MeshSet& meshes) {
   MorphableModel model(checkpoint);
@@ -92,14 +64,14 @@ std::pair<Checkpoint, ModelEvaluation> exportModel(AutoencoderTrainer& trainer, 
       {"dataset", dataset.description},
       {"epochs", std::to_string(part.training.epoch)},
       {"best_epoch", std::to_string(part.training.bestEpoch + 1)},
-      {"validation_error", formatted(part.training.bestValidationError)},
-      {"test_error_network", formatted(evaluation.network.mean)},
-      {"test_error_pca", formatted(evaluation.pca.mean)},
-      {"training_seconds", formatted(part.training.secondsTrained)},
+      {"validation_error", metadataNumber(part.training.bestValidationError)},
+      {"test_error_network", metadataNumber(evaluation.network.mean)},
+      {"test_error_pca", metadataNumber(evaluation.pca.mean)},
+      {"training_seconds", metadataNumber(part.training.secondsTrained)},
   };
   for (const auto& entry : extraMetadata) checkpoint.metadata.push_back(entry);
   checkpoint.sampleMeshes =
-      evenlySpacedSamples(dataset.test, sampleCount, dataset.vertexCount(), dataset.attributeNames.size());
+      evenlySpacedMeshes(dataset.test, sampleCount, dataset.vertexCount(), dataset.attributeNames.size());
   if (!checkpoint.sampleMeshes.attributes.empty()) checkpoint.sampleAttributeNames = dataset.attributeNames;
   return {std::move(checkpoint), evaluation};
 }
