@@ -18,10 +18,13 @@
 #include "model/core/random.h"
 #include "model/training/mesh_generator.h"
 #include "model/training/model_export.h"
-#include "tests/model/geometry/test_meshes.h"
+#include "tests/model/training/training_fixtures.h"
 
 namespace n3dmm {
 namespace {
+
+using testing::smallDataset;
+using testing::tinyArchitecture;
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -29,49 +32,6 @@ using namespace std::chrono_literals;
 
 double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-// The trainer tests' data: a head-like sphere with two "eyes", smoothly and randomly deformed; real meshes
-// in correspondence, small enough to train in a test.
-Dataset smallDataset(size_t trainCount, size_t testCount, uint64_t seed) {
-  Dataset dataset;
-  dataset.templateMesh = testing::sphereMesh(14, 20, 50.0f);
-  testing::appendMesh(dataset.templateMesh, testing::sphereMesh(6, 8, 6.0f, -18, 10, 46));
-  testing::appendMesh(dataset.templateMesh, testing::sphereMesh(6, 8, 6.0f, 18, 10, 46));
-  const size_t v = dataset.templateMesh.vertexCount();
-  Random random(seed);
-  auto fill = [&](MeshSet& set, size_t count, const std::string& prefix) {
-    set.count = count;
-    set.positions.resize(count * v * 3);
-    for (size_t m = 0; m < count; ++m) {
-      float* out = set.positions.data() + m * v * 3;
-      const double sx = 1 + 0.15 * random.normal(), sy = 1 + 0.15 * random.normal();
-      const double bump = 8 * random.normal(), angle = 0.4 * random.uniform();
-      for (size_t i = 0; i < v; ++i) {
-        const float* p = &dataset.templateMesh.positions[3 * i];
-        const double y = p[1] < 0 ? p[1] * std::cos(angle) - p[2] * std::sin(angle) : p[1];
-        const double z = p[1] < 0 ? p[1] * std::sin(angle) + p[2] * std::cos(angle) : p[2];
-        out[3 * i] = static_cast<float>(sx * p[0]);
-        out[3 * i + 1] = static_cast<float>(sy * y);
-        out[3 * i + 2] = static_cast<float>(z + bump * std::exp(-(p[0] * p[0] + y * y) / 400.0));
-      }
-      set.labels.push_back(prefix + std::to_string(m));
-    }
-  };
-  fill(dataset.train, trainCount, "train/");
-  fill(dataset.test, testCount, "test/");
-  return dataset;
-}
-
-Architecture tinyArchitecture() {
-  Architecture architecture = Architecture::fromPreset("simple", 8);
-  architecture.factors = {4, 4};
-  architecture.encoderFilters = {16, 16};
-  architecture.decoderFilters = {16, 16, 16};
-  architecture.hops = {1, 1, 1};
-  architecture.dilation = {1, 1, 1};
-  architecture.preset = "custom";
-  return architecture;
 }
 
 // A scratch folder per test, removed afterwards; the dataset goes there in the Neural3DMM layout, as the
