@@ -167,6 +167,22 @@ std::shared_ptr<const TrainingSnapshot> makeSnapshot(Checkpoint checkpoint, int6
   return snapshot;
 }
 
+// What a live checkpoint of either kind of run starts from: the template, the trainer's hierarchy, spirals
+// and normalisation, the PCA baseline, the sample test meshes and the dataset's name.
+template <typename Trainer>
+Checkpoint liveStructure(const Trainer& trainer, const Dataset& dataset, const PcaModel& pca, const MeshSet& samples) {
+  Checkpoint checkpoint;
+  checkpoint.templateMesh = dataset.templateMesh;
+  checkpoint.hierarchy = trainer.hierarchy();
+  checkpoint.spirals = trainer.spirals();
+  checkpoint.normalisation = trainer.normalisation();
+  checkpoint.pca = pca;
+  checkpoint.sampleMeshes = samples;
+  if (!samples.attributes.empty()) checkpoint.sampleAttributeNames = dataset.attributeNames;
+  setMetadata(checkpoint.metadata, "dataset", dataset.description);
+  return checkpoint;
+}
+
 // What the run's thread needs of either kind of trainer. Each owns its dataset (the trainers keep a
 // reference to it) and everything it builds on it.
 class ModelRun {
@@ -226,23 +242,15 @@ class AutoencoderRun final : public ModelRun {
   }
 
   Checkpoint liveCheckpoint() override {
-    Checkpoint checkpoint;
-    checkpoint.templateMesh = dataset_.templateMesh;
-    checkpoint.hierarchy = trainer_->hierarchy();
-    checkpoint.spirals = trainer_->spirals();
-    checkpoint.normalisation = trainer_->normalisation();
+    Checkpoint checkpoint = liveStructure(*trainer_, dataset_, pca_, sampleMeshes_);
     AutoencoderPart part;
     part.architecture = trainer_->architecture();
     part.weights = copyOfParameters(*trainer_->network());
     part.training = trainer_->schedule();
     part.latentStatistics = codeStatistics(*trainer_, statisticsMeshes_, dataset_.vertexCount());
     checkpoint.autoencoder = std::move(part);
-    checkpoint.pca = pca_;
-    checkpoint.metadata = metadata_;
-    setMetadata(checkpoint.metadata, "dataset", dataset_.description);
+    for (const auto& [key, value] : metadata_) setMetadata(checkpoint.metadata, key, value);
     setMetadata(checkpoint.metadata, "epochs", std::to_string(trainer_->schedule().epoch));
-    checkpoint.sampleMeshes = sampleMeshes_;
-    if (!sampleMeshes_.attributes.empty()) checkpoint.sampleAttributeNames = dataset_.attributeNames;
     return checkpoint;
   }
 
@@ -306,19 +314,8 @@ class GanRun final : public ModelRun {
   }
 
   Checkpoint liveCheckpoint() override {
-    Checkpoint checkpoint;
-    if (beside_) {
-      checkpoint = *beside_;  // its tensors are shared, never written
-    } else {
-      checkpoint.templateMesh = dataset_.templateMesh;
-      checkpoint.hierarchy = trainer_->hierarchy();
-      checkpoint.spirals = trainer_->spirals();
-      checkpoint.normalisation = trainer_->normalisation();
-      checkpoint.pca = pca_;
-      checkpoint.sampleMeshes = sampleMeshes_;
-      if (!sampleMeshes_.attributes.empty()) checkpoint.sampleAttributeNames = dataset_.attributeNames;
-      setMetadata(checkpoint.metadata, "dataset", dataset_.description);
-    }
+    // A file's tensors are shared with it, never written.
+    Checkpoint checkpoint = beside_ ? *beside_ : liveStructure(*trainer_, dataset_, pca_, sampleMeshes_);
     for (const auto& [key, value] : metadata_) setMetadata(checkpoint.metadata, key, value);
     setMetadata(checkpoint.metadata, "gan_epochs", std::to_string(trainer_->schedule().epoch));
     GeneratorPart part;
