@@ -2,7 +2,7 @@
 file(GLOB N3DMM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(n3dmm ${N3DMM_CLI_SOURCES})
 target_link_libraries(n3dmm PRIVATE n3dmm::model n3dmm_warnings)
-target_compile_definitions(n3dmm PRIVATE N3DMM_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(n3dmm PRIVATE N3DMM_VERSION="${PROJECT_VERSION}" N3DMM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(N3DMM_BUILD_GUI AND TARGET n3dmm_renderer)
   add_executable(n3dmm-render ${CMAKE_CURRENT_SOURCE_DIR}/render_main.cpp)

@@ -12,5 +12,8 @@ file(GLOB_RECURSE N3DMM_MODEL_SOURCES CONFIGURE_DEPENDS
 add_library(n3dmm_model STATIC ${N3DMM_MODEL_SOURCES})
 add_library(n3dmm::model ALIAS n3dmm_model)
 target_include_directories(n3dmm_model PUBLIC ${PROJECT_SOURCE_DIR})
+# Debian's libstb-dev puts the headers in /usr/include/stb; we implement the parts we use ourselves.
+find_path(N3DMM_STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+target_include_directories(n3dmm_model SYSTEM PRIVATE ${N3DMM_STB_INCLUDE_DIR})
 # Torch's imported targets carry its include folders, so its headers count as system headers.
 target_link_libraries(n3dmm_model PUBLIC ${TORCH_LIBRARIES} OpenMP::OpenMP_CXX Threads::Threads PRIVATE n3dmm_warnings)

@@ -9,6 +9,7 @@ if(TARGET n3dmm-explorer)
   install(FILES n3dmm.png DESTINATION ${CMAKE_INSTALL_DATADIR}/icons/hicolor/256x256/apps)
 endif()
 install(FILES ${PROJECT_SOURCE_DIR}/resources/default-face-model.n3dmm DESTINATION ${CMAKE_INSTALL_DATADIR}/n3dmm)
+install(PROGRAMS ${PROJECT_SOURCE_DIR}/tools/neural3dmm/neural3dmm_reader.py DESTINATION ${CMAKE_INSTALL_DATADIR}/n3dmm)
 install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 set(CPACK_GENERATOR DEB)
@@ -25,4 +26,6 @@ set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 # (without it matrix products fall back to the reference BLAS, about 7x slower).
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "libopenblas0-pthread")
+# Only `n3dmm import-neural3dmm` runs Python (to read the reference code's PyTorch checkpoints).
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "python3-torch, python3-numpy, python3-scipy")
 include(CPack)

@@ -4,14 +4,11 @@ find_package(glfw3 3.3 REQUIRED)
 find_package(glm REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
-# Debian's libstb-dev puts the headers in /usr/include/stb; we implement the parts we use ourselves.
-find_path(N3DMM_STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
 
 file(GLOB N3DMM_RENDERER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(n3dmm_renderer STATIC ${N3DMM_RENDERER_SOURCES})
 add_library(n3dmm::renderer ALIAS n3dmm_renderer)
 target_include_directories(n3dmm_renderer PUBLIC ${PROJECT_SOURCE_DIR})
-target_include_directories(n3dmm_renderer SYSTEM PUBLIC ${N3DMM_STB_INCLUDE_DIR})
 target_link_libraries(n3dmm_renderer
   PUBLIC n3dmm::model glm::glm PkgConfig::EPOXY PkgConfig::IMGUI ${CMAKE_DL_LIBS}
   PRIVATE glfw n3dmm_warnings)

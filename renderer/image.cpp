@@ -5,21 +5,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "model/core/atomic_file.h"
-
-// The one translation unit implementing stb_image_write; static keeps its symbols private to it.
-#define STB_IMAGE_WRITE_IMPLEMENTATION
-#define STB_IMAGE_WRITE_STATIC
-#include <stb_image_write.h>
+#include "model/io/png_file.h"
 
 namespace n3dmm {
-namespace {
-
-void writeToStream(void* context, void* data, int size) {
-  static_cast<std::ostream*>(context)->write(static_cast<const char*>(data), size);
-}
-
-}  // namespace
 
 void savePng(const std::filesystem::path& path, const Image& image) {
   const size_t expected =
@@ -30,12 +18,7 @@ void savePng(const std::filesystem::path& path, const Image& image) {
         "4 bytes, got " + std::to_string(image.width) + " x " + std::to_string(image.height) + " with " +
         std::to_string(image.pixels.size()) + " bytes");
   }
-  writeFileAtomically(path, [&](std::ostream& stream) {
-    if (stbi_write_png_to_func(writeToStream, &stream, image.width, image.height, 4, image.pixels.data(),
-                               4 * image.width) == 0) {
-      throw std::runtime_error(path.string() + ": PNG encoding failed");
-    }
-  });
+  writePng(path, image.width, image.height, 4, image.pixels.data());
 }
 
 }  // namespace n3dmm

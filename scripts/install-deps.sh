@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every build and test dependency of n3dmm from Debian 12 packages, then the pinned glTF
+# Installs every build and test dependency of n3dmm from Debian 12 packages (Python with numpy, scipy and
+# torch reads the reference PyTorch code's checkpoints for `n3dmm import-neural3dmm`), then the pinned glTF
 # validator the export tests run (npm ci in tools/gltf-validator). Idempotent. With the argument
 # `fuzz`, also clang and libFuzzer (scripts/fuzz.sh).
 set -euo pipefail
@@ -14,6 +15,7 @@ packages=(
   xvfb xauth libgl1-mesa-dri
   assimp-testmodels
   nodejs npm
+  python3 python3-numpy python3-scipy python3-torch
 )
 # scripts/fuzz.sh: clang and libFuzzer.
 if [ "${1:-}" = fuzz ]; then packages+=(clang-14 libclang-rt-14-dev); fi

@@ -83,3 +83,10 @@ if(N3DMM_BUILD_GUI AND TARGET n3dmm-explorer)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/packaging/package_test.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(PackageInstallTest PROPERTIES TIMEOUT 600)
 endif()
+
+# A results folder of the reference PyTorch code, built by Python (Debian's python3-torch) to the reference's
+# formats and layer semantics, converted by `n3dmm import-neural3dmm` and decoded by both.
+add_test(NAME Neural3dmmImportTest
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/neural3dmm_import_test.py $<TARGET_FILE:n3dmm>
+    ${PROJECT_SOURCE_DIR})
+set_tests_properties(Neural3dmmImportTest PROPERTIES TIMEOUT 600)

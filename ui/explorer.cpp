@@ -195,7 +195,10 @@ std::vector<std::pair<std::string, std::string>> Explorer::modelSummary() const 
     return std::string(text);
   };
   lines.emplace_back("file", modelName_);
-  lines.emplace_back("network", architecture.preset + ", latent " + std::to_string(architecture.latentSize) + ", " +
+  const std::string convolution =
+      architecture.usesSpirals() ? "spiral" : "Chebyshev K=" + std::to_string(architecture.chebOrder);
+  lines.emplace_back("network", architecture.preset + " (" + convolution + "), latent " +
+                                    std::to_string(architecture.latentSize) + ", " +
                                     std::to_string(parameterCount(*model_->network())) + " parameters");
   lines.emplace_back("filters", "[" + join(architecture.encoderFilters) + "] / [" + join(architecture.decoderFilters) + "]");
   lines.emplace_back("vertices", std::to_string(model_->vertexCount()));

@@ -15,7 +15,7 @@
 namespace n3dmm {
 namespace {
 
-constexpr const char* kPresets[] = {"simple", "large", "dilated"};
+constexpr const char* kPresets[] = {"simple", "large", "dilated", "coma"};
 
 std::string duration(double seconds) {
   if (!(seconds > 0) || !std::isfinite(seconds)) return "-";

@@ -21,7 +21,7 @@ struct TrainingForm {
   bool generateDefaultDataset = true;  // the default synthetic faces (n3dmm synth's), made in memory
   std::string datasetFolder;           // otherwise: a dataset folder in any layout the loader reads
   ModelKind kind = ModelKind::Autoencoder;
-  std::string preset = "simple";  // simple, large, dilated
+  std::string preset = "simple";  // simple, large, dilated, coma (Chebyshev)
   int latentSize = 16;
   int epochs = 100;
   int batchSize = 16;

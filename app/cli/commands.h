@@ -22,6 +22,8 @@ struct OptionSpec;
 std::vector<OptionSpec> datasetOptionSpecs();
 // The dataset named by --data or by --train, --test and --template (shared by every command that loads one).
 n3dmm::DatasetSource datasetSourceFrom(const Arguments& arguments);
+// The unit errors are measured in: --units, else the first line of the data folder's units.txt, else none.
+std::string dataUnits(const Arguments& arguments);
 
 int runSynth(const std::vector<std::string>& words);
 int runDataset(const std::vector<std::string>& words);
@@ -36,5 +38,7 @@ int runSample(const std::vector<std::string>& words);
 int runSampleMetrics(const std::vector<std::string>& words);
 int runExport(const std::vector<std::string>& words);
 int runExportWalk(const std::vector<std::string>& words);
+int runCompare(const std::vector<std::string>& words);
+int runImportNeural3dmm(const std::vector<std::string>& words);
 
 }  // namespace n3dmm::cli

@@ -1,4 +1,7 @@
+#include <cctype>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "app/cli/arguments.h"
@@ -27,6 +30,18 @@ std::vector<OptionSpec> datasetOptionSpecs() {
       {"template", "FILE", "explicit template mesh", ""},
       {"test-every", "K", "folder trees without train/ and test/: every K-th mesh is a test mesh", "10"},
   };
+}
+
+// The unit errors are measured in: --units, else the first line of the data folder's units.txt (written by
+// n3dmm synth), else none.
+std::string dataUnits(const Arguments& arguments) {
+  if (arguments.has("units")) return arguments.text("units");
+  if (!arguments.has("data")) return "";
+  std::ifstream file(std::filesystem::path(arguments.text("data")) / "units.txt");
+  std::string line;
+  std::getline(file, line);
+  while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
+  return line;
 }
 
 DatasetSource datasetSourceFrom(const Arguments& arguments) {

@@ -25,6 +25,8 @@ const std::vector<Command>& commands() {
       {"sample-metrics", "MMD, coverage and 1-NN accuracy of a model's samples on a test split", runSampleMetrics},
       {"export", "write a decoded mesh (optionally its error heatmap) as OBJ, PLY or glTF", runExport},
       {"export-walk", "bake a latent interpolation or slider sweep into an animated glTF", runExportWalk},
+      {"compare", "train methods at several latent sizes; write a CSV, a Markdown table and a plot", runCompare},
+      {"import-neural3dmm", "convert a results folder of the reference PyTorch code into a model file", runImportNeural3dmm},
   };
   return list;
 }
@@ -37,7 +39,7 @@ void printOverview() {
   std::cout << "n3dmm " << N3DMM_VERSION << ": Neural 3D Morphable Models on the CPU\n\n"
             << "Usage: n3dmm <command> [options]    (n3dmm <command> --help for its options)\n\nCommands:\n";
   for (const auto& command : n3dmm::cli::commands()) {
-    const size_t pad = command.name.size() < 12 ? 12 - command.name.size() : 1;  // sample-metrics is longer
+    const size_t pad = command.name.size() < 19 ? 19 - command.name.size() : 1;
     std::cout << "  " << command.name << std::string(pad, ' ') << command.summary << "\n";
   }
 }

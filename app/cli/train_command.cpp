@@ -18,7 +18,11 @@ namespace {
 
 const std::vector<OptionSpec> kTrainOptions = joinedOptions(datasetOptionSpecs(), {}, {
     {"out", "M.n3dmm", "model file to write", ""},
-    {"arch", "NAME", "architecture preset: simple, large or dilated", "simple"},
+    {"arch", "NAME", "architecture preset: simple, large, dilated or coma (COMA's Chebyshev network)", "simple"},
+    {"operator", "NAME", "convolution: spiral or cheb (default: the preset's)", ""},
+    {"cheb-order", "K", "Chebyshev polynomial order of cheb convolutions (default: the preset's, 6)", ""},
+    {"spiral-order", "NAME", "training-time spiral orderings: fixed, random-per-mesh, random-per-epoch or "
+                             "random-per-mesh-and-epoch (the paper's table 2 ablation)", "fixed"},
     {"latent", "D", "latent size", "16"},
     {"encoder-filters", "F,...", "custom encoder filters, one per level (overrides the preset's)", ""},
     {"decoder-filters", "F,...", "custom decoder filters, one more than levels (overrides the preset's)", ""},
@@ -37,18 +41,6 @@ const std::vector<OptionSpec> kTrainOptions = joinedOptions(datasetOptionSpecs()
 
 std::atomic<bool> interrupted{false};
 void onInterrupt(int) { interrupted.store(true); }
-
-// The unit errors are measured in: --units, else the first line of the data folder's units.txt (written by
-// n3dmm synth), else none.
-std::string dataUnits(const Arguments& arguments) {
-  if (arguments.has("units")) return arguments.text("units");
-  if (!arguments.has("data")) return "";
-  std::ifstream file(std::filesystem::path(arguments.text("data")) / "units.txt");
-  std::string line;
-  std::getline(file, line);
-  while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
-  return line;
-}
 
 std::string commandLineOf(const std::vector<std::string>& words) {
   std::string text = "n3dmm train";
@@ -99,7 +91,20 @@ int runTrain(const std::vector<std::string>& words) {
       architecture.preset = "custom";
       architecture.decoderFilters = arguments.integerList("decoder-filters", 1, 4096);
     }
+    if (arguments.has("operator")) architecture.convolution = arguments.text("operator");
+    if (arguments.has("cheb-order")) architecture.chebOrder = static_cast<int>(arguments.integer("cheb-order", 1, 20));
     architecture.validate();
+    options.spiralOrder = parseSpiralOrder(arguments.text("spiral-order"));
+  }
+  if (resume) {
+    // The run continues with the orderings it started with.
+    for (const auto& [key, value] : previous->metadata) {
+      if (key == "spiral_order") options.spiralOrder = parseSpiralOrder(value);
+    }
+  }
+  if (options.spiralOrder != SpiralOrder::Fixed && !architecture.usesSpirals()) {
+    throw std::invalid_argument("--spiral-order " + spiralOrderName(options.spiralOrder) +
+                                " needs spiral convolutions (the network uses " + architecture.convolution + ")");
   }
 
   Dataset dataset = loadDataset(datasetSourceFrom(arguments));
@@ -116,14 +121,16 @@ int runTrain(const std::vector<std::string>& words) {
     trainer.resumeFrom(previous->autoencoder->training);
     std::printf("resuming at epoch %lld of %d\n", static_cast<long long>(trainer.schedule().epoch + 1), options.epochs);
   }
-  std::printf("network: %s preset, latent %d, %lld parameters; %d threads\n", architecture.preset.c_str(),
-              architecture.latentSize, static_cast<long long>(parameterCount(*trainer.network())),
-              torch::get_num_threads());
+  std::printf("network: %s preset, %s convolutions, latent %d, %lld parameters, %s spiral order; %d threads\n",
+              architecture.preset.c_str(), architecture.convolution.c_str(), architecture.latentSize,
+              static_cast<long long>(parameterCount(*trainer.network())),
+              spiralOrderName(options.spiralOrder).c_str(), torch::get_num_threads());
 
   const PcaModel pca = previous && previous->pca ? *previous->pca
                                                  : fitPcaBaseline(dataset, trainer.normalisation(), architecture.latentSize);
   std::vector<std::pair<std::string, std::string>> extra = {{"command_line", commandLineOf(words)},
-                                                            {"n3dmm_version", N3DMM_VERSION}};
+                                                            {"n3dmm_version", N3DMM_VERSION},
+                                                            {"spiral_order", spiralOrderName(options.spiralOrder)}};
   if (const std::string units = dataUnits(arguments); !units.empty()) extra.emplace_back("units", units);
   auto save = [&] {
     auto [checkpoint, evaluation] = exportModel(trainer, dataset, pca, sampleCount, extra);

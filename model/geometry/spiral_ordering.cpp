@@ -267,6 +267,20 @@ std::vector<int32_t> spiralStarts(const Mesh& mesh, const std::vector<int32_t>& 
   return previous;
 }
 
+namespace {
+
+// The natural spiral with the centre kept and then every dilation-th element.
+std::vector<int32_t> dilatedSpiral(const std::vector<VertexFan>& fans, int32_t vertex, int32_t start, int hops,
+                                   int dilation, int32_t padding) {
+  std::vector<int32_t> spiral = naturalSpiral(fans, vertex, start, hops, padding);
+  if (dilation <= 1) return spiral;
+  std::vector<int32_t> dilated{spiral.front()};
+  for (size_t i = 1; i < spiral.size(); i += static_cast<size_t>(dilation)) dilated.push_back(spiral[i]);
+  return dilated;
+}
+
+}  // namespace
+
 SpiralSet buildSpirals(const Mesh& mesh, const SpiralOptions& options) {
   if (options.hops < 1) throw std::invalid_argument("spiral hops must be >= 1, got " + std::to_string(options.hops));
   if (options.dilation < 1) {
@@ -287,13 +301,7 @@ SpiralSet buildSpirals(const Mesh& mesh, const SpiralOptions& options) {
 
   std::vector<std::vector<int32_t>> spirals(vertexCount);
   for (size_t v = 0; v < vertexCount; ++v) {
-    std::vector<int32_t> spiral = naturalSpiral(fans, static_cast<int32_t>(v), starts[v], options.hops, padding);
-    if (options.dilation > 1) {
-      std::vector<int32_t> dilated{spiral.front()};
-      for (size_t i = 1; i < spiral.size(); i += static_cast<size_t>(options.dilation)) dilated.push_back(spiral[i]);
-      spiral = std::move(dilated);
-    }
-    spirals[v] = std::move(spiral);
+    spirals[v] = dilatedSpiral(fans, static_cast<int32_t>(v), starts[v], options.hops, options.dilation, padding);
   }
 
   double sum = 0, sumSquares = 0;
@@ -317,6 +325,60 @@ SpiralSet buildSpirals(const Mesh& mesh, const SpiralOptions& options) {
     std::copy_n(spiral.begin(), std::min(length, spiral.size()), set.indices.begin() + static_cast<std::ptrdiff_t>(v * length));
   }
   return set;
+}
+
+SpiralAlternatives buildSpiralAlternatives(const Mesh& mesh, const SpiralSet& set, int hops, int dilation) {
+  const size_t vertexCount = mesh.vertexCount();
+  if (set.vertexCount != vertexCount || set.length < 1 ||
+      set.indices.size() != vertexCount * static_cast<size_t>(set.length)) {
+    throw std::invalid_argument("spiral alternatives: the spiral set does not belong to this mesh (" +
+                                std::to_string(set.vertexCount) + " vertices, mesh " + std::to_string(vertexCount) +
+                                ")");
+  }
+  const auto padding = static_cast<int32_t>(vertexCount);
+  const std::vector<int32_t> starts = spiralStarts(mesh, set.references);
+  const std::vector<VertexFan> fans = counterClockwiseFans(mesh);
+  std::vector<std::vector<int32_t>> startsOfVertex(vertexCount);
+  SpiralAlternatives alternatives;
+  alternatives.vertexCount = vertexCount;
+  alternatives.length = set.length;
+  alternatives.maxChoices = 1;
+  for (size_t v = 0; v < vertexCount; ++v) {
+    std::vector<int32_t>& candidates = startsOfVertex[v];
+    candidates.push_back(starts[v]);
+    // The fan from the fixed start onward, counter-clockwise, then the other chains.
+    for (const NeighbourChain& chain : fans[v]) {
+      const auto& ring = chain.vertices;
+      const auto at = std::find(ring.begin(), ring.end(), starts[v]);
+      const size_t offset = at == ring.end() ? 0 : static_cast<size_t>(at - ring.begin());
+      for (size_t k = 0; k < ring.size(); ++k) {
+        const int32_t candidate = ring[(offset + k) % ring.size()];
+        if (candidate != starts[v]) candidates.push_back(candidate);
+      }
+    }
+    alternatives.maxChoices = std::max(alternatives.maxChoices, static_cast<int>(candidates.size()));
+  }
+  const auto length = static_cast<size_t>(set.length);
+  const auto choices = static_cast<size_t>(alternatives.maxChoices);
+  alternatives.choiceCount.resize(vertexCount);
+  alternatives.indices.assign(vertexCount * choices * length, padding);
+  for (size_t v = 0; v < vertexCount; ++v) {
+    const std::vector<int32_t>& candidates = startsOfVertex[v];
+    alternatives.choiceCount[v] = static_cast<int32_t>(candidates.size());
+    for (size_t c = 0; c < choices; ++c) {
+      int32_t* target = alternatives.indices.data() + (v * choices + c) * length;
+      if (c == 0) {
+        std::copy_n(set.spiral(v), length, target);  // the set's own spiral, exactly
+      } else if (c < candidates.size()) {
+        const std::vector<int32_t> spiral =
+            dilatedSpiral(fans, static_cast<int32_t>(v), candidates[c], hops, dilation, padding);
+        std::copy_n(spiral.begin(), std::min(length, spiral.size()), target);
+      } else {
+        std::copy_n(set.spiral(v), length, target);
+      }
+    }
+  }
+  return alternatives;
 }
 
 }  // namespace n3dmm

@@ -63,4 +63,22 @@ std::vector<int32_t> chooseReferences(const Mesh& mesh, const Components& compon
 // All spirals of a mesh, padded with the dummy vertex or truncated to a common length.
 SpiralSet buildSpirals(const Mesh& mesh, const SpiralOptions& options);
 
+// Every vertex's spiral for each possible start in its first ring, for the ordering ablations of Lim et
+// al. (the paper's table 2): the same rings walked the same way round, only the 1-ring's first vertex
+// differs. Choice 0 is the set's own spiral; the rest follow the fan counter-clockwise. Length, padding
+// and dilation are the set's (the options it was built with).
+struct SpiralAlternatives {
+  size_t vertexCount = 0;
+  int length = 0;
+  int maxChoices = 0;
+  std::vector<int32_t> choiceCount;  // per vertex, at least 1
+  std::vector<int32_t> indices;      // vertexCount * maxChoices * length; unused choices repeat choice 0
+
+  const int32_t* spiral(size_t vertex, int choice) const {
+    return indices.data() + (vertex * static_cast<size_t>(maxChoices) + static_cast<size_t>(choice)) *
+                                static_cast<size_t>(length);
+  }
+};
+SpiralAlternatives buildSpiralAlternatives(const Mesh& mesh, const SpiralSet& set, int hops, int dilation);
+
 }  // namespace n3dmm

@@ -63,13 +63,18 @@ Architecture Architecture::fromPreset(const std::string& name, int latentSize) {
   } else if (name == "large") {
     a.encoderFilters = {64, 64, 64, 128};
     a.decoderFilters = {128, 64, 64, 64, 64};
+  } else if (name == "coma") {
+    a.encoderFilters = {16, 16, 16, 32};
+    a.decoderFilters = {32, 32, 16, 16, 16};
+    a.convolution = "cheb";
+    a.chebOrder = 6;
   } else if (name == "dilated") {
     a.encoderFilters = {16, 32, 64, 128};
     a.decoderFilters = {128, 64, 32, 32, 16};
     a.hops = {2, 2, 1, 1, 1};
     a.dilation = {2, 2, 1, 1, 1};
   } else {
-    throw std::invalid_argument("unknown architecture preset '" + name + "' (expected simple, large or dilated)");
+    throw std::invalid_argument("unknown architecture preset '" + name + "' (expected simple, large, dilated or coma)");
   }
   a.validate();
   return a;
@@ -88,6 +93,13 @@ void Architecture::validate() const {
   checkRange("hops", hops, 1, 8);
   checkRange("dilation", dilation, 1, 8);
   checkRange("latent size", {latentSize}, 1, 4096);
+  checkRange("Chebyshev order", {chebOrder}, 1, 20);
+  if (convolution != "spiral" && convolution != "cheb") {
+    throw std::invalid_argument("architecture: convolution must be spiral or cheb, got '" + convolution + "'");
+  }
+  if (decoderDummyVertex && convolution != "spiral") {
+    throw std::invalid_argument("architecture: the decoder's dummy vertex needs spiral convolutions");
+  }
 }
 
 std::string Architecture::toText() const {
@@ -98,7 +110,10 @@ std::string Architecture::toText() const {
       << "decoder_filters = " << joined(decoderFilters) << "\n"
       << "hops = " << joined(hops) << "\n"
       << "dilation = " << joined(dilation) << "\n"
-      << "latent_size = " << latentSize << "\n";
+      << "latent_size = " << latentSize << "\n"
+      << "convolution = " << convolution << "\n"
+      << "cheb_order = " << chebOrder << "\n"
+      << "decoder_dummy_vertex = " << (decoderDummyVertex ? 1 : 0) << "\n";
   return out.str();
 }
 
@@ -127,6 +142,19 @@ Architecture Architecture::fromText(const std::string& text) {
   const std::vector<int> latent = parsedList("latent_size", field("latent_size"));
   if (latent.size() != 1) throw std::runtime_error("architecture: latent_size must be one integer");
   a.latentSize = latent[0];
+  if (values.count("convolution")) a.convolution = values["convolution"];
+  if (values.count("cheb_order")) {
+    const std::vector<int> order = parsedList("cheb_order", values["cheb_order"]);
+    if (order.size() != 1) throw std::runtime_error("architecture: cheb_order must be one integer");
+    a.chebOrder = order[0];
+  }
+  if (values.count("decoder_dummy_vertex")) {
+    const std::vector<int> flag = parsedList("decoder_dummy_vertex", values["decoder_dummy_vertex"]);
+    if (flag.size() != 1 || (flag[0] != 0 && flag[0] != 1)) {
+      throw std::runtime_error("architecture: decoder_dummy_vertex must be 0 or 1");
+    }
+    a.decoderDummyVertex = flag[0] == 1;
+  }
   try {
     a.validate();
   } catch (const std::invalid_argument& error) {

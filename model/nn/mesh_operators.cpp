@@ -110,6 +110,7 @@ MeshOperators buildMeshOperators(const MeshHierarchy& hierarchy, const std::vect
   for (size_t level = 0; level < levels; ++level) {
     operators.spirals.push_back(spiralTensor(spirals[level], level, operators.vertexCounts[level]));
     operators.spiralLengths.push_back(spirals[level].length);
+    operators.laplacians.push_back(scaledLaplacian(hierarchy.levels[level].mesh));
     if (level + 1 == levels) break;
     operators.downIndices.push_back(downTensor(hierarchy.keptVertices[level], level,
                                                operators.vertexCounts[level],

@@ -8,6 +8,7 @@
 #include "model/geometry/mesh_hierarchy.h"
 #include "model/geometry/spiral_ordering.h"
 #include "model/nn/architecture.h"
+#include "model/nn/cheb_conv.h"
 
 namespace n3dmm {
 
@@ -20,11 +21,13 @@ struct MeshOperators {
   std::vector<torch::Tensor> downIndices;  // per level i < last, int64 [V_{i+1}]: level-i index of each kept
   std::vector<torch::Tensor> upIndices;    // per level i < last, int64 [V_i, 3]: level-(i+1) sources
   std::vector<torch::Tensor> upWeights;    // per level i < last, float [V_i, 3]; unused slots weigh 0
+  std::vector<ScaledLaplacian> laplacians; // per level: the Chebyshev convolutions' operator
 
   size_t levelCount() const { return vertexCounts.size(); }
 };
 
-// Converts and checks the hierarchy and its per-level spirals (one SpiralSet per level). Throws
+// Converts and checks the hierarchy and its per-level spirals (one SpiralSet per level) and derives each
+// level's scaled Laplacian from its triangles. Throws
 // std::runtime_error naming the level and the field when sizes or indices disagree, or an up-sampling row
 // has more than 3 entries or negative weights.
 MeshOperators buildMeshOperators(const MeshHierarchy& hierarchy, const std::vector<SpiralSet>& spirals);

@@ -24,9 +24,26 @@ void checkInput(const torch::Tensor& x, int64_t vertices, int64_t channels, cons
   }
 }
 
-SpiralConv levelConv(const MeshOperators& operators, size_t level, int64_t in, int64_t out, bool elu) {
-  return SpiralConv(in, out, operators.spirals[level], operators.vertexCounts[level],
-                    operators.spiralLengths[level], elu);
+std::shared_ptr<torch::nn::Module> levelConv(const Architecture& architecture, const MeshOperators& operators,
+                                             size_t level, int64_t in, int64_t out, bool elu) {
+  if (architecture.usesSpirals()) {
+    return SpiralConv(in, out, operators.spirals[level], operators.vertexCounts[level],
+                      operators.spiralLengths[level], elu)
+        .ptr();
+  }
+  if (operators.laplacians.size() != operators.levelCount()) {
+    throw std::invalid_argument("Chebyshev network: the mesh operators carry no Laplacian for level " +
+                                std::to_string(level));
+  }
+  return ChebConv(in, out, operators.laplacians[level], architecture.chebOrder, elu).ptr();
+}
+
+torch::Tensor runConv(torch::nn::Module& conv, const torch::Tensor& x, const SampleSpirals& spirals, size_t level) {
+  if (auto* spiral = conv.as<SpiralConvImpl>()) {
+    return spiral->forward(x, spirals.empty() ? torch::Tensor() : spirals.at(level));
+  }
+  if (!spirals.empty()) throw std::invalid_argument("per-sample spiral orderings need a spiral network");
+  return conv.as<ChebConvImpl>()->forward(x);
 }
 
 }  // namespace
@@ -37,7 +54,7 @@ SpiralEncoderImpl::SpiralEncoderImpl(const Architecture& architecture, const Mes
   const size_t levels = architecture.levelCount();
   int64_t channels = 3;
   for (size_t level = 0; level + 1 < levels; ++level) {
-    convs_->push_back(levelConv(operators, level, channels, architecture.encoderFilters[level], true));
+    convs_->push_back(levelConv(architecture, operators, level, channels, architecture.encoderFilters[level], true));
     downs_->push_back(DownSample(operators.downIndices[level], operators.vertexCounts[level]));
     channels = architecture.encoderFilters[level];
   }
@@ -48,11 +65,11 @@ SpiralEncoderImpl::SpiralEncoderImpl(const Architecture& architecture, const Mes
   output_ = register_module("output", torch::nn::Linear(coarseFeatures_, outputSize));
 }
 
-torch::Tensor SpiralEncoderImpl::forward(const torch::Tensor& x) {
+torch::Tensor SpiralEncoderImpl::forward(const torch::Tensor& x, const SampleSpirals& spirals) {
   checkInput(x, inputVertices_, 3, "SpiralEncoder");
   torch::Tensor h = x;
   for (size_t level = 0; level < convs_->size(); ++level) {
-    h = downs_[level]->as<DownSample>()->forward(convs_[level]->as<SpiralConv>()->forward(h));
+    h = downs_[level]->as<DownSample>()->forward(runConv(*convs_[level], h, spirals, level));
   }
   return output_->forward(h.reshape({h.size(0), coarseFeatures_}));
 }
@@ -63,30 +80,44 @@ SpiralDecoderImpl::SpiralDecoderImpl(const Architecture& architecture, const Mes
   latentSize_ = architecture.latentSize;
   coarseVertices_ = operators.vertexCounts.back();
   coarseChannels_ = architecture.decoderFilters.front();
-  input_ = register_module("input", torch::nn::Linear(latentSize_, coarseVertices_ * coarseChannels_));
+  dummyVertex_ = architecture.decoderDummyVertex;
+  const int64_t inputVertices = coarseVertices_ + (dummyVertex_ ? 1 : 0);
+  input_ = register_module("input", torch::nn::Linear(latentSize_, inputVertices * coarseChannels_));
   int64_t channels = coarseChannels_;
   for (size_t step = 0; step + 1 < levels; ++step) {
     const size_t level = levels - 2 - step;
     ups_->push_back(
         UpSample(operators.upIndices[level], operators.upWeights[level], operators.vertexCounts[level + 1]));
-    convs_->push_back(levelConv(operators, level, channels, architecture.decoderFilters[step + 1], true));
+    convs_->push_back(
+        levelConv(architecture, operators, level, channels, architecture.decoderFilters[step + 1], true));
     channels = architecture.decoderFilters[step + 1];
   }
   register_module("ups", ups_);
   register_module("convs", convs_);
-  output_ = register_module("output", levelConv(operators, 0, channels, 3, false));
+  output_ = register_module("output", levelConv(architecture, operators, 0, channels, 3, false));
 }
 
-torch::Tensor SpiralDecoderImpl::forward(const torch::Tensor& z) {
+torch::Tensor SpiralDecoderImpl::forward(const torch::Tensor& z, const SampleSpirals& spirals) {
   if (z.dim() != 2 || z.size(1) != latentSize_) {
     throw std::invalid_argument("SpiralDecoder: expected latent codes [B, " + std::to_string(latentSize_) +
                                 "], got " + c10::str(z.sizes()));
   }
-  torch::Tensor h = input_->forward(z).view({z.size(0), coarseVertices_, coarseChannels_});
-  for (size_t step = 0; step < convs_->size(); ++step) {
-    h = convs_[step]->as<SpiralConv>()->forward(ups_[step]->as<UpSample>()->forward(h));
+  torch::Tensor h = input_->forward(z);
+  torch::Tensor dummy;  // the coarsest dummy vertex's features, up-sampled onto the next level's dummy
+  if (dummyVertex_) {
+    h = h.view({z.size(0), coarseVertices_ + 1, coarseChannels_});
+    dummy = h.select(1, coarseVertices_);
+    h = h.narrow(1, 0, coarseVertices_);
+  } else {
+    h = h.view({z.size(0), coarseVertices_, coarseChannels_});
   }
-  return output_->forward(h);
+  const size_t levels = convs_->size() + 1;
+  for (size_t step = 0; step < convs_->size(); ++step) {
+    const torch::Tensor up = ups_[step]->as<UpSample>()->forward(h);
+    h = step == 0 && dummy.defined() ? convs_[step]->as<SpiralConv>()->forward(up, {}, dummy)
+                                     : runConv(*convs_[step], up, spirals, levels - 2 - step);
+  }
+  return runConv(*output_, h, spirals, 0);
 }
 
 SpiralAutoencoderImpl::SpiralAutoencoderImpl(const Architecture& architecture, const MeshOperators& operators)

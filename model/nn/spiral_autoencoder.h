@@ -3,14 +3,22 @@
 #include <torch/torch.h>
 
 #include <cstdint>
+#include <memory>
+#include <vector>
 
 #include "model/nn/architecture.h"
+#include "model/nn/cheb_conv.h"
 #include "model/nn/mesh_operators.h"
 #include "model/nn/mesh_pooling.h"
 #include "model/nn/spiral_conv.h"
 
 namespace n3dmm {
 
+// Per level, int64 [B, V_i * L_i]: one spiral ordering per sample in place of the fixed ones (the ordering
+// ablations; see SpiralOrderSampler). Empty: the fixed orderings. Spiral networks only.
+using SampleSpirals = std::vector<torch::Tensor>;
+
+// The convolutions are spiral or Chebyshev as the architecture says; the skeleton is the same.
 // x [B, V_0, 3] -> [B, outputSize]: per level 0..L-1 a spiral convolution (ELU) with encoderFilters[i]
 // channels and a down-sampling, then a Linear from the coarsest level's features. The autoencoder uses
 // outputSize = latent size; a GAN critic uses 1.
@@ -18,7 +26,7 @@ class SpiralEncoderImpl : public torch::nn::Module {
  public:
   // Throws std::invalid_argument when the architecture and the operators disagree on the levels.
   SpiralEncoderImpl(const Architecture& architecture, const MeshOperators& operators, int64_t outputSize);
-  torch::Tensor forward(const torch::Tensor& x);
+  torch::Tensor forward(const torch::Tensor& x, const SampleSpirals& spirals = {});
 
  private:
   torch::nn::ModuleList convs_, downs_;
@@ -33,13 +41,14 @@ TORCH_MODULE(SpiralEncoder);
 class SpiralDecoderImpl : public torch::nn::Module {
  public:
   SpiralDecoderImpl(const Architecture& architecture, const MeshOperators& operators);
-  torch::Tensor forward(const torch::Tensor& z);
+  torch::Tensor forward(const torch::Tensor& z, const SampleSpirals& spirals = {});
 
  private:
   torch::nn::Linear input_{nullptr};
   torch::nn::ModuleList ups_, convs_;
-  SpiralConv output_{nullptr};
+  std::shared_ptr<torch::nn::Module> output_;  // SpiralConv or ChebConv
   int64_t latentSize_, coarseVertices_, coarseChannels_;
+  bool dummyVertex_;
 };
 TORCH_MODULE(SpiralDecoder);
 
@@ -51,6 +60,10 @@ class SpiralAutoencoderImpl : public torch::nn::Module {
   torch::Tensor encode(const torch::Tensor& x) { return encoder_->forward(x); }  // [B, V, 3] -> [B, d]
   torch::Tensor decode(const torch::Tensor& z) { return decoder_->forward(z); }  // [B, d] -> [B, V, 3]
   torch::Tensor forward(const torch::Tensor& x) { return decode(encode(x)); }
+  // Training with per-sample orderings: the same sample's orderings in the encoder and the decoder.
+  torch::Tensor forward(const torch::Tensor& x, const SampleSpirals& spirals) {
+    return decoder_->forward(encoder_->forward(x, spirals), spirals);
+  }
 
   const Architecture& architecture() const { return architecture_; }
   int64_t vertexCount() const { return vertexCount_; }

@@ -114,9 +114,14 @@ torch::Tensor blockTensor(void* data, int64_t rows, int64_t columns, const torch
   return torch::from_blob(data, {rows, columns}, like.options());
 }
 
+// Spirals are [V * L] shared by the batch or [B, V * L], one ordering per sample (the ordering ablations):
+// the offset from one sample's spirals to the next.
+int64_t spiralStride(const torch::Tensor& spiral) { return spiral.dim() == 2 ? spiral.size(1) : 0; }
+
 torch::Tensor spiralForward(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
                             const torch::Tensor& spiral, int64_t length, bool elu) {
   const SpiralShape s = shapeOf(x, weight, length);
+  const int64_t stride = spiralStride(spiral);
   torch::Tensor y = torch::empty({s.batch, s.vertices, s.out}, x.options());
   const torch::Tensor weightT = weight.t();
   const int64_t grain = grainForWork(s.rows * s.width * s.out);
@@ -129,8 +134,8 @@ torch::Tensor spiralForward(const torch::Tensor& x, const torch::Tensor& weight,
         for (int64_t task = begin; task < end; ++task) {
           const int64_t b = task / s.blocks, row0 = (task % s.blocks) * s.rows;
           const int64_t rows = std::min(s.rows, s.vertices - row0);
-          gatherBlock<decltype(channels)::value>(xData + b * s.vertices * s.in, spiralData, s, row0, rows,
-                                                 block);
+          gatherBlock<decltype(channels)::value>(xData + b * s.vertices * s.in, spiralData + b * stride, s, row0,
+                                                 rows, block);
           torch::Tensor out = y.select(0, b).narrow(0, row0, rows);
           at::addmm_out(out, bias, blockTensor(block, rows, s.width, x), weightT);
           if (elu) at::elu_(out);
@@ -146,6 +151,7 @@ tensor_list spiralBackward(const torch::Tensor& gradY, const torch::Tensor& x, c
                            const torch::Tensor& y, const torch::Tensor& spiral, int64_t length, bool elu,
                            bool wantInputGrad) {
   const SpiralShape s = shapeOf(x, weight, length);
+  const int64_t stride = spiralStride(spiral);
   const int threads = at::get_num_threads();
   torch::Tensor gradX = wantInputGrad ? torch::zeros_like(x) : torch::Tensor();
   // One weight and bias gradient per thread, summed at the end: threads own whole samples, so the
@@ -176,13 +182,13 @@ tensor_list spiralBackward(const torch::Tensor& gradY, const torch::Tensor& x, c
             }
             addColumnSums(gradOut, rows, s.out, gradBias);
             const torch::Tensor g = blockTensor(const_cast<scalar_t*>(gradOut), rows, s.out, x);
-            gatherBlock<decltype(channels)::value>(xData + b * s.vertices * s.in, spiralData, s, row0, rows,
-                                                   block);
+            gatherBlock<decltype(channels)::value>(xData + b * s.vertices * s.in, spiralData + b * stride, s, row0,
+                                                   rows, block);
             gradWeight.addmm_(g.t(), blockTensor(block, rows, s.width, x));
             if (wantInputGrad) {
               torch::Tensor gradBlock = blockTensor(block, rows, s.width, x);
               at::mm_out(gradBlock, g, weight);
-              scatterBlock<decltype(channels)::value>(block, spiralData, s, row0, rows,
+              scatterBlock<decltype(channels)::value>(block, spiralData + b * stride, s, row0, rows,
                                                       gradX.data_ptr<scalar_t>() + b * s.vertices * s.in);
             }
           }
@@ -199,7 +205,10 @@ torch::Tensor composedSpiralConv(const torch::Tensor& x, const torch::Tensor& we
                                  const torch::Tensor& bias, const torch::Tensor& spiral, int64_t length,
                                  bool elu) {
   const int64_t batch = x.size(0), vertices = x.size(1), channels = x.size(2);
-  const torch::Tensor gathered = torch::constant_pad_nd(x, {0, 0, 0, 1}).index_select(1, spiral);
+  const torch::Tensor padded = torch::constant_pad_nd(x, {0, 0, 0, 1});
+  const torch::Tensor gathered =
+      spiral.dim() == 2 ? torch::gather(padded, 1, spiral.unsqueeze(2).expand({batch, spiral.size(1), channels}))
+                        : padded.index_select(1, spiral);
   const torch::Tensor y = torch::linear(gathered.reshape({batch, vertices, length * channels}), weight, bias);
   return elu ? torch::elu(y) : y;
 }
@@ -278,14 +287,38 @@ SpiralConvImpl::SpiralConvImpl(int64_t inChannels, int64_t outChannels, torch::T
   linear_ = register_module("linear", torch::nn::Linear(spiralLength * inChannels, outChannels));
 }
 
-torch::Tensor SpiralConvImpl::forward(const torch::Tensor& x) {
+torch::Tensor SpiralConvImpl::forward(const torch::Tensor& x, const torch::Tensor& sampleSpirals,
+                                      const torch::Tensor& paddingFeatures) {
   if (x.dim() != 3 || x.size(1) != vertexCount_ || x.size(2) != inChannels_ || !x.device().is_cpu() ||
       x.scalar_type() != linear_->weight.scalar_type()) {
     throw std::invalid_argument("SpiralConv: expected a CPU input [B, " + std::to_string(vertexCount_) +
                                 ", " + std::to_string(inChannels_) + "] of the weights' type, got " +
                                 c10::str(x.sizes()) + " " + c10::toString(x.scalar_type()));
   }
-  return SpiralConvFunction::apply(x, linear_->weight, linear_->bias, spiral_, spiralLength_, elu_);
+  if (paddingFeatures.defined()) {
+    if (sampleSpirals.defined() || paddingFeatures.dim() != 2 || paddingFeatures.size(0) != x.size(0) ||
+        paddingFeatures.size(1) != inChannels_) {
+      throw std::invalid_argument("SpiralConv: expected padding features [" + std::to_string(x.size(0)) + ", " +
+                                  std::to_string(inChannels_) + "] and no per-sample spirals, got " +
+                                  c10::str(paddingFeatures.sizes()));
+    }
+    // Rare (one coarse layer of imported models): composed of torch operations, which differentiate it.
+    const torch::Tensor padded = torch::cat({x, paddingFeatures.unsqueeze(1)}, 1);
+    const torch::Tensor gathered = padded.index_select(1, spiral_).reshape({x.size(0), vertexCount_, -1});
+    const torch::Tensor y = torch::linear(gathered, linear_->weight, linear_->bias);
+    return elu_ ? torch::elu(y) : y;
+  }
+  if (!sampleSpirals.defined()) {
+    return SpiralConvFunction::apply(x, linear_->weight, linear_->bias, spiral_, spiralLength_, elu_);
+  }
+  if (sampleSpirals.dim() != 2 || sampleSpirals.size(0) != x.size(0) ||
+      sampleSpirals.size(1) != vertexCount_ * spiralLength_ || sampleSpirals.scalar_type() != torch::kInt64) {
+    throw std::invalid_argument("SpiralConv: expected per-sample int64 spirals [" + std::to_string(x.size(0)) +
+                                ", " + std::to_string(vertexCount_ * spiralLength_) + "], got " +
+                                c10::str(sampleSpirals.sizes()));
+  }
+  return SpiralConvFunction::apply(x, linear_->weight, linear_->bias, sampleSpirals.contiguous(), spiralLength_,
+                                   elu_);
 }
 
 }  // namespace n3dmm

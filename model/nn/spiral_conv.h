@@ -17,7 +17,12 @@ class SpiralConvImpl : public torch::nn::Module {
   SpiralConvImpl(int64_t inChannels, int64_t outChannels, torch::Tensor spiral, int64_t vertexCount,
                  int64_t spiralLength, bool elu);
 
-  torch::Tensor forward(const torch::Tensor& x);
+  // sampleSpirals: optional int64 [B, V * L], one ordering per sample in place of the fixed one (the
+  // ordering ablations draw them from SpiralAlternatives); the caller vouches for its index range.
+  // paddingFeatures: optional [B, Cin], what the padding slots read instead of zeros (imported reference
+  // models, see Architecture::decoderDummyVertex); not with sampleSpirals.
+  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& sampleSpirals = {},
+                        const torch::Tensor& paddingFeatures = {});
 
   int64_t inChannels() const { return inChannels_; }
   int64_t outChannels() const { return outChannels_; }

@@ -39,6 +39,9 @@ AutoencoderTrainer::AutoencoderTrainer(const Dataset& dataset, const Architectur
   spiralOptions.dilation = architecture_.dilation;
   spirals_ = buildHierarchySpirals(hierarchy_, spiralOptions);
   operators_ = buildMeshOperators(hierarchy_, spirals_);
+  if (options_.spiralOrder != SpiralOrder::Fixed) {
+    orderSampler_ = std::make_unique<SpiralOrderSampler>(hierarchy_, spirals_, architecture_);
+  }
 
   torch::manual_seed(options_.seed);
   network_ = SpiralAutoencoder(architecture_, operators_);
@@ -127,7 +130,15 @@ TrainingOutcome AutoencoderTrainer::run(const std::atomic<bool>& cancel,
       const int64_t end = std::min(trainCount, begin + options_.batchSize);
       const torch::Tensor batch = trainData_.index_select(0, orderTensor.slice(0, begin, end));
       optimizer_->zero_grad();
-      const torch::Tensor loss = torch::l1_loss(network_->forward(batch), batch);
+      SampleSpirals spirals;
+      if (orderSampler_) {
+        std::vector<uint64_t> keys;
+        for (int64_t i = begin; i < end; ++i) {
+          keys.push_back(spiralOrderKey(options_.spiralOrder, options_.seed, order[i], schedule_.epoch));
+        }
+        spirals = orderSampler_->draw(keys);
+      }
+      const torch::Tensor loss = torch::l1_loss(network_->forward(batch, spirals), batch);
       const double lossValue = loss.item<double>();
       if (!std::isfinite(lossValue)) {
         loadWeights(lastGoodWeights);

@@ -17,6 +17,7 @@
 #include "model/nn/architecture.h"
 #include "model/nn/mesh_operators.h"
 #include "model/nn/spiral_autoencoder.h"
+#include "model/nn/spiral_order.h"
 #include "model/training/checkpoint.h"
 
 namespace n3dmm {
@@ -28,6 +29,9 @@ struct TrainingOptions {
   double learningRateDecay = 0.99;  // multiplied in after every epoch
   double weightDecay = 5e-5;
   uint64_t seed = 1;
+  // Training-time spiral orderings (the ablations); evaluation and the saved model use the fixed ones,
+  // which are one draw of every random variant.
+  SpiralOrder spiralOrder = SpiralOrder::Fixed;
 };
 
 struct TrainingProgress {
@@ -101,6 +105,7 @@ class AutoencoderTrainer {
   std::vector<SpiralSet> spirals_;
   MeshOperators operators_;
   SpiralAutoencoder network_{nullptr};
+  std::unique_ptr<SpiralOrderSampler> orderSampler_;  // only for random orderings
   std::unique_ptr<torch::optim::Adam> optimizer_;
   torch::Tensor trainData_;       // [N, V, 3] normalised
   TrainingState schedule_;  // optimizerState stays empty here: trainingState() fills it

@@ -1,7 +1,6 @@
 // End-to-end tests of n3dmm export and export-walk on the bundled default model: real processes, files read
 // back, the Khronos validator on what they write, and the refusals a user can run into.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <array>
@@ -19,6 +18,7 @@
 #include "model/training/checkpoint.h"
 #include "model/training/latent_space.h"
 #include "tests/model/io/export_test_support.h"
+#include "tests/app/cli_runner.h"
 
 namespace {
 
@@ -26,46 +26,21 @@ namespace fs = std::filesystem;
 
 const std::string kModel = std::string(N3DMM_SOURCE_DIR) + "/resources/default-face-model.n3dmm";
 
-struct Result {
-  int status = -1;
-  std::string output;  // stdout and stderr together
-};
-
-Result run(const std::string& arguments) {
-  Result result;
-  const std::string command = std::string(N3DMM_CLI) + " " + arguments + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return result;
-  std::array<char, 4096> buffer{};
-  size_t read = 0;
-  while ((read = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), read);
-  const int status = pclose(pipe);
-  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
+using n3dmm::testing::Result;
+using n3dmm::testing::run;
 
 const n3dmm::Checkpoint& defaultCheckpoint() {
   static const n3dmm::Checkpoint checkpoint = n3dmm::loadCheckpoint(kModel);
   return checkpoint;
 }
 
-class ExportCliTest : public ::testing::Test {
+class ExportCliTest : public n3dmm::testing::CliFolderTest {
  protected:
-  void SetUp() override {
-    directory_ = fs::temp_directory_path() /
-                 ("n3dmm-export-cli-" + std::to_string(::getpid()) + "-" +
-                  ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(directory_);
-    fs::create_directories(directory_);
-  }
-  void TearDown() override { fs::remove_all(directory_); }
-  std::string path(const std::string& name) const { return (directory_ / name).string(); }
   std::set<std::string> files() const {
     std::set<std::string> names;
     for (const auto& entry : fs::directory_iterator(directory_)) names.insert(entry.path().filename().string());
     return names;
   }
-  fs::path directory_;
 };
 
 TEST_F(ExportCliTest, ExportOfACodeEqualsDecodeAndEveryFormatReadsBack) {

@@ -1,48 +1,20 @@
 // End-to-end tests of the GAN commands: train-gan beside an autoencoder, resume, sample, sample-metrics.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <string>
 
 #include "model/geometry/mesh_io.h"
 #include "model/training/checkpoint.h"
+#include "tests/app/cli_runner.h"
 
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string output;  // stdout and stderr together
-};
+using n3dmm::testing::Result;
+using n3dmm::testing::run;
 
-Result run(const std::string& arguments) {
-  Result result;
-  const std::string command = std::string(N3DMM_CLI) + " " + arguments + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return result;
-  std::array<char, 4096> buffer{};
-  size_t read = 0;
-  while ((read = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), read);
-  const int status = pclose(pipe);
-  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
-
-class GanCliTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    directory_ = std::filesystem::temp_directory_path() /
-                 ("n3dmm-gan-cli-" + std::to_string(::getpid()) + "-" +
-                  ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(directory_);
-    std::filesystem::create_directories(directory_);
-  }
-  void TearDown() override { std::filesystem::remove_all(directory_); }
-  std::string path(const std::string& name) const { return (directory_ / name).string(); }
-  std::filesystem::path directory_;
-};
+using GanCliTest = n3dmm::testing::CliFolderTest;
 
 TEST_F(GanCliTest, TrainsBesideAnAutoencoderResumesSamplesAndScores) {
   ASSERT_EQ(run("synth --out " + path("faces") + " --count 24 --test-count 6 --seed 2").status, 0);

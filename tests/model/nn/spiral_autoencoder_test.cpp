@@ -160,9 +160,13 @@ TEST(SpiralAutoencoder, OverfitsFourMeshes) {
 
 // A WGAN-GP critic differentiates its input gradient again: the penalty's weight gradients must match
 // central differences of the penalty itself (double precision, a few weights of every kind).
-TEST(SpiralAutoencoder, CriticGradientPenaltyIsDifferentiable) {
+class CriticGradientPenalty : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(CriticGradientPenalty, IsDifferentiable) {
   Architecture a = tinyArchitecture();
   a.encoderFilters = {4, 4};
+  a.convolution = GetParam();
+  a.chebOrder = 3;
   const Mesh mesh = unitSphere(2);
   const MeshOperators operators = buildMeshOperators(buildMeshHierarchy(mesh, a.factors), a);
   torch::manual_seed(8);
@@ -205,6 +209,55 @@ TEST(SpiralAutoencoder, CriticGradientPenaltyIsDifferentiable) {
           << item.key() << "[" << i << "]";
     }
   }
+}
+
+INSTANTIATE_TEST_SUITE_P(SpiralAutoencoder, CriticGradientPenalty, ::testing::Values("spiral", "cheb"));
+
+// COMA's network in the same skeleton: Chebyshev layers of order 6 with the simple preset's filters, so
+// the two operators compare at equal latent size and similar parameter counts.
+TEST(SpiralAutoencoder, ComaPresetHasChebyshevLayersOfOrderSix) {
+  const Architecture coma = Architecture::fromPreset("coma", 8);
+  EXPECT_EQ(coma.convolution, "cheb");
+  EXPECT_EQ(coma.chebOrder, 6);
+  const Architecture simple = Architecture::fromPreset("simple", 8);
+  EXPECT_EQ(coma.encoderFilters, simple.encoderFilters);
+  EXPECT_EQ(coma.decoderFilters, simple.decoderFilters);
+  const MeshOperators operators = buildMeshOperators(presetHierarchy(), coma);
+  SpiralAutoencoder network(coma, operators);
+  const auto parameters = network->named_parameters();
+  int64_t channels = 3;
+  for (size_t level = 0; level < 4; ++level) {
+    const std::string name = "encoder.convs." + std::to_string(level) + ".linear.weight";
+    EXPECT_EQ(sizesOf(parameters[name]), (std::vector<int64_t>{coma.encoderFilters[level], 6 * channels})) << name;
+    channels = coma.encoderFilters[level];
+  }
+  EXPECT_EQ(sizesOf(parameters["decoder.output.linear.weight"]), (std::vector<int64_t>{3, 6 * 16}));
+  const torch::Tensor x = torch::randn({2, operators.vertexCounts[0], 3});
+  EXPECT_EQ(sizesOf(network->forward(x)), (std::vector<int64_t>{2, operators.vertexCounts[0], 3}));
+  torch::l1_loss(network->forward(x), x).backward();
+  for (const auto& item : parameters) {
+    ASSERT_TRUE(item.value().grad().defined()) << item.key();
+    EXPECT_GT(item.value().grad().abs().sum().item<double>(), 0) << item.key();
+  }
+  SpiralAutoencoder spiral(simple, buildMeshOperators(presetHierarchy(), simple));
+  const double ratio = static_cast<double>(parameterCount(*network)) / static_cast<double>(parameterCount(*spiral));
+  EXPECT_GT(ratio, 0.6);
+  EXPECT_LT(ratio, 1.2);
+}
+
+TEST(SpiralAutoencoder, ArchitectureTextKeepsTheConvolutionAndOldTextsReadAsSpiral) {
+  Architecture coma = Architecture::fromPreset("coma", 8);
+  coma.chebOrder = 4;
+  const Architecture back = Architecture::fromText(coma.toText());
+  EXPECT_EQ(back.convolution, "cheb");
+  EXPECT_EQ(back.chebOrder, 4);
+  std::string old = Architecture::fromPreset("simple", 8).toText();
+  old = old.substr(0, old.find("convolution = "));
+  EXPECT_EQ(Architecture::fromText(old).convolution, "spiral");
+  Architecture wrong = coma;
+  wrong.convolution = "spectral";
+  EXPECT_THROW(wrong.validate(), std::invalid_argument);
+  EXPECT_THROW(Architecture::fromText(wrong.toText()), std::runtime_error);
 }
 
 TEST(SpiralAutoencoder, SameSeedGivesTheSameWeightsAndOutputs) {

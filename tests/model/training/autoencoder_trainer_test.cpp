@@ -47,6 +47,40 @@ TEST_F(AutoencoderTrainerTest, OverfitsSixteenMeshesToNearZeroError) {
   EXPECT_LT(after, 0.5);  // millimetres on a 100 mm wide shape
 }
 
+// Every ordering variant and the Chebyshev network train through the same loop: the loss falls, runs are
+// reproducible, and a random ordering trains differently from the fixed one.
+TEST_F(AutoencoderTrainerTest, OrderingAblationsAndChebyshevNetworksTrainReproducibly) {
+  const Dataset dataset = smallDataset(32, 4, 9);
+  TrainingOptions options;
+  options.epochs = 4;
+  const std::atomic<bool> cancel{false};
+  auto trained = [&](SpiralOrder order, const std::string& convolution) {
+    TrainingOptions runOptions = options;
+    runOptions.spiralOrder = order;
+    Architecture architecture = tinyArchitecture();
+    architecture.convolution = convolution;
+    auto trainer = std::make_unique<AutoencoderTrainer>(dataset, architecture, runOptions);
+    EXPECT_EQ(trainer->run(cancel, nullptr), TrainingOutcome::Finished);
+    return trainer;
+  };
+  const auto fixed = trained(SpiralOrder::Fixed, "spiral");
+  for (SpiralOrder order : {SpiralOrder::RandomPerMesh, SpiralOrder::RandomPerEpoch, SpiralOrder::RandomPerMeshAndEpoch}) {
+    SCOPED_TRACE(spiralOrderName(order));
+    const auto a = trained(order, "spiral"), b = trained(order, "spiral");
+    const auto& losses = a->schedule().trainLossPerEpoch;
+    EXPECT_LT(losses.back(), losses.front());
+    EXPECT_EQ(losses, b->schedule().trainLossPerEpoch);
+    EXPECT_NE(losses, fixed->schedule().trainLossPerEpoch);
+  }
+  const auto cheb = trained(SpiralOrder::Fixed, "cheb");
+  EXPECT_LT(cheb->schedule().trainLossPerEpoch.back(), cheb->schedule().trainLossPerEpoch.front());
+  Architecture chebArchitecture = tinyArchitecture();
+  chebArchitecture.convolution = "cheb";
+  TrainingOptions randomOptions = options;
+  randomOptions.spiralOrder = SpiralOrder::RandomPerMesh;
+  EXPECT_THROW(AutoencoderTrainer(dataset, chebArchitecture, randomOptions), std::invalid_argument);
+}
+
 TEST_F(AutoencoderTrainerTest, ResumingGivesTheSameWeightsAsTrainingStraightThrough) {
   const Dataset dataset = smallDataset(40, 4, 3);
   TrainingOptions options;

@@ -1,0 +1,205 @@
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "app/cli/arguments.h"
+#include "app/cli/commands.h"
+#include "app/cli/progress_bar.h"
+#include "model/core/atomic_file.h"
+#include "model/data/dataset.h"
+#include "model/training/autoencoder_trainer.h"
+#include "model/training/checkpoint.h"
+#include "model/training/comparison.h"
+#include "model/training/model_export.h"
+
+namespace n3dmm::cli {
+namespace {
+
+const std::vector<OptionSpec> kCompareOptions = joinedOptions(datasetOptionSpecs(), {}, {
+    {"out", "DIR", "report folder: results.csv, results.md, error_vs_latent.png, models/", ""},
+    {"latent", "D,...", "latent sizes", "8,16,32"},
+    {"operators", "NAME,...", "convolutions to train with the fixed spiral ordering: spiral, cheb", "spiral,cheb"},
+    {"spiral-orders", "NAME,...", "further spiral networks with these training orderings (fixed, random-per-mesh, "
+                                  "random-per-epoch, random-per-mesh-and-epoch)", ""},
+    {"arch", "NAME", "filters and levels of every network: simple (COMA's, as the coma preset), large or dilated", "simple"},
+    {"epochs", "E", "epochs per network", "20"},
+    {"batch", "B", "batch size", "16"},
+    {"lr", "RATE", "initial learning rate (x0.99 after every epoch)", "1e-3"},
+    {"validation", "FRACTION", "share of the training split held out for validation", "0.05"},
+    {"seed", "S", "seed of every run (initialisation, split, shuffling, orderings)", "1"},
+    {"threads", "N", "CPU threads (0: all cores)", "0"},
+    {"retrain", "", "train every configuration again instead of reusing rows of an existing results.csv", ""},
+    {"units", "NAME", "unit of the data's coordinates (default: the data folder's units.txt)", ""},
+});
+
+std::atomic<bool> interrupted{false};
+void onInterrupt(int) { interrupted.store(true); }
+
+std::vector<std::string> splitList(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream stream(text);
+  for (std::string item; std::getline(stream, item, ',');) {
+    if (!item.empty()) items.push_back(item);
+  }
+  return items;
+}
+
+std::string fileStem(const ComparisonMethod& method, int latent) {
+  std::string stem = method.name;
+  for (char& c : stem) {
+    if (c == ' ') c = '-';
+  }
+  return stem + "-d" + std::to_string(latent);
+}
+
+ReconstructionErrors pcaTestErrors(const Dataset& dataset, int components) {
+  const Normalisation normalisation = Normalisation::fit(dataset.train, dataset.vertexCount());
+  const PcaModel pca = fitPcaBaseline(dataset, normalisation, components);
+  c10::InferenceMode inference;
+  std::vector<float> values = dataset.test.positions;
+  normalisation.normalise(values.data(), dataset.test.count);
+  const torch::Tensor x = torch::from_blob(values.data(), {static_cast<int64_t>(dataset.test.count), pca.dimension()});
+  const torch::Tensor reconstruction = pca.decode(pca.encode(x)).contiguous();
+  std::vector<float> positions(reconstruction.data_ptr<float>(), reconstruction.data_ptr<float>() + reconstruction.numel());
+  normalisation.denormalise(positions.data(), dataset.test.count);
+  return reconstructionErrors(dataset.test.positions.data(), positions.data(), dataset.test.count, dataset.vertexCount());
+}
+
+}  // namespace
+
+int runCompare(const std::vector<std::string>& words) {
+  if (printHelpIfAsked(words, "compare",
+                       "Trains every method at every latent size on one dataset and writes the comparison: a CSV, a\n"
+                       "Markdown table and a plot of test error against latent size (the paper's figure), plus each\n"
+                       "trained model. Rows of an existing results.csv with the same epochs and seed are reused, so an\n"
+                       "interrupted comparison continues where it stopped.",
+                       kCompareOptions)) {
+    return 0;
+  }
+  const Arguments arguments("compare", kCompareOptions, words);
+  const std::filesystem::path out = arguments.requiredText("out");
+  const std::vector<int> latents = arguments.integerList("latent", 1, 4096);
+  std::vector<SpiralOrder> orders;
+  for (const std::string& name : splitList(arguments.text("spiral-orders"))) orders.push_back(parseSpiralOrder(name));
+  const std::vector<ComparisonMethod> methods = comparisonMethods(splitList(arguments.text("operators")), orders);
+  const std::string preset = arguments.text("arch");
+  Architecture::fromPreset(preset, latents.front());  // refuses an unknown preset before any work
+  if (preset == "coma") {
+    throw UsageError("n3dmm compare: --arch: coma is the simple preset with Chebyshev convolutions; give --arch "
+                     "simple and the convolutions with --operators");
+  }
+  TrainingOptions options;
+  options.epochs = static_cast<int>(arguments.integer("epochs", 1, 100000));
+  options.batchSize = static_cast<int>(arguments.integer("batch", 1, 4096));
+  options.learningRate = arguments.number("lr", 1e-8, 10.0);
+  options.seed = static_cast<uint64_t>(arguments.integer("seed", 0, 1LL << 62));
+  const double validationFraction = arguments.number("validation", 0.0, 0.5);
+  const int threads = static_cast<int>(arguments.integer("threads", 0, 256));
+  torch::set_num_threads(threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  const std::string units = dataUnits(arguments);
+
+  Dataset dataset = loadDataset(datasetSourceFrom(arguments));
+  if (dataset.test.count == 0) throw std::runtime_error(dataset.description + ": has no test meshes to compare on");
+  if (validationFraction > 0 && dataset.train.count >= 2) splitValidation(dataset, validationFraction, options.seed);
+  std::filesystem::create_directories(out / "models");
+
+  std::vector<ComparisonRow> rows;
+  const std::filesystem::path csvPath = out / "results.csv";
+  if (!arguments.has("retrain") && std::filesystem::exists(csvPath)) {
+    std::ifstream file(csvPath, std::ios::binary);
+    std::stringstream text;
+    text << file.rdbuf();
+    for (const ComparisonRow& row : parseComparisonCsv(text.str(), csvPath.string())) {
+      const bool current = row.seed == options.seed && (row.method == "PCA" || row.epochs == options.epochs);
+      if (current) rows.push_back(row);
+    }
+  }
+  auto existing = [&](const std::string& method, int latent) {
+    for (const ComparisonRow& row : rows) {
+      if (row.method == method && row.latentSize == latent) return true;
+    }
+    return false;
+  };
+  std::ostringstream settings;
+  settings << "Dataset " << dataset.description << ": " << dataset.train.count << " training, " << dataset.validation.count
+           << " validation, " << dataset.test.count << " test meshes. Every network: the " << preset
+           << " preset's filters, " << options.epochs << " epochs, batch " << options.batchSize << ", Adam lr "
+           << options.learningRate << " (x0.99 per epoch), seed " << options.seed
+           << "; the weights of the best validation epoch. Chebyshev networks use K = 6.";
+  auto writeReport = [&] {
+    const auto writeText = [](const std::filesystem::path& path, const std::string& text) {
+      writeFileAtomically(path, [&](std::ostream& stream) { stream << text; });
+    };
+    writeText(csvPath, comparisonCsv(rows));
+    writeText(out / "results.md", comparisonMarkdown(rows, methods, units, settings.str()));
+    const RgbImage plot = renderLinePlot(
+        comparisonPlot(rows, methods, units, "Test error by latent size (" + std::to_string(options.epochs) + " epochs)"),
+        960, 600);
+    savePng(out / "error_vs_latent.png", plot);
+  };
+
+  interrupted.store(false);
+  std::signal(SIGINT, onInterrupt);
+  std::signal(SIGTERM, onInterrupt);
+  for (int latent : latents) {
+    for (const ComparisonMethod& method : methods) {
+      if (existing(method.name, latent)) {
+        std::printf("%-34s d=%-3d reused from %s\n", method.name.c_str(), latent, csvPath.c_str());
+        continue;
+      }
+      ComparisonRow row;
+      row.method = method.name;
+      row.latentSize = latent;
+      row.seed = options.seed;
+      if (method.isPca()) {
+        const ReconstructionErrors errors = pcaTestErrors(dataset, latent);
+        row.parameters = static_cast<int64_t>(latent) * static_cast<int64_t>(dataset.vertexCount()) * 3;
+        row.meanError = errors.mean;
+        row.medianError = errors.median;
+      } else {
+        Architecture architecture = Architecture::fromPreset(preset, latent);
+        architecture.convolution = method.convolution;
+        if (method.convolution == "cheb" && preset == "simple") architecture.preset = "coma";
+        TrainingOptions runOptions = options;
+        runOptions.spiralOrder = method.spiralOrder;
+        AutoencoderTrainer trainer(dataset, architecture, runOptions);
+        row.parameters = parameterCount(*trainer.network());
+        row.epochs = options.epochs;
+        std::printf("%-34s d=%-3d %lld parameters\n", method.name.c_str(), latent, static_cast<long long>(row.parameters));
+        ProgressBar bar(stdout);
+        const TrainingOutcome outcome =
+            trainer.run(interrupted, [&](const TrainingProgress& progress) { bar.update(progress); });
+        bar.finish();
+        if (outcome == TrainingOutcome::Cancelled) {
+          std::printf("interrupted: %s keeps the finished rows (run the same command to continue)\n", csvPath.c_str());
+          return 130;
+        }
+        if (outcome == TrainingOutcome::NonFinite) throw std::runtime_error(method.name + ": " + trainer.lastError());
+        const PcaModel pca = fitPcaBaseline(dataset, trainer.normalisation(), latent);
+        std::vector<std::pair<std::string, std::string>> metadata = {
+            {"command_line", "n3dmm compare"}, {"n3dmm_version", N3DMM_VERSION},
+            {"spiral_order", spiralOrderName(method.spiralOrder)}};
+        if (!units.empty()) metadata.emplace_back("units", units);
+        auto [checkpoint, evaluation] = exportModel(trainer, dataset, pca, 8, metadata);
+        saveCheckpoint(out / "models" / (fileStem(method, latent) + ".n3dmm"), checkpoint);
+        row.meanError = evaluation.network.mean;
+        row.medianError = evaluation.network.median;
+        row.seconds = trainer.schedule().secondsTrained;
+      }
+      std::printf("%-34s d=%-3d test error %.4f %s (median %.4f)\n", method.name.c_str(), latent, row.meanError,
+                  units.c_str(), row.medianError);
+      rows.push_back(row);
+      writeReport();
+    }
+  }
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  writeReport();
+  std::printf("wrote %s, %s and %s\n", csvPath.c_str(), (out / "results.md").c_str(), (out / "error_vs_latent.png").c_str());
+  return 0;
+}
+
+}  // namespace n3dmm::cli

@@ -1,0 +1,137 @@
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "app/cli/arguments.h"
+#include "app/cli/commands.h"
+#include "model/training/checkpoint.h"
+#include "model/training/neural3dmm_import.h"
+
+extern char** environ;
+
+namespace n3dmm::cli {
+namespace {
+
+const std::vector<OptionSpec> kImportOptions = {
+    {"out", "M.n3dmm", "model file to write", ""},
+    {"reference-vertices", "I,...", "the spirals' reference vertex per connected component of the template, as the "
+                                    "training run had them (the reference notebook's reference_points)", ""},
+    {"units", "NAME", "unit of the data's coordinates (the reference's DFAUST data is in metres)", ""},
+    {"python", "PATH", "Python 3 with torch, numpy and scipy (Debian's python3-torch)", "/usr/bin/python3"},
+};
+
+// The reader next to an installed binary (../share/n3dmm/), else the source tree's.
+std::filesystem::path readerScript() {
+  std::error_code error;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (!error) {
+    const std::filesystem::path installed = self.parent_path() / ".." / "share" / "n3dmm" / "neural3dmm_reader.py";
+    if (std::filesystem::is_regular_file(installed, error)) return installed.lexically_normal();
+  }
+  return std::filesystem::path(N3DMM_SOURCE_DIR) / "tools" / "neural3dmm" / "neural3dmm_reader.py";
+}
+
+// A scratch folder removed on every way out.
+class ScratchFolder {
+ public:
+  ScratchFolder() {
+    std::string pattern = (std::filesystem::temp_directory_path() / "n3dmm-import-XXXXXX").string();
+    if (::mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("cannot create a scratch folder in " + pattern);
+    path_ = pattern;
+  }
+  ~ScratchFolder() {
+    std::error_code error;
+    std::filesystem::remove_all(path_, error);
+  }
+  ScratchFolder(const ScratchFolder&) = delete;
+  ScratchFolder& operator=(const ScratchFolder&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// Runs the reader with stdout and stderr into a log; throws with the reader's last line on failure.
+void runReader(const std::string& python, const std::vector<std::string>& arguments, const std::filesystem::path& log) {
+  std::vector<std::string> words = {python, readerScript().string()};
+  words.insert(words.end(), arguments.begin(), arguments.end());
+  std::vector<char*> argv;
+  for (std::string& word : words) argv.push_back(word.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  pid_t child = 0;
+  const int spawned = posix_spawn(&child, python.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (spawned != 0) {
+    throw std::runtime_error("cannot run " + python + " (" + std::strerror(spawned) +
+                             "): install Debian's python3-torch, python3-numpy and python3-scipy or give --python");
+  }
+  int status = 0;
+  while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return;
+  std::ifstream file(log);
+  std::string line, last;
+  while (std::getline(file, line)) {
+    if (!line.empty()) last = line;
+  }
+  if (last.find("ModuleNotFoundError") != std::string::npos) {
+    last += " (install Debian's python3-torch, python3-numpy and python3-scipy, or give --python)";
+  }
+  throw std::runtime_error(last.empty() ? "the Neural3DMM reader failed" : last);
+}
+
+}  // namespace
+
+int runImportNeural3dmm(const std::vector<std::string>& words) {
+  if (printHelpIfAsked(words, "import-neural3dmm DIR",
+                       "Converts a results folder of the reference PyTorch code (gbouritsas/Neural3DMM: checkpoint.pth.tar,\n"
+                       "*_params.json, template.obj, downsampling_matrices.pkl, mean.npy, std.npy, found anywhere under\n"
+                       "DIR) into a model file that decodes what the reference decodes.",
+                       kImportOptions)) {
+    return 0;
+  }
+  if (words.empty() || words[0].rfind("--", 0) == 0) {
+    throw UsageError("n3dmm import-neural3dmm: expected the results folder first (n3dmm import-neural3dmm DIR --out M.n3dmm)");
+  }
+  const std::filesystem::path results = words[0];
+  const Arguments arguments("import-neural3dmm", kImportOptions, std::vector<std::string>(words.begin() + 1, words.end()));
+  const std::filesystem::path out = arguments.requiredText("out");
+  if (!std::filesystem::is_directory(results)) throw std::runtime_error(results.string() + ": no such folder");
+
+  const ScratchFolder scratch;
+  std::vector<std::string> readerArguments = {results.string(), (scratch.path() / "arrays").string()};
+  if (arguments.has("reference-vertices")) {
+    arguments.integerList("reference-vertices", 0, 1 << 30);  // refuses malformed lists here, not in Python
+    readerArguments.insert(readerArguments.end(), {"--reference-vertices", arguments.text("reference-vertices")});
+  }
+  runReader(arguments.text("python"), readerArguments, scratch.path() / "reader.log");
+  Checkpoint checkpoint = checkpointFromNeural3dmmArrays(scratch.path() / "arrays", arguments.text("units"));
+  std::string commandLine = "n3dmm import-neural3dmm";
+  for (const std::string& word : words) commandLine += " " + word;
+  checkpoint.metadata.emplace_back("command_line", commandLine);
+  checkpoint.metadata.emplace_back("n3dmm_version", N3DMM_VERSION);
+  saveCheckpoint(out, checkpoint);
+  const Architecture& architecture = checkpoint.autoencoder->architecture;
+  std::printf("imported %zu levels (%zu vertices), latent %d, filters", architecture.levelCount(),
+              checkpoint.templateMesh.vertexCount(), architecture.latentSize);
+  for (int f : architecture.encoderFilters) std::printf(" %d", f);
+  std::printf(" / spiral lengths");
+  for (const SpiralSet& set : checkpoint.spirals) std::printf(" %d", set.length);
+  std::printf("\nsaved %s\n", out.c_str());
+  return 0;
+}
+
+}  // namespace n3dmm::cli

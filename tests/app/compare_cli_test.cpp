@@ -1,0 +1,107 @@
+// End-to-end tests of the research commands: Chebyshev and ordering-ablation training, `n3dmm compare`.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "model/training/checkpoint.h"
+#include "model/training/comparison.h"
+#include "tests/app/cli_runner.h"
+
+namespace {
+
+using n3dmm::testing::Result;
+using n3dmm::testing::run;
+using ResearchCliTest = n3dmm::testing::CliFolderTest;
+
+std::string fileText(const std::filesystem::path& path) {
+  std::ifstream file(path, std::ios::binary);
+  std::stringstream text;
+  text << file.rdbuf();
+  return text.str();
+}
+
+TEST_F(ResearchCliTest, ComaPresetAndRandomOrderingsTrainAndEvaluate) {
+  ASSERT_EQ(run("synth --out " + path("faces") + " --count 24 --test-count 6 --seed 4").status, 0);
+  const std::string data = " --data " + path("faces") + " --threads 1 --epochs 1 --latent 4 --samples 2";
+  const Result coma = run("train" + data + " --arch coma --out " + path("coma.n3dmm"));
+  ASSERT_EQ(coma.status, 0) << coma.output;
+  EXPECT_NE(coma.output.find("coma preset, cheb convolutions"), std::string::npos) << coma.output;
+  const n3dmm::Checkpoint checkpoint = n3dmm::loadCheckpoint(path("coma.n3dmm"));
+  EXPECT_EQ(checkpoint.autoencoder->architecture.convolution, "cheb");
+  EXPECT_EQ(checkpoint.autoencoder->architecture.chebOrder, 6);
+  const Result eval = run("eval --model " + path("coma.n3dmm") + " --data " + path("faces"));
+  EXPECT_EQ(eval.status, 0) << eval.output;
+
+  const Result ablation = run("train" + data + " --spiral-order random-per-mesh-and-epoch --out " + path("r.n3dmm"));
+  ASSERT_EQ(ablation.status, 0) << ablation.output;
+  EXPECT_NE(ablation.output.find("random-per-mesh-and-epoch spiral order"), std::string::npos) << ablation.output;
+  bool recorded = false;
+  for (const auto& [key, value] : n3dmm::loadCheckpoint(path("r.n3dmm")).metadata) {
+    recorded = recorded || (key == "spiral_order" && value == "random-per-mesh-and-epoch");
+  }
+  EXPECT_TRUE(recorded);
+
+  const Result unknown = run("train" + data + " --spiral-order random --out " + path("x.n3dmm"));
+  EXPECT_NE(unknown.status, 0);
+  EXPECT_NE(unknown.output.find("unknown spiral order 'random'"), std::string::npos) << unknown.output;
+  const Result mixed = run("train" + data + " --operator cheb --spiral-order random-per-mesh --out " + path("x.n3dmm"));
+  EXPECT_NE(mixed.status, 0);
+  EXPECT_NE(mixed.output.find("needs spiral convolutions"), std::string::npos) << mixed.output;
+  EXPECT_FALSE(std::filesystem::exists(path("x.n3dmm")));
+}
+
+TEST_F(ResearchCliTest, CompareWritesTheTableThePlotAndTheModelsAndContinuesWhereItStopped) {
+  ASSERT_EQ(run("synth --out " + path("faces") + " --count 24 --test-count 6 --seed 4").status, 0);
+  const std::string command = "compare --data " + path("faces") +
+                              " --latent 2,4 --operators spiral,cheb --spiral-orders random-per-epoch --epochs 1 "
+                              "--threads 1 --out " + path("report");
+  const Result first = run(command);
+  ASSERT_EQ(first.status, 0) << first.output;
+  const std::filesystem::path report = path("report");
+  const std::vector<n3dmm::ComparisonRow> rows =
+      n3dmm::parseComparisonCsv(fileText(report / "results.csv"), "results.csv");
+  ASSERT_EQ(rows.size(), 8u);  // 3 networks and PCA at 2 latent sizes
+  for (const std::string method : {"spiral", "cheb", "spiral random-per-epoch", "PCA"}) {
+    for (int latent : {2, 4}) {
+      int found = 0;
+      for (const auto& row : rows) {
+        if (row.method != method || row.latentSize != latent) continue;
+        ++found;
+        EXPECT_GT(row.meanError, 0) << method;
+        EXPECT_GT(row.parameters, 0) << method;
+        EXPECT_EQ(row.epochs, method == "PCA" ? 0 : 1) << method;
+      }
+      EXPECT_EQ(found, 1) << method << " d=" << latent;
+      if (method != "PCA") {
+        std::string stem = method;
+        for (char& c : stem) c = c == ' ' ? '-' : c;
+        const auto model = report / "models" / (stem + "-d" + std::to_string(latent) + ".n3dmm");
+        ASSERT_TRUE(std::filesystem::exists(model)) << model;
+        EXPECT_EQ(n3dmm::loadCheckpoint(model).autoencoder->architecture.latentSize, latent);
+      }
+    }
+  }
+  const std::string table = fileText(report / "results.md");
+  EXPECT_NE(table.find("| method | d = 2 | d = 4 |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| spiral random-per-epoch |"), std::string::npos) << table;
+  const std::string png = fileText(report / "error_vs_latent.png");
+  ASSERT_GT(png.size(), 1000u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+
+  // Run again: every row is reused, nothing retrained, the same table.
+  const Result second = run(command);
+  ASSERT_EQ(second.status, 0) << second.output;
+  EXPECT_EQ(second.output.find("parameters\n"), std::string::npos) << second.output;
+  EXPECT_NE(second.output.find("reused"), std::string::npos);
+  EXPECT_EQ(fileText(report / "results.md"), table);
+
+  const Result bad = run("compare --data " + path("faces") + " --operators spectral --out " + path("bad"));
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.output.find("unknown operator 'spectral'"), std::string::npos) << bad.output;
+}
+
+}  // namespace

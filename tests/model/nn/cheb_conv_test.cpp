@@ -1,0 +1,180 @@
+#include "model/nn/cheb_conv.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "tests/model/geometry/test_meshes.h"
+
+namespace n3dmm {
+namespace {
+
+// The scaled Laplacian as a dense matrix, built from the triangles independently of the library.
+torch::Tensor denseScaledLaplacian(const Mesh& mesh) {
+  const auto v = static_cast<int64_t>(mesh.vertexCount());
+  torch::Tensor adjacency = torch::zeros({v, v}, torch::kFloat64);
+  for (const Triangle& t : mesh.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      adjacency[t[k]][t[(k + 1) % 3]] = 1.0;
+      adjacency[t[(k + 1) % 3]][t[k]] = 1.0;
+    }
+  }
+  const torch::Tensor inverseRoot = adjacency.sum(1).pow(-0.5);
+  const torch::Tensor laplacian =
+      torch::eye(v, torch::kFloat64) - inverseRoot.unsqueeze(1) * adjacency * inverseRoot.unsqueeze(0);
+  return laplacian - torch::eye(v, torch::kFloat64);  // 2 L / lmax - I with lmax = 2
+}
+
+// The library's compressed rows as a dense matrix (its float32 values, exactly).
+torch::Tensor denseOf(const ScaledLaplacian& laplacian) {
+  const int64_t v = laplacian.vertexCount;
+  torch::Tensor dense = torch::zeros({v, v}, torch::kFloat64);
+  const auto rowStart = laplacian.rowStart.accessor<int64_t, 1>();
+  for (int64_t r = 0; r < v; ++r) {
+    for (int64_t e = rowStart[r]; e < rowStart[r + 1]; ++e) {
+      dense[r][laplacian.columns[e].item<int64_t>()] = laplacian.values[e].item<double>();
+    }
+  }
+  return dense;
+}
+
+TEST(ChebConv, ScaledLaplacianMatchesTheDenseDefinitionAndIsSymmetric) {
+  const Mesh mesh = testing::gridMesh(4, 3);
+  const ScaledLaplacian laplacian = scaledLaplacian(mesh);
+  ASSERT_EQ(laplacian.vertexCount, static_cast<int64_t>(mesh.vertexCount()));
+  const torch::Tensor dense = denseOf(laplacian);
+  const torch::Tensor expected = denseScaledLaplacian(mesh);
+  EXPECT_LT((dense - expected).abs().max().item<double>(), 1e-7);
+  EXPECT_TRUE(torch::allclose(dense, dense.t()));
+  // The normalised Laplacian's eigenvalues lie in [0, 2], so the scaled one's lie in [-1, 1].
+  const torch::Tensor eigenvalues = torch::linalg::eigvalsh(expected, "L");
+  EXPECT_GE(eigenvalues.min().item<double>(), -1 - 1e-9);
+  EXPECT_LE(eigenvalues.max().item<double>(), 1 + 1e-9);
+}
+
+TEST(ChebConv, EqualsTheChebyshevRecurrenceOnADenseLaplacian) {
+  const Mesh mesh = testing::gridMesh(5, 4);
+  const auto v = static_cast<int64_t>(mesh.vertexCount());
+  const int64_t in = 3, out = 4, order = 4;
+  torch::manual_seed(11);
+  ChebConv conv(in, out, scaledLaplacian(mesh), order, false);
+  conv->to(torch::kFloat64);
+  const torch::Tensor x = torch::randn({2, v, in}, torch::kFloat64);
+  const torch::Tensor y = conv->forward(x);
+  ASSERT_EQ(y.sizes(), (std::vector<int64_t>{2, v, out}));
+
+  const torch::Tensor l = denseOf(scaledLaplacian(mesh));
+  std::vector<torch::Tensor> terms{x, torch::matmul(l, x)};
+  for (int64_t k = 2; k < order; ++k) terms.push_back(2 * torch::matmul(l, terms[k - 1]) - terms[k - 2]);
+  const torch::Tensor weight = conv->linear()->weight;  // [out, order * in], term major
+  torch::Tensor expected = conv->linear()->bias.view({1, 1, out}).expand({2, v, out}).clone();
+  for (int64_t k = 0; k < order; ++k) {
+    expected += torch::matmul(terms[k], weight.narrow(1, k * in, in).t());
+  }
+  EXPECT_LT((y - expected).abs().max().item<double>(), 1e-12);
+
+  ChebConv withElu(in, out, scaledLaplacian(mesh), order, true);
+  withElu->to(torch::kFloat64);
+  {
+    torch::NoGradGuard noGrad;
+    withElu->linear()->weight.copy_(conv->linear()->weight);
+    withElu->linear()->bias.copy_(conv->linear()->bias);
+  }
+  EXPECT_LT((withElu->forward(x) - torch::elu(expected)).abs().max().item<double>(), 1e-12);
+}
+
+// Central differences of loss = sum(y * r) in double for the input and every weight, and the gradient
+// of an input-gradient penalty (the GAN critic's), which differentiates the product's backward again.
+TEST(ChebConv, FirstAndSecondOrderGradientsMatchFiniteDifferences) {
+  const Mesh mesh = testing::gridMesh(4, 3);
+  const auto v = static_cast<int64_t>(mesh.vertexCount());
+  torch::manual_seed(12);
+  ChebConv conv(2, 3, scaledLaplacian(mesh), 5, true);
+  conv->to(torch::kFloat64);
+  const torch::Tensor x = torch::randn({2, v, 2}, torch::kFloat64);
+  const torch::Tensor r = torch::randn({2, v, 3}, torch::kFloat64);
+  auto loss = [&](const torch::Tensor& input) { return (conv->forward(input) * r).sum(); };
+  auto penalty = [&](const torch::Tensor& input) {
+    const torch::Tensor probe = input.detach().clone().requires_grad_(true);
+    const torch::Tensor gradient = torch::autograd::grad({loss(probe)}, {probe}, {}, true, true)[0];
+    return gradient.pow(2).sum();
+  };
+  const double eps = 1e-6;
+  for (const bool first : {true, false}) {
+    SCOPED_TRACE(first ? "first order" : "gradient penalty");
+    conv->zero_grad();
+    const torch::Tensor input = x.clone().requires_grad_(true);
+    (first ? loss(input) : penalty(input)).backward();
+    auto evaluate = [&](const torch::Tensor& at) {
+      if (first) {
+        torch::NoGradGuard noGrad;
+        return loss(at).item<double>();
+      }
+      return penalty(at).item<double>();
+    };
+    if (first) {
+      const torch::Tensor analytic = input.grad().view({-1});
+      torch::Tensor probe = x.clone();
+      auto flat = probe.view({-1});
+      for (int64_t i = 0; i < flat.numel(); i += 3) {
+        const double saved = flat[i].item<double>();
+        flat[i] = saved + eps;
+        const double plus = evaluate(probe);
+        flat[i] = saved - eps;
+        const double minus = evaluate(probe);
+        flat[i] = saved;
+        EXPECT_NEAR(analytic[i].item<double>(), (plus - minus) / (2 * eps), 1e-6) << "input " << i;
+      }
+    }
+    for (torch::Tensor* parameter : {&conv->linear()->weight, &conv->linear()->bias}) {
+      const torch::Tensor& grad = parameter->grad();
+      auto values = parameter->view({-1});
+      const torch::Tensor analytic = grad.defined() ? grad.view({-1}).clone() : torch::zeros_like(values);
+      for (int64_t i = 0; i < values.numel(); i += 2) {
+        double saved = 0;
+        {
+          torch::NoGradGuard noGrad;
+          saved = values[i].item<double>();
+          values[i] = saved + eps;
+        }
+        const double plus = evaluate(x);
+        {
+          torch::NoGradGuard noGrad;
+          values[i] = saved - eps;
+        }
+        const double minus = evaluate(x);
+        {
+          torch::NoGradGuard noGrad;
+          values[i] = saved;
+        }
+        EXPECT_NEAR(analytic[i].item<double>(), (plus - minus) / (2 * eps), 1e-5) << "parameter " << i;
+      }
+    }
+  }
+}
+
+TEST(ChebConv, OrderOneIsAPerVertexLinearMap) {
+  const Mesh mesh = testing::gridMesh(3, 3);
+  torch::manual_seed(13);
+  ChebConv conv(3, 2, scaledLaplacian(mesh), 1, false);
+  const torch::Tensor x = torch::randn({1, static_cast<int64_t>(mesh.vertexCount()), 3});
+  EXPECT_TRUE(torch::allclose(conv->forward(x), conv->linear()->forward(x)));
+}
+
+TEST(ChebConv, RejectsMismatchedInputs) {
+  const Mesh mesh = testing::gridMesh(3, 3);
+  const auto v = static_cast<int64_t>(mesh.vertexCount());
+  ChebConv conv(3, 2, scaledLaplacian(mesh), 3, true);
+  EXPECT_THROW(conv->forward(torch::zeros({1, v + 1, 3})), std::invalid_argument);
+  EXPECT_THROW(conv->forward(torch::zeros({1, v, 4})), std::invalid_argument);
+  EXPECT_THROW(conv->forward(torch::zeros({v, 3})), std::invalid_argument);
+  EXPECT_THROW(ChebConv(3, 2, scaledLaplacian(mesh), 0, true), std::invalid_argument);
+  Mesh broken = mesh;
+  broken.triangles.push_back({0, 1, static_cast<int32_t>(v)});
+  EXPECT_THROW(scaledLaplacian(broken), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace n3dmm
