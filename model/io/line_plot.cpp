@@ -61,7 +61,7 @@ class Canvas {
 
   // stb_easy_font emits axis-aligned quads (four vertices of 16 bytes each): filled as rectangles.
   void text(int x, int y, const std::string& text, Colour colour) {
-    std::vector<char> buffer(text.size() * 270 + 64);
+    std::vector<char> buffer(text.size() * 1024 + 64);  // stb's "about 270 bytes per character" is an average
     unsigned char rgba[4] = {colour[0], colour[1], colour[2], 255};
     const int quads = stb_easy_font_print(0, 0, const_cast<char*>(text.c_str()), rgba, buffer.data(),
                                           static_cast<int>(buffer.size()));
@@ -208,9 +208,9 @@ RgbImage renderLinePlot(const LinePlot& plot, int width, int height) {
     canvas.text(x + 34, legendY, series.name, kInk);
     legendY += Canvas::textHeight() + 14;
   }
-  canvas.text((frame.left + frame.right - Canvas::textWidth(plot.title)) / 2, 20, plot.title, kInk);
+  canvas.text((frame.left + frame.right - Canvas::textWidth(plot.title)) / 2, 8, plot.title, kInk);
   canvas.text((frame.left + frame.right - Canvas::textWidth(plot.xLabel)) / 2, frame.bottom + 40, plot.xLabel, kInk);
-  canvas.text(10, frame.top - 30, plot.yLabel, kInk);
+  canvas.text(10, frame.top - 24, plot.yLabel, kInk);
   return canvas.take();
 }
 

@@ -59,6 +59,16 @@ TEST(LinePlot, MarkersSitWhereTheFrameMapsTheDataAndLinesJoinThem) {
   EXPECT_EQ(image.at(0, 0), (std::array<uint8_t, 3>{255, 255, 255}));
   EXPECT_EQ(image.at(799, 499), (std::array<uint8_t, 3>{255, 255, 255}));
   EXPECT_GT(countColour(image, {30, 30, 30}, 0, 0, 800, 50), 100);
+  // Every glyph is drawn whole however long the text: eight 8s are eight times one 8's ink.
+  auto titleInk = [&](const std::string& title) {
+    LinePlot titled = plot;
+    titled.title = title;
+    titled.yLabel.clear();
+    return countColour(renderLinePlot(titled, 800, 500), {30, 30, 30}, 0, 0, 800, 30);
+  };
+  const int one = titleInk("8");
+  EXPECT_GT(one, 20);
+  EXPECT_EQ(titleInk("88888888"), 8 * one);
   for (const PlotSeries& series : plot.series) {
     EXPECT_GT(countColour(image, series.colour, frame.right + 1, 0, 800, 500), 30) << series.name << " legend";
   }
