@@ -92,14 +92,4 @@ SampleSpirals SpiralOrderSampler::draw(const std::vector<uint64_t>& keys) const 
   return result;
 }
 
-std::vector<double> SpiralOrderSampler::meanChoices() const {
-  std::vector<double> means;
-  for (const SpiralAlternatives& alternatives : levels_) {
-    double sum = 0;
-    for (int32_t count : alternatives.choiceCount) sum += count;
-    means.push_back(alternatives.vertexCount ? sum / static_cast<double>(alternatives.vertexCount) : 0.0);
-  }
-  return means;
-}
-
 }  // namespace n3dmm

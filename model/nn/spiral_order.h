@@ -36,9 +36,6 @@ class SpiralOrderSampler {
   // One key per sample; each vertex's start is a hash of (key, level, vertex) over its choices.
   SampleSpirals draw(const std::vector<uint64_t>& keys) const;
 
-  // Per level, the mean number of starts a vertex can take (1 would make the ablation moot).
-  std::vector<double> meanChoices() const;
-
  private:
   std::vector<SpiralAlternatives> levels_;
 };

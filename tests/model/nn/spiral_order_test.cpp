@@ -162,9 +162,6 @@ TEST(SpiralOrder, DrawsAreReproducibleAlternativesSpreadOverTheChoices) {
       EXPECT_GT(chosen[1], 0);
     }
   }
-  const std::vector<double> means = sampler.meanChoices();
-  EXPECT_GT(means[0], 5.0);
-  EXPECT_LT(means[0], 7.0);
 }
 
 TEST(SpiralOrder, RefusesChebyshevNetworks) {
