@@ -9,11 +9,14 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "app/cli/arguments.h"
 #include "app/cli/commands.h"
+#include "model/data/dataset.h"
 #include "model/training/checkpoint.h"
+#include "model/training/model_export.h"
 #include "model/training/neural3dmm_import.h"
 
 extern char** environ;
@@ -21,13 +24,14 @@ extern char** environ;
 namespace n3dmm::cli {
 namespace {
 
-const std::vector<OptionSpec> kImportOptions = {
+const std::vector<OptionSpec> kImportOptions = joinedOptions(datasetOptionSpecs(), {}, {
     {"out", "M.n3dmm", "model file to write", ""},
     {"reference-vertices", "I,...", "the spirals' reference vertex per connected component of the template, as the "
                                     "training run had them (the reference notebook's reference_points)", ""},
     {"units", "NAME", "unit of the data's coordinates (the reference's DFAUST data is in metres)", ""},
     {"python", "PATH", "Python 3 with torch, numpy and scipy (Debian's python3-torch)", "/usr/bin/python3"},
-};
+    {"samples", "N", "with a dataset: test meshes stored in the model file for the explorer", "32"},
+});
 
 // The reader next to an installed binary (../share/n3dmm/), else the source tree's.
 std::filesystem::path readerScript() {
@@ -119,6 +123,22 @@ int runImportNeural3dmm(const std::vector<std::string>& words) {
   }
   runReader(arguments.text("python"), readerArguments, scratch.path() / "reader.log");
   Checkpoint checkpoint = checkpointFromNeural3dmmArrays(scratch.path() / "arrays", arguments.text("units"));
+  // With the run's data (the reference's preprocessed train.npy / test.npy and template): latent statistics,
+  // the PCA baseline, test errors and sample meshes, as a model trained here has them.
+  std::optional<ModelEvaluation> evaluation;
+  if (arguments.has("data") || arguments.has("train")) {
+    const Dataset dataset = loadDataset(datasetSourceFrom(arguments));
+    if (dataset.templateMesh.triangles != checkpoint.templateMesh.triangles) {
+      throw std::runtime_error(dataset.description + ": its template differs from the results folder's template.obj");
+    }
+    const auto sampleCount = static_cast<size_t>(arguments.integer("samples", 0, 1000));
+    addTrainingDataStatistics(checkpoint, dataset, sampleCount);
+    checkpoint.pca = fitPcaBaseline(dataset, checkpoint.normalisation, checkpoint.autoencoder->architecture.latentSize);
+    evaluation = evaluateModel(checkpoint, dataset.test);
+    setMetadata(checkpoint.metadata, "dataset", dataset.description);
+    setMetadata(checkpoint.metadata, "test_error_network", metadataNumber(evaluation->network.mean));
+    setMetadata(checkpoint.metadata, "test_error_pca", metadataNumber(evaluation->pca.mean));
+  }
   std::string commandLine = "n3dmm import-neural3dmm";
   for (const std::string& word : words) commandLine += " " + word;
   checkpoint.metadata.emplace_back("command_line", commandLine);
@@ -130,7 +150,12 @@ int runImportNeural3dmm(const std::vector<std::string>& words) {
   for (int f : architecture.encoderFilters) std::printf(" %d", f);
   std::printf(" / spiral lengths");
   for (const SpiralSet& set : checkpoint.spirals) std::printf(" %d", set.length);
-  std::printf("\nsaved %s\n", out.c_str());
+  std::printf("\n");
+  if (evaluation) {
+    std::printf("test error (mean per-vertex euclidean, data units): network %.6f (median %.6f), PCA %.6f (median %.6f)\n",
+                evaluation->network.mean, evaluation->network.median, evaluation->pca.mean, evaluation->pca.median);
+  }
+  std::printf("saved %s\n", out.c_str());
   return 0;
 }
 

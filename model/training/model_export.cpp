@@ -20,6 +20,31 @@ ModelEvaluation evaluateModel(const Checkpoint& checkpoint, const MeshSet& meshe
   return evaluation;
 }
 
+void addTrainingDataStatistics(Checkpoint& checkpoint, const Dataset& dataset, size_t sampleCount) {
+  const int d = checkpoint.autoencoder->architecture.latentSize;
+  // Latent statistics of the training codes: the sliders' sigma units and the Gaussian for sampling.
+  MorphableModel model(checkpoint);
+  const std::vector<float> codes = model.encode(dataset.train.positions.data(), dataset.train.count);
+  const torch::Tensor z = torch::from_blob(const_cast<float*>(codes.data()),
+                                           {static_cast<int64_t>(dataset.train.count), d})
+                              .to(torch::kFloat64);
+  const torch::Tensor mean = z.mean(0);
+  const torch::Tensor centred = z - mean;
+  const double denominator = std::max<double>(1.0, static_cast<double>(dataset.train.count) - 1.0);
+  checkpoint.autoencoder->latentStatistics.mean = mean;
+  checkpoint.autoencoder->latentStatistics.covariance = torch::matmul(centred.t(), centred) / denominator;
+  // The same codes give the named sliders, when the data records what generated each mesh.
+  const MeshSet& train = dataset.train;
+  if (!dataset.attributeNames.empty() && train.count >= 2 &&
+      train.attributes.size() == train.count * dataset.attributeNames.size()) {
+    checkpoint.autoencoder->semanticDirections = fitSemanticDirections(
+        codes.data(), train.count, d, train.attributes.data(), dataset.attributeNames);
+  }
+  checkpoint.sampleMeshes =
+      evenlySpacedMeshes(dataset.test, sampleCount, dataset.vertexCount(), dataset.attributeNames.size());
+  if (!checkpoint.sampleMeshes.attributes.empty()) checkpoint.sampleAttributeNames = dataset.attributeNames;
+}
+
 std::pair<Checkpoint, ModelEvaluation> exportModel(AutoencoderTrainer& trainer, const Dataset& dataset,
                                                    const PcaModel& pca, size_t sampleCount,
                                                    const std::vector<std::pair<std::string, std::string>>& extraMetadata) {
@@ -38,26 +63,7 @@ std::pair<Checkpoint, ModelEvaluation> exportModel(AutoencoderTrainer& trainer, 
   checkpoint.autoencoder = part;
   checkpoint.pca = pca;
 
-  // Latent statistics of the training codes: the sliders' sigma units and the Gaussian for sampling.
-  {
-    MorphableModel model(checkpoint);
-    const std::vector<float> codes = model.encode(dataset.train.positions.data(), dataset.train.count);
-    const torch::Tensor z = torch::from_blob(const_cast<float*>(codes.data()),
-                                             {static_cast<int64_t>(dataset.train.count), d})
-                                .to(torch::kFloat64);
-    const torch::Tensor mean = z.mean(0);
-    const torch::Tensor centred = z - mean;
-    const double denominator = std::max<double>(1.0, static_cast<double>(dataset.train.count) - 1.0);
-    checkpoint.autoencoder->latentStatistics.mean = mean;
-    checkpoint.autoencoder->latentStatistics.covariance = torch::matmul(centred.t(), centred) / denominator;
-    // The same codes give the named sliders, when the data records what generated each mesh.
-    const MeshSet& train = dataset.train;
-    if (!dataset.attributeNames.empty() && train.count >= 2 &&
-        train.attributes.size() == train.count * dataset.attributeNames.size()) {
-      checkpoint.autoencoder->semanticDirections = fitSemanticDirections(
-          codes.data(), train.count, d, train.attributes.data(), dataset.attributeNames);
-    }
-  }
+  addTrainingDataStatistics(checkpoint, dataset, sampleCount);
 
   const ModelEvaluation evaluation = evaluateModel(checkpoint, dataset.test);
   checkpoint.metadata = {
@@ -70,9 +76,6 @@ std::pair<Checkpoint, ModelEvaluation> exportModel(AutoencoderTrainer& trainer, 
       {"training_seconds", metadataNumber(part.training.secondsTrained)},
   };
   for (const auto& entry : extraMetadata) checkpoint.metadata.push_back(entry);
-  checkpoint.sampleMeshes =
-      evenlySpacedMeshes(dataset.test, sampleCount, dataset.vertexCount(), dataset.attributeNames.size());
-  if (!checkpoint.sampleMeshes.attributes.empty()) checkpoint.sampleAttributeNames = dataset.attributeNames;
   return {std::move(checkpoint), evaluation};
 }
 

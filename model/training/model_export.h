@@ -23,6 +23,11 @@ PcaModel fitPcaBaseline(const Dataset& dataset, const Normalisation& normalisati
 // Network and PCA reconstructions of meshes, with their errors against them.
 ModelEvaluation evaluateModel(const Checkpoint& checkpoint, const MeshSet& meshes);
 
+// What a model file learns from its data besides the weights: the latent mean and covariance of the
+// training codes (the sliders' units, the sampling Gaussian), the semantic directions of the data's
+// attributes, and sampleCount evenly spaced test meshes. The checkpoint must hold an autoencoder.
+void addTrainingDataStatistics(Checkpoint& checkpoint, const Dataset& dataset, size_t sampleCount);
+
 // Builds the checkpoint of a run: the best weights so far (the current ones before the first validation),
 // the trainer's resume state, latent mean and covariance of the training codes, the given PCA, test errors
 // in the metadata (plus extraMetadata) and sampleCount evenly spaced test meshes. Returns the test errors.

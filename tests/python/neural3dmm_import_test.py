@@ -260,6 +260,25 @@ def main(binary, source):
             print("FAIL: max abs difference %.3g > %g" % (worst, TOLERANCE))
             return 1
 
+        # With the run's data (the reference's preprocessed arrays): latent statistics, PCA, test errors, samples.
+        train = (mean + std * rng.normal(0, 0.3, (40, sizes[0], 3))).astype(np.float32)
+        test = (mean + std * rng.normal(0, 0.3, (10, sizes[0], 3))).astype(np.float32)
+        np.save(os.path.join(data, "train.npy"), train)
+        np.save(os.path.join(data, "test.npy"), test)
+        with_data = subprocess.run(command + ["--train", os.path.join(data, "train.npy"), "--test",
+                                              os.path.join(data, "test.npy"), "--template",
+                                              os.path.join(template, "template.obj"), "--samples", "4"],
+                                   capture_output=True, text=True)
+        print(with_data.stdout + with_data.stderr, end="")
+        if with_data.returncode != 0 or "PCA" not in with_data.stdout:
+            print("FAIL: import with the run's data gave %d" % with_data.returncode)
+            return 1
+        evaluated = subprocess.run([binary, "eval", "--model", out], capture_output=True, text=True)
+        print(evaluated.stdout + evaluated.stderr, end="")
+        if evaluated.returncode != 0 or "PCA" not in evaluated.stdout:
+            print("FAIL: eval of the imported model with its sample meshes gave %d" % evaluated.returncode)
+            return 1
+
         # Refusals: a folder without the checkpoint, and an architecture n3dmm cannot hold.
         os.rename(os.path.join(results, "checkpoint.pth.tar"), os.path.join(results, "other.pth.tar"))
         missing = subprocess.run(command, capture_output=True, text=True)
