@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -14,6 +15,8 @@
 #include "model/training/checkpoint.h"
 #include "model/training/comparison.h"
 #include "model/training/model_export.h"
+#include "model/training/morphable_model.h"
+#include "model/training/reconstruction_error.h"
 
 namespace n3dmm::cli {
 namespace {
@@ -53,19 +56,6 @@ std::string fileStem(const ComparisonMethod& method, int latent) {
     if (c == ' ') c = '-';
   }
   return stem + "-d" + std::to_string(latent);
-}
-
-ReconstructionErrors pcaTestErrors(const Dataset& dataset, int components) {
-  const Normalisation normalisation = Normalisation::fit(dataset.train, dataset.vertexCount());
-  const PcaModel pca = fitPcaBaseline(dataset, normalisation, components);
-  c10::InferenceMode inference;
-  std::vector<float> values = dataset.test.positions;
-  normalisation.normalise(values.data(), dataset.test.count);
-  const torch::Tensor x = torch::from_blob(values.data(), {static_cast<int64_t>(dataset.test.count), pca.dimension()});
-  const torch::Tensor reconstruction = pca.decode(pca.encode(x)).contiguous();
-  std::vector<float> positions(reconstruction.data_ptr<float>(), reconstruction.data_ptr<float>() + reconstruction.numel());
-  normalisation.denormalise(positions.data(), dataset.test.count);
-  return reconstructionErrors(dataset.test.positions.data(), positions.data(), dataset.test.count, dataset.vertexCount());
 }
 
 }  // namespace
@@ -141,10 +131,18 @@ int runCompare(const std::vector<std::string>& words) {
     savePng(out / "error_vs_latent.png", plot);
   };
 
+  // Every network normalises by the training split the same way: PCA is fitted once per latent size, on demand,
+  // and serves that size's row and every network's model file.
+  const Normalisation normalisation = Normalisation::fit(dataset.train, dataset.vertexCount());
   interrupted.store(false);
   std::signal(SIGINT, onInterrupt);
   std::signal(SIGTERM, onInterrupt);
   for (int latent : latents) {
+    std::optional<PcaModel> pca;
+    auto pcaOfLatent = [&]() -> const PcaModel& {
+      if (!pca) pca = fitPcaBaseline(dataset, normalisation, latent);
+      return *pca;
+    };
     for (const ComparisonMethod& method : methods) {
       if (existing(method.name, latent)) {
         std::printf("%-34s d=%-3d reused from %s\n", method.name.c_str(), latent, csvPath.c_str());
@@ -155,8 +153,13 @@ int runCompare(const std::vector<std::string>& words) {
       row.latentSize = latent;
       row.seed = options.seed;
       if (method.isPca()) {
-        const ReconstructionErrors errors = pcaTestErrors(dataset, latent);
-        row.parameters = static_cast<int64_t>(latent) * static_cast<int64_t>(dataset.vertexCount()) * 3;
+        const std::vector<float> codes =
+            pcaEncodeMeshes(pcaOfLatent(), normalisation, dataset.test.positions.data(), dataset.test.count);
+        const std::vector<float> reconstruction =
+            pcaDecodeCodes(pcaOfLatent(), normalisation, codes.data(), dataset.test.count);
+        const ReconstructionErrors errors = reconstructionErrors(
+            dataset.test.positions.data(), reconstruction.data(), dataset.test.count, dataset.vertexCount());
+        row.parameters = pcaOfLatent().components.numel();
         row.meanError = errors.mean;
         row.medianError = errors.median;
       } else {
@@ -178,12 +181,11 @@ int runCompare(const std::vector<std::string>& words) {
           return 130;
         }
         if (outcome == TrainingOutcome::NonFinite) throw std::runtime_error(method.name + ": " + trainer.lastError());
-        const PcaModel pca = fitPcaBaseline(dataset, trainer.normalisation(), latent);
         std::vector<std::pair<std::string, std::string>> metadata = {
             {"command_line", "n3dmm compare"}, {"n3dmm_version", N3DMM_VERSION},
             {"spiral_order", spiralOrderName(method.spiralOrder)}};
         if (!units.empty()) metadata.emplace_back("units", units);
-        auto [checkpoint, evaluation] = exportModel(trainer, dataset, pca, 8, metadata);
+        auto [checkpoint, evaluation] = exportModel(trainer, dataset, pcaOfLatent(), 8, metadata);
         saveCheckpoint(out / "models" / (fileStem(method, latent) + ".n3dmm"), checkpoint);
         row.meanError = evaluation.network.mean;
         row.medianError = evaluation.network.median;

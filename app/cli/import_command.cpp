@@ -14,6 +14,7 @@
 
 #include "app/cli/arguments.h"
 #include "app/cli/commands.h"
+#include "model/core/installed_files.h"
 #include "model/data/dataset.h"
 #include "model/training/checkpoint.h"
 #include "model/training/model_export.h"
@@ -33,15 +34,9 @@ const std::vector<OptionSpec> kImportOptions = joinedOptions(datasetOptionSpecs(
     {"samples", "N", "with a dataset: test meshes stored in the model file for the explorer", "32"},
 });
 
-// The reader next to an installed binary (../share/n3dmm/), else the source tree's.
 std::filesystem::path readerScript() {
-  std::error_code error;
-  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
-  if (!error) {
-    const std::filesystem::path installed = self.parent_path() / ".." / "share" / "n3dmm" / "neural3dmm_reader.py";
-    if (std::filesystem::is_regular_file(installed, error)) return installed.lexically_normal();
-  }
-  return std::filesystem::path(N3DMM_SOURCE_DIR) / "tools" / "neural3dmm" / "neural3dmm_reader.py";
+  return installedDataFile("neural3dmm_reader.py",
+                           std::filesystem::path(N3DMM_SOURCE_DIR) / "tools" / "neural3dmm" / "neural3dmm_reader.py");
 }
 
 // A scratch folder removed on every way out.

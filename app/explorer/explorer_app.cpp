@@ -14,6 +14,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "model/core/installed_files.h"
 #include "model/geometry/ray_pick.h"
 #include "renderer/offscreen_target.h"
 
@@ -40,19 +41,11 @@ Summary summarise(std::vector<double> values) {
   return summary;
 }
 
-std::filesystem::path executableDirectory() {
-  std::error_code error;
-  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
-  return error ? std::filesystem::path() : self.parent_path();
-}
-
 }  // namespace
 
 std::filesystem::path defaultModelPath() {
-  const std::filesystem::path installed = executableDirectory() / ".." / "share" / "n3dmm" / "default-face-model.n3dmm";
-  std::error_code error;
-  if (std::filesystem::is_regular_file(installed, error)) return installed.lexically_normal();
-  return std::filesystem::path(N3DMM_RESOURCE_DIR) / "default-face-model.n3dmm";
+  return installedDataFile("default-face-model.n3dmm",
+                           std::filesystem::path(N3DMM_RESOURCE_DIR) / "default-face-model.n3dmm");
 }
 
 ExplorerApp::ExplorerApp(const ExplorerOptions& options) : options_(options) {

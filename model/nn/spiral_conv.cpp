@@ -200,12 +200,14 @@ tensor_list spiralBackward(const torch::Tensor& gradY, const torch::Tensor& x, c
 }
 
 // The same convolution composed of differentiable torch operations (with the [B, V, L * Cin] gather it
-// otherwise avoids): backward uses it when the gradients must be differentiable themselves.
+// otherwise avoids): backward uses it when the gradients must be differentiable themselves, and the rare
+// layer whose padding slots read given features [B, Cin] instead of zeros.
 torch::Tensor composedSpiralConv(const torch::Tensor& x, const torch::Tensor& weight,
                                  const torch::Tensor& bias, const torch::Tensor& spiral, int64_t length,
-                                 bool elu) {
+                                 bool elu, const torch::Tensor& paddingFeatures = {}) {
   const int64_t batch = x.size(0), vertices = x.size(1), channels = x.size(2);
-  const torch::Tensor padded = torch::constant_pad_nd(x, {0, 0, 0, 1});
+  const torch::Tensor padded = paddingFeatures.defined() ? torch::cat({x, paddingFeatures.unsqueeze(1)}, 1)
+                                                         : torch::constant_pad_nd(x, {0, 0, 0, 1});
   const torch::Tensor gathered =
       spiral.dim() == 2 ? torch::gather(padded, 1, spiral.unsqueeze(2).expand({batch, spiral.size(1), channels}))
                         : padded.index_select(1, spiral);
@@ -302,11 +304,8 @@ torch::Tensor SpiralConvImpl::forward(const torch::Tensor& x, const torch::Tenso
                                   std::to_string(inChannels_) + "] and no per-sample spirals, got " +
                                   c10::str(paddingFeatures.sizes()));
     }
-    // Rare (one coarse layer of imported models): composed of torch operations, which differentiate it.
-    const torch::Tensor padded = torch::cat({x, paddingFeatures.unsqueeze(1)}, 1);
-    const torch::Tensor gathered = padded.index_select(1, spiral_).reshape({x.size(0), vertexCount_, -1});
-    const torch::Tensor y = torch::linear(gathered, linear_->weight, linear_->bias);
-    return elu_ ? torch::elu(y) : y;
+    // Rare (one coarse layer of imported models): torch operations, which differentiate it themselves.
+    return composedSpiralConv(x, linear_->weight, linear_->bias, spiral_, spiralLength_, elu_, paddingFeatures);
   }
   if (!sampleSpirals.defined()) {
     return SpiralConvFunction::apply(x, linear_->weight, linear_->bias, spiral_, spiralLength_, elu_);

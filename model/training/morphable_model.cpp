@@ -92,23 +92,31 @@ std::vector<float> MorphableModel::decode(const float* codes, size_t count) {
 }
 
 std::vector<float> MorphableModel::pcaEncode(const float* positions, size_t count) const {
-  const PcaModel& pca = pcaOf(checkpoint_);
+  return pcaEncodeMeshes(pcaOf(checkpoint_), checkpoint_.normalisation, positions, count);
+}
+
+std::vector<float> MorphableModel::pcaDecode(const float* codes, size_t count) const {
+  return pcaDecodeCodes(pcaOf(checkpoint_), checkpoint_.normalisation, codes, count);
+}
+
+std::vector<float> pcaEncodeMeshes(const PcaModel& pca, const Normalisation& normalisation, const float* positions,
+                                   size_t count) {
   c10::InferenceMode inference;
-  std::vector<float> normalised(positions, positions + count * vertexCount() * 3);
-  checkpoint_.normalisation.normalise(normalised.data(), count);
+  std::vector<float> normalised(positions, positions + count * static_cast<size_t>(pca.dimension()));
+  normalisation.normalise(normalised.data(), count);
   const torch::Tensor z =
       pca.encode(torch::from_blob(normalised.data(), {static_cast<int64_t>(count), pca.dimension()})).contiguous();
   return std::vector<float>(z.data_ptr<float>(), z.data_ptr<float>() + z.numel());
 }
 
-std::vector<float> MorphableModel::pcaDecode(const float* codes, size_t count) const {
-  const PcaModel& pca = pcaOf(checkpoint_);
+std::vector<float> pcaDecodeCodes(const PcaModel& pca, const Normalisation& normalisation, const float* codes,
+                                  size_t count) {
   c10::InferenceMode inference;
   const torch::Tensor x =
       pca.decode(torch::from_blob(const_cast<float*>(codes), {static_cast<int64_t>(count), pca.componentCount()}))
           .contiguous();
   std::vector<float> positions(x.data_ptr<float>(), x.data_ptr<float>() + x.numel());
-  checkpoint_.normalisation.denormalise(positions.data(), count);
+  normalisation.denormalise(positions.data(), count);
   return positions;
 }
 

@@ -10,6 +10,13 @@
 
 namespace n3dmm {
 
+// The PCA baseline on meshes in data units: positions (count * V * 3) normalised and projected onto the
+// components; codes (count * k, k <= the component count) back to positions in data units.
+std::vector<float> pcaEncodeMeshes(const PcaModel& pca, const Normalisation& normalisation, const float* positions,
+                                   size_t count);
+std::vector<float> pcaDecodeCodes(const PcaModel& pca, const Normalisation& normalisation, const float* codes,
+                                  size_t count);
+
 class MorphableModel {
  public:
   // Rebuilds the autoencoder from the checkpoint's hierarchy, spirals, architecture and weights. Throws

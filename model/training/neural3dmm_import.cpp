@@ -6,7 +6,6 @@
 #include <cmath>
 #include <fstream>
 #include <map>
-#include <set>
 #include <stdexcept>
 
 #include "model/data/npy.h"
@@ -231,17 +230,17 @@ Checkpoint checkpointFromNeural3dmmArrays(const std::filesystem::path& directory
     // The reference's parameter names, in n3dmm's skeleton.
     const int64_t coarseVertices = static_cast<int64_t>(checkpoint.hierarchy.levels.back().mesh.vertexCount());
     const int64_t coarseChannels = architecture.encoderFilters.back();
+    // Weights not yet taken: whatever remains at the end was unexpected.
     std::map<std::string, torch::Tensor> byName;
-    std::set<std::string> unused;
     for (const std::string& name : manifest.at("weights").get<std::vector<std::string>>()) {
       byName[name] = tensorFrom(readNpy(directory / ("weight." + name + ".npy")));
-      unused.insert(name);
     }
     auto take = [&](const std::string& name) {
       auto found = byName.find(name);
       if (found == byName.end()) throw std::runtime_error("checkpoint: missing weight '" + name + "'");
-      unused.erase(name);
-      return found->second;
+      const torch::Tensor value = found->second;
+      byName.erase(found);
+      return value;
     };
     std::map<std::string, torch::Tensor> converted;
     const size_t convolutions = levels - 1;
@@ -264,7 +263,7 @@ Checkpoint checkpointFromNeural3dmmArrays(const std::filesystem::path& directory
     }
     converted["encoder.output.weight"] = encoderWeight.narrow(1, 0, coarseVertices * coarseChannels).contiguous();
     converted["encoder.output.bias"] = take("fc_latent_enc.bias");
-    if (!unused.empty()) throw std::runtime_error("checkpoint: unexpected weight '" + *unused.begin() + "'");
+    if (!byName.empty()) throw std::runtime_error("checkpoint: unexpected weight '" + byName.begin()->first + "'");
 
     // The network the model file will rebuild decides the order and the shapes.
     const MeshOperators operators = buildMeshOperators(checkpoint.hierarchy, checkpoint.spirals);
