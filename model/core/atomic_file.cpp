@@ -15,6 +15,12 @@
 namespace n3dmm {
 namespace {
 
+std::atomic<AtomicWriteObserver> writeObserver{nullptr};
+
+void report(const std::filesystem::path& path, AtomicWriteStage stage) {
+  if (const AtomicWriteObserver observer = writeObserver.load()) observer(path, stage);
+}
+
 std::string temporaryPrefixFor(const std::filesystem::path& path) { return "." + path.filename().string() + ".tmp."; }
 
 std::filesystem::path temporaryPathFor(const std::filesystem::path& path) {
@@ -65,6 +71,8 @@ void syncFile(const std::filesystem::path& path) {
 
 }  // namespace
 
+void setAtomicWriteObserver(AtomicWriteObserver observer) { writeObserver.store(observer); }
+
 void writeFileAtomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write) {
   removeStaleTemporaries(path);
   const std::filesystem::path temporary = temporaryPathFor(path);
@@ -75,6 +83,7 @@ void writeFileAtomically(const std::filesystem::path& path, const std::function<
         throw std::runtime_error(path.string() + ": cannot create file in '" + path.parent_path().string() +
                                  "': " + std::strerror(errno));
       }
+      report(path, AtomicWriteStage::TemporaryCreated);
       write(stream);
       stream.flush();
       if (!stream) throw std::runtime_error(path.string() + ": write failed (disk full?)");
@@ -82,10 +91,12 @@ void writeFileAtomically(const std::filesystem::path& path, const std::function<
       if (stream.fail()) throw std::runtime_error(path.string() + ": closing failed (disk full?)");
     }
     syncFile(temporary);
+    report(path, AtomicWriteStage::TemporaryComplete);
     std::error_code error;
     std::filesystem::rename(temporary, path, error);
     if (error) throw std::runtime_error(path.string() + ": cannot rename temporary file: " + error.message());
     syncFolder(path);
+    report(path, AtomicWriteStage::Replaced);
   } catch (...) {
     std::error_code ignored;
     std::filesystem::remove(temporary, ignored);

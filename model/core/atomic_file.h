@@ -14,6 +14,14 @@ namespace n3dmm {
 // of this path left by writers that were killed are removed first.
 void writeFileAtomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);
 
+// The moments of an atomic write, for tests that kill a writer at a chosen one (tests/crash): the
+// temporary file exists (empty), holds the whole content (synced, not yet renamed), has replaced the target.
+enum class AtomicWriteStage { TemporaryCreated, TemporaryComplete, Replaced };
+// Called at each stage of every writeFileAtomically in this process, on the writing thread (nullptr, the
+// default: nothing). Set it before any write starts.
+using AtomicWriteObserver = void (*)(const std::filesystem::path& path, AtomicWriteStage stage);
+void setAtomicWriteObserver(AtomicWriteObserver observer);
+
 // Reads a whole file into a string; throws std::runtime_error naming the path when it can't.
 std::string readFileBytes(const std::filesystem::path& path);
 

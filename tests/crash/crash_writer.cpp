@@ -1,14 +1,20 @@
 // n3dmm_crash_writer: the victim of the crash-safety test. Loads a model, prepares two versions (A and B)
 // of a checkpoint and of a mesh export, and then writes them in turn forever with the library's own
 // save functions, until it is killed:
-//   n3dmm_crash_writer MODEL CHECKPOINT_OUT EXPORT_OUT           writes A, B, A, ... ; "ready" once set up
+//   n3dmm_crash_writer MODEL CHECKPOINT_OUT EXPORT_OUT           writes A, B, A, ... ; "ready" once set up,
+//       then at every stage of every atomic write one line "<stage> <file>" (created, complete, replaced),
+//       after which it waits for one byte on stdin: the test kills it at a stage of its choosing.
 //   n3dmm_crash_writer MODEL CHECKPOINT_OUT EXPORT_OUT --once V  writes version V (a or b) once and exits
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <string>
 #include <vector>
 
+#include "model/core/atomic_file.h"
 #include "model/io/export_mesh.h"
 #include "model/training/checkpoint.h"
 #include "model/training/morphable_model.h"
@@ -28,6 +34,17 @@ Version makeVersion(const n3dmm::Checkpoint& base, n3dmm::MorphableModel& model,
   const std::vector<float> code(static_cast<size_t>(model.latentSize()), latentValue);
   version.mesh = n3dmm::makeExportMesh(model.decode(code.data(), 1), base.templateMesh.triangles);
   return version;
+}
+
+// Announces the stage and waits for the test's go-ahead; a closed stdin ends the writer.
+void waitAtStage(const std::filesystem::path& path, n3dmm::AtomicWriteStage stage) {
+  const char* name = stage == n3dmm::AtomicWriteStage::TemporaryCreated    ? "created"
+                     : stage == n3dmm::AtomicWriteStage::TemporaryComplete ? "complete"
+                                                                           : "replaced";
+  std::printf("%s %s\n", name, path.filename().c_str());
+  std::fflush(stdout);
+  char go = 0;
+  if (::read(STDIN_FILENO, &go, 1) != 1) std::_Exit(3);
 }
 
 void write(const Version& version, const char* checkpointPath, const char* exportPath) {
@@ -52,6 +69,7 @@ int main(int argc, char** argv) {
       write(std::strcmp(argv[5], "b") == 0 ? b : a, argv[2], argv[3]);
       return 0;
     }
+    n3dmm::setAtomicWriteObserver(waitAtStage);
     std::printf("ready\n");
     std::fflush(stdout);
     for (unsigned long i = 0;; ++i) write(i % 2 == 0 ? a : b, argv[2], argv[3]);
