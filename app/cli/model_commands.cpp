@@ -60,7 +60,8 @@ std::vector<float> parseCode(const std::string& text, int latentSize) {
 int runEval(const std::vector<std::string>& words) {
   if (printHelpIfAsked(words, "eval",
                        "Mean, std and median per-vertex euclidean error (data units) of the network and of PCA\n"
-                       "on a dataset's test split (without a dataset: on the test meshes the model file stores).",
+                       "on a dataset's test split (without a dataset: on the test meshes the model file stores), and\n"
+                       "the surface roughness of the meshes and of both reconstructions.",
                        kEvalOptions)) {
     return 0;
   }
@@ -88,8 +89,10 @@ int runEval(const std::vector<std::string>& words) {
                 dataset.test.count, checkpoint.autoencoder->architecture.latentSize);
     std::printf("  \"network\": {\"mean\": %.6f, \"std\": %.6f, \"median\": %.6f},\n", evaluation.network.mean,
                 evaluation.network.std, evaluation.network.median);
-    std::printf("  \"pca\": {\"mean\": %.6f, \"std\": %.6f, \"median\": %.6f}\n}\n", evaluation.pca.mean,
+    std::printf("  \"pca\": {\"mean\": %.6f, \"std\": %.6f, \"median\": %.6f},\n", evaluation.pca.mean,
                 evaluation.pca.std, evaluation.pca.median);
+    std::printf("  \"roughness\": {\"ground_truth\": %.6f, \"network\": %.6f, \"pca\": %.6f}\n}\n",
+                evaluation.truthRoughness, evaluation.networkRoughness, evaluation.pcaRoughness);
     return 0;
   }
   std::printf("model %s: %s preset, latent %d; %zu test meshes of %s\n", modelPath.c_str(),
@@ -99,6 +102,13 @@ int runEval(const std::vector<std::string>& words) {
   std::printf("network    %10.4f   %7.4f  %7.4f\n", evaluation.network.mean, evaluation.network.std,
               evaluation.network.median);
   std::printf("PCA        %10.4f   %7.4f  %7.4f\n", evaluation.pca.mean, evaluation.pca.std, evaluation.pca.median);
+  const auto ratio = [&](double value) {
+    return evaluation.truthRoughness > 0 ? value / evaluation.truthRoughness : 0.0;
+  };
+  std::printf("roughness (mean uniform-Laplacian length per vertex, data units): ground truth %.4f, network %.4f "
+              "(%.3fx), PCA %.4f (%.3fx)\n",
+              evaluation.truthRoughness, evaluation.networkRoughness, ratio(evaluation.networkRoughness),
+              evaluation.pcaRoughness, ratio(evaluation.pcaRoughness));
   return 0;
 }
 

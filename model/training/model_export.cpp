@@ -1,5 +1,6 @@
 #include "model/training/model_export.h"
 
+#include "model/geometry/surface_roughness.h"
 #include "model/training/morphable_model.h"
 #include "model/training/semantic_directions.h"
 
@@ -12,10 +13,14 @@ ModelEvaluation evaluateModel(const Checkpoint& checkpoint, const MeshSet& meshe
   const std::vector<float> codes = model.encode(meshes.positions.data(), meshes.count);
   const std::vector<float> network = model.decode(codes.data(), meshes.count);
   evaluation.network = reconstructionErrors(meshes.positions.data(), network.data(), meshes.count, v);
+  const SurfaceRoughness roughness(checkpoint.templateMesh);
+  evaluation.truthRoughness = roughness.meanOf(meshes.positions.data(), meshes.count);
+  evaluation.networkRoughness = roughness.meanOf(network.data(), meshes.count);
   if (checkpoint.pca) {
     const std::vector<float> pcaCodes = model.pcaEncode(meshes.positions.data(), meshes.count);
     const std::vector<float> pca = model.pcaDecode(pcaCodes.data(), meshes.count);
     evaluation.pca = reconstructionErrors(meshes.positions.data(), pca.data(), meshes.count, v);
+    evaluation.pcaRoughness = roughness.meanOf(pca.data(), meshes.count);
   }
   return evaluation;
 }

@@ -15,6 +15,10 @@ namespace n3dmm {
 struct ModelEvaluation {
   ReconstructionErrors network;  // on the test split, data units
   ReconstructionErrors pca;
+  // Mean uniform-Laplacian length (surface_roughness.h) of the meshes and of their reconstructions.
+  double truthRoughness = 0;
+  double networkRoughness = 0;
+  double pcaRoughness = 0;
 };
 
 // The PCA baseline with `components` components, fitted on the normalised training meshes.
