@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "model/training/convergence.h"
+#include "model/training/gan_trainer.h"
 #include "ui/panels.h"
 
 namespace n3dmm {
@@ -120,11 +122,24 @@ void drawForm(PanelContext& context, TrainingSession& session) {
   ImGui::SetNextItemWidth(field);
   ImGui::InputInt("latent size", &form.latentSize);
   form.latentSize = std::clamp(form.latentSize, 1, 1024);
+  ImGui::Checkbox("until convergence", &form.untilConvergence);
+  context.items.note("train/until-convergence");
+  if (ImGui::IsItemHovered()) {
+    const ConvergenceRule rule = form.kind == ModelKind::Gan ? ganConvergenceRule() : ConvergenceRule();
+    ImGui::SetTooltip("train until the validation %s has not improved for %lld steps%s; at least %lld steps, at "
+                      "most %lld",
+                      form.kind == ModelKind::Gan ? "1-NN accuracy" : "error",
+                      static_cast<long long>(rule.patienceSteps),
+                      rule.maxReductions > 0 ? " after halving the learning rate on each plateau" : "",
+                      static_cast<long long>(rule.minSteps), static_cast<long long>(rule.maxSteps));
+  }
   ImGui::SameLine();
+  ImGui::BeginDisabled(form.untilConvergence);
   ImGui::SetNextItemWidth(field);
   ImGui::InputInt("epochs", &form.epochs);
   form.epochs = std::clamp(form.epochs, 1, 100000);
   context.items.note("train/epochs");
+  ImGui::EndDisabled();
   ImGui::SetNextItemWidth(field);
   ImGui::InputInt("batch", &form.batchSize);
   form.batchSize = std::clamp(form.batchSize, 1, 4096);
@@ -194,9 +209,10 @@ void drawStatus(PanelContext& context, TrainingSession& session) {
   char overlay[160];
   if (latest) {
     const TrainingProgress& progress = latest->progress;
-    std::snprintf(overlay, sizeof overlay, "%s: epoch %d / %d, step %lld / %lld", trainerStateName(state),
-                  std::min(progress.epoch + 1, progress.epochs), progress.epochs,
-                  static_cast<long long>(progress.stepInEpoch), static_cast<long long>(progress.stepsPerEpoch));
+    std::snprintf(overlay, sizeof overlay, "%s: epoch %d / %s%d, step %lld / %lld", trainerStateName(state),
+                  std::min(progress.epoch + 1, progress.epochs), progress.epochsEstimated ? ">= " : "",
+                  progress.epochs, static_cast<long long>(progress.stepInEpoch),
+                  static_cast<long long>(progress.stepsPerEpoch));
   } else {
     std::snprintf(overlay, sizeof overlay, "%s%s", trainerStateName(state),
                   state == TrainerState::Preparing ? ": data, hierarchy, spirals, PCA..." : "");

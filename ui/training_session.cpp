@@ -53,7 +53,7 @@ TrainingRequest TrainingSession::request(const Explorer& explorer) const {
   } catch (const std::exception& error) {
     throw std::invalid_argument(std::string("architecture: ") + error.what());
   }
-  request.epochs = form_.epochs;
+  request.epochs = form_.untilConvergence ? 0 : form_.epochs;
   request.batchSize = form_.batchSize;
   request.learningRate = form_.learningRate;
   if (form_.seed < 0) throw std::invalid_argument("seed: expected >= 0, got " + std::to_string(form_.seed));

@@ -23,6 +23,7 @@ struct TrainingForm {
   ModelKind kind = ModelKind::Autoencoder;
   std::string preset = "simple";  // simple, large, dilated, coma (Chebyshev)
   int latentSize = 16;
+  bool untilConvergence = true;  // run until the validation score stops improving; else exactly epochs
   int epochs = 100;
   int batchSize = 16;
   float learningRate = 1e-3f;

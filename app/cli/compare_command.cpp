@@ -9,6 +9,7 @@
 #include "app/cli/arguments.h"
 #include "app/cli/commands.h"
 #include "app/cli/progress_bar.h"
+#include "app/cli/training_length.h"
 #include "model/core/atomic_file.h"
 #include "model/data/dataset.h"
 #include "model/training/autoencoder_trainer.h"
@@ -21,16 +22,15 @@
 namespace n3dmm::cli {
 namespace {
 
-const std::vector<OptionSpec> kCompareOptions = joinedOptions(datasetOptionSpecs(), {}, {
+const std::vector<OptionSpec> kCompareOptions = joinedOptions(datasetOptionSpecs(), trainingLengthOptionSpecs(ConvergenceRule(), "per network"), {
     {"out", "DIR", "report folder: results.csv, results.md, error_vs_latent.png, models/", ""},
     {"latent", "D,...", "latent sizes", "8,16,32"},
     {"operators", "NAME,...", "convolutions to train with the fixed spiral ordering: spiral, cheb", "spiral,cheb"},
     {"spiral-orders", "NAME,...", "further spiral networks with these training orderings (fixed, random-per-mesh, "
                                   "random-per-epoch, random-per-mesh-and-epoch)", ""},
     {"arch", "NAME", "filters and levels of every network: simple (COMA's, as the coma preset), large or dilated", "simple"},
-    {"epochs", "E", "epochs per network", "20"},
     {"batch", "B", "batch size", "16"},
-    {"lr", "RATE", "initial learning rate (x0.99 after every epoch)", "1e-3"},
+    {"lr", "RATE", "initial learning rate (auto: halved on each plateau; fixed epochs: x0.99 after each)", "1e-3"},
     {"validation", "FRACTION", "share of the training split held out for validation", "0.05"},
     {"seed", "S", "seed of every run (initialisation, split, shuffling, orderings)", "1"},
     {"threads", "N", "CPU threads (0: all cores)", "0"},
@@ -64,7 +64,7 @@ int runCompare(const std::vector<std::string>& words) {
   if (printHelpIfAsked(words, "compare",
                        "Trains every method at every latent size on one dataset and writes the comparison: a CSV, a\n"
                        "Markdown table and a plot of test error against latent size (the paper's figure), plus each\n"
-                       "trained model. Rows of an existing results.csv with the same epochs and seed are reused, so an\n"
+                       "trained model. Rows of an existing results.csv with the same length and seed are reused, so an\n"
                        "interrupted comparison continues where it stopped.",
                        kCompareOptions)) {
     return 0;
@@ -82,7 +82,9 @@ int runCompare(const std::vector<std::string>& words) {
                      "simple and the convolutions with --operators");
   }
   TrainingOptions options;
-  options.epochs = static_cast<int>(arguments.integer("epochs", 1, 100000));
+  const TrainingLength length = trainingLengthFrom(arguments, ConvergenceRule(), nullptr, kAutoencoderLengthKey);
+  options.epochs = length.epochs;
+  options.convergence = length.rule;
   options.batchSize = static_cast<int>(arguments.integer("batch", 1, 4096));
   options.learningRate = arguments.number("lr", 1e-8, 10.0);
   options.seed = static_cast<uint64_t>(arguments.integer("seed", 0, 1LL << 62));
@@ -103,7 +105,9 @@ int runCompare(const std::vector<std::string>& words) {
     std::stringstream text;
     text << file.rdbuf();
     for (const ComparisonRow& row : parseComparisonCsv(text.str(), csvPath.string())) {
-      const bool current = row.seed == options.seed && (row.method == "PCA" || row.epochs == options.epochs);
+      const bool sameLength = options.epochs > 0 ? !row.untilConvergence && row.epochs == options.epochs
+                                                 : row.untilConvergence;
+      const bool current = row.seed == options.seed && (row.method == "PCA" || sameLength);
       if (current) rows.push_back(row);
     }
   }
@@ -116,8 +120,9 @@ int runCompare(const std::vector<std::string>& words) {
   std::ostringstream settings;
   settings << "Dataset " << dataset.description << ": " << dataset.train.count << " training, " << dataset.validation.count
            << " validation, " << dataset.test.count << " test meshes. Every network: the " << preset
-           << " preset's filters, " << options.epochs << " epochs, batch " << options.batchSize << ", Adam lr "
-           << options.learningRate << " (x0.99 per epoch), seed " << options.seed
+           << " preset's filters, trained " << length.description() << ", batch " << options.batchSize
+           << ", Adam lr " << options.learningRate
+           << (options.epochs > 0 ? " (x0.99 per epoch)" : " (halved on each plateau)") << ", seed " << options.seed
            << "; the weights of the best validation epoch. Chebyshev networks use K = 6.";
   auto writeReport = [&] {
     const auto writeText = [](const std::filesystem::path& path, const std::string& text) {
@@ -126,7 +131,9 @@ int runCompare(const std::vector<std::string>& words) {
     writeText(csvPath, comparisonCsv(rows));
     writeText(out / "results.md", comparisonMarkdown(rows, methods, units, settings.str()));
     const RgbImage plot = renderLinePlot(
-        comparisonPlot(rows, methods, units, "Test error by latent size (" + std::to_string(options.epochs) + " epochs)"),
+        comparisonPlot(rows, methods, units,
+                       "Test error by latent size (" +
+                           (options.epochs > 0 ? std::to_string(options.epochs) + " epochs" : std::string("trained until convergence")) + ")"),
         960, 600);
     savePng(out / "error_vs_latent.png", plot);
   };
@@ -170,7 +177,7 @@ int runCompare(const std::vector<std::string>& words) {
         runOptions.spiralOrder = method.spiralOrder;
         AutoencoderTrainer trainer(dataset, architecture, runOptions);
         row.parameters = parameterCount(*trainer.network());
-        row.epochs = options.epochs;
+        row.untilConvergence = options.epochs == 0;
         std::printf("%-34s d=%-3d %lld parameters\n", method.name.c_str(), latent, static_cast<long long>(row.parameters));
         ProgressBar bar(stdout);
         const TrainingOutcome outcome =
@@ -183,13 +190,17 @@ int runCompare(const std::vector<std::string>& words) {
         if (outcome == TrainingOutcome::NonFinite) throw std::runtime_error(method.name + ": " + trainer.lastError());
         std::vector<std::pair<std::string, std::string>> metadata = {
             {"command_line", "n3dmm compare"}, {"n3dmm_version", N3DMM_VERSION},
-            {"spiral_order", spiralOrderName(method.spiralOrder)}};
+            {"spiral_order", spiralOrderName(method.spiralOrder)}, length.metadata(kAutoencoderLengthKey),
+            {"stop_reason", trainer.stopReason()}};
         if (!units.empty()) metadata.emplace_back("units", units);
         auto [checkpoint, evaluation] = exportModel(trainer, dataset, pcaOfLatent(), 8, metadata);
         saveCheckpoint(out / "models" / (fileStem(method, latent) + ".n3dmm"), checkpoint);
         row.meanError = evaluation.network.mean;
         row.medianError = evaluation.network.median;
         row.seconds = trainer.schedule().secondsTrained;
+        row.epochs = static_cast<int>(trainer.schedule().epoch);
+        std::printf("%-34s d=%-3d stopped after %d epochs: %s\n", method.name.c_str(), latent, row.epochs,
+                    trainer.stopReason().c_str());
       }
       std::printf("%-34s d=%-3d test error %.4f %s (median %.4f)\n", method.name.c_str(), latent, row.meanError,
                   units.c_str(), row.medianError);

@@ -9,6 +9,7 @@
 #include "app/cli/arguments.h"
 #include "app/cli/commands.h"
 #include "app/cli/progress_bar.h"
+#include "app/cli/training_length.h"
 #include "model/core/random.h"
 #include "model/data/dataset.h"
 #include "model/geometry/mesh_io.h"
@@ -23,7 +24,7 @@ namespace n3dmm::cli {
 namespace {
 
 const std::vector<OptionSpec> kTrainGanOptions = joinedOptions(
-    datasetOptionSpecs(), {},
+    datasetOptionSpecs(), trainingLengthOptionSpecs(ganConvergenceRule(), "one critic pass over the training split each"),
     {
         {"out", "G.n3dmm", "model file to write", ""},
         {"beside", "M.n3dmm",
@@ -34,9 +35,6 @@ const std::vector<OptionSpec> kTrainGanOptions = joinedOptions(
          ""},
         {"arch", "NAME", "architecture preset for both networks: simple, large or dilated", "simple"},
         {"latent", "D", "latent size of the generator", "16"},
-        {"epochs", "E",
-         "epochs in total, one critic pass over the training split each (with --resume: the new total)",
-         "100"},
         {"batch", "B", "batch size", "16"},
         {"critic-steps", "N", "critic updates per generator update", "5"},
         {"critic-warmup", "N", "critic-only steps before the first generator step", "0"},
@@ -150,7 +148,6 @@ int runTrainGan(const std::vector<std::string>& words) {
   setThreads(arguments);
 
   GanOptions options;
-  options.epochs = static_cast<int>(arguments.integer("epochs", 1, 100000));
   options.batchSize = static_cast<int>(arguments.integer("batch", 1, 4096));
   options.criticSteps = static_cast<int>(arguments.integer("critic-steps", 1, 100));
   options.criticWarmupSteps = static_cast<int>(arguments.integer("critic-warmup", 0, 1000000));
@@ -202,6 +199,11 @@ int runTrainGan(const std::vector<std::string>& words) {
     architecture.validate();
   }
 
+  const TrainingLength length =
+      trainingLengthFrom(arguments, ganConvergenceRule(), resume ? &base->metadata : nullptr, kGanLengthKey);
+  options.epochs = length.epochs;
+  options.convergence = length.rule;
+
   Dataset dataset = loadDataset(datasetSourceFrom(arguments));
   if (base) requireSameTemplate(*base, dataset, resume ? out.string() : arguments.text("beside"));
   if (validationFraction > 0 && dataset.train.count >= 2)
@@ -216,10 +218,11 @@ int runTrainGan(const std::vector<std::string>& words) {
   if (resume) {
     trainer.resumeFrom(base->generator->training);
     options = trainer.options();
-    std::printf("resuming at epoch %lld of %d (the run's own batch, critic steps, warm-up, penalty and "
+    std::printf("resuming at epoch %lld (the run's own batch, critic steps, warm-up, penalty and "
                 "learning rates)\n",
-                static_cast<long long>(trainer.schedule().epoch + 1), options.epochs);
+                static_cast<long long>(trainer.schedule().epoch + 1));
   }
+  std::printf("training %s\n", length.description().c_str());
   std::printf(
       "generator %lld and critic %lld parameters (%s preset, latent %d%s); batch %d, %d critic steps per "
       "generator step after %d critic-only steps, gradient penalty %g, critic input in %s, Adam %g "
@@ -245,9 +248,12 @@ int runTrainGan(const std::vector<std::string>& words) {
                            ? *base->pca
                            : fitPcaBaseline(dataset, trainer.normalisation(), architecture.latentSize);
   const std::vector<std::pair<std::string, std::string>> extra = {{"gan_command_line", commandLineOf(words)},
-                                                                  {"n3dmm_version", N3DMM_VERSION}};
+                                                                  {"n3dmm_version", N3DMM_VERSION},
+                                                                  length.metadata(kGanLengthKey)};
   auto save = [&] {
-    saveCheckpoint(out, exportGenerator(trainer, dataset, base ? &*base : nullptr, pca, sampleCount, extra,
+    std::vector<std::pair<std::string, std::string>> metadata = extra;
+    if (trainer.finished()) metadata.emplace_back("gan_stop_reason", trainer.stopReason());
+    saveCheckpoint(out, exportGenerator(trainer, dataset, base ? &*base : nullptr, pca, sampleCount, metadata,
                                         keep == "best"));
   };
 
@@ -266,11 +272,8 @@ int runTrainGan(const std::vector<std::string>& words) {
   ProgressBar bar(stdout);
   TrainingOutcome outcome = TrainingOutcome::Finished;
   // Train in stretches of save-every epochs so that a crash loses at most that much.
-  const int finalEpochs = options.epochs;
-  while (trainer.schedule().epoch < finalEpochs) {
-    const int stretchEnd =
-        saveEvery > 0 ? std::min<int>(finalEpochs, static_cast<int>(trainer.schedule().epoch + saveEvery))
-                      : finalEpochs;
+  while (!trainer.finished()) {
+    const int stretchEnd = saveEvery > 0 ? static_cast<int>(trainer.schedule().epoch + saveEvery) : -1;
     outcome = trainer.run(
         interrupted,
         [&](const TrainingProgress& progress) {
@@ -284,9 +287,14 @@ int runTrainGan(const std::vector<std::string>& words) {
         },
         stretchEnd);
     if (outcome != TrainingOutcome::Finished) break;
-    if (trainer.schedule().epoch < finalEpochs) save();
+    if (!trainer.finished()) save();
   }
   bar.finish();
+  if (trainer.finished()) {
+    std::printf("stopped after %lld epochs (%lld critic steps): %s\n",
+                static_cast<long long>(trainer.schedule().epoch),
+                static_cast<long long>(trainer.schedule().globalStep), trainer.stopReason().c_str());
+  }
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
 

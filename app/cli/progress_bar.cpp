@@ -27,8 +27,8 @@ void ProgressBar::update(const TrainingProgress& p) {
   if (p.validationError >= 0) std::snprintf(validation, sizeof validation, "%.4f", p.validationError);
   if (!terminal_) {
     if (!p.epochFinished) return;
-    std::fprintf(stream_, "epoch %d/%d  loss %.5f  validation %s  %.0f meshes/s  eta %s\n", p.epoch + 1, p.epochs,
-                 p.trainLoss, validation, p.meshesPerSecond, duration(p.etaSeconds).c_str());
+    std::fprintf(stream_, "epoch %d/%s%d  loss %.5f  validation %s  %.0f meshes/s  eta %s\n", p.epoch + 1,
+                 p.epochsEstimated ? ">=" : "", p.epochs, p.trainLoss, validation, p.meshesPerSecond, duration(p.etaSeconds).c_str());
     std::fflush(stream_);
     return;
   }
@@ -39,8 +39,8 @@ void ProgressBar::update(const TrainingProgress& p) {
   const double fraction = p.stepsPerEpoch > 0 ? static_cast<double>(p.stepInEpoch) / static_cast<double>(p.stepsPerEpoch) : 0;
   const int filled = static_cast<int>(fraction * kWidth);
   const std::string bar = std::string(static_cast<size_t>(filled), '#') + std::string(static_cast<size_t>(kWidth - filled), '.');
-  std::fprintf(stream_, "\r\033[Kepoch %d/%d [%s] step %lld/%lld  loss %.5f  validation %s  %.0f meshes/s  eta %s",
-               p.epoch + 1, p.epochs, bar.c_str(), static_cast<long long>(p.stepInEpoch),
+  std::fprintf(stream_, "\r\033[Kepoch %d/%s%d [%s] step %lld/%lld  loss %.5f  validation %s  %.0f meshes/s  eta %s",
+               p.epoch + 1, p.epochsEstimated ? ">=" : "", p.epochs, bar.c_str(), static_cast<long long>(p.stepInEpoch),
                static_cast<long long>(p.stepsPerEpoch), p.trainLoss, validation, p.meshesPerSecond,
                duration(p.etaSeconds).c_str());
   lineOpen_ = true;

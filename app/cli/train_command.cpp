@@ -8,6 +8,7 @@
 #include "app/cli/arguments.h"
 #include "app/cli/commands.h"
 #include "app/cli/progress_bar.h"
+#include "app/cli/training_length.h"
 #include "model/data/dataset.h"
 #include "model/training/autoencoder_trainer.h"
 #include "model/training/checkpoint.h"
@@ -16,7 +17,7 @@
 namespace n3dmm::cli {
 namespace {
 
-const std::vector<OptionSpec> kTrainOptions = joinedOptions(datasetOptionSpecs(), {}, {
+const std::vector<OptionSpec> kTrainOptions = joinedOptions(datasetOptionSpecs(), trainingLengthOptionSpecs(ConvergenceRule(), "one pass over the training split each"), {
     {"out", "M.n3dmm", "model file to write", ""},
     {"arch", "NAME", "architecture preset: simple, large, dilated or coma (COMA's Chebyshev network)", "simple"},
     {"operator", "NAME", "convolution: spiral or cheb (default: the preset's)", ""},
@@ -26,9 +27,8 @@ const std::vector<OptionSpec> kTrainOptions = joinedOptions(datasetOptionSpecs()
     {"latent", "D", "latent size", "16"},
     {"encoder-filters", "F,...", "custom encoder filters, one per level (overrides the preset's)", ""},
     {"decoder-filters", "F,...", "custom decoder filters, one more than levels (overrides the preset's)", ""},
-    {"epochs", "E", "epochs in total (with --resume: the new total)", "100"},
     {"batch", "B", "batch size", "16"},
-    {"lr", "RATE", "initial learning rate (x0.99 after every epoch)", "1e-3"},
+    {"lr", "RATE", "initial learning rate (auto: halved on each plateau; fixed epochs: x0.99 after each)", "1e-3"},
     {"weight-decay", "W", "Adam weight decay", "5e-5"},
     {"validation", "FRACTION", "share of the training split held out for validation", "0.05"},
     {"seed", "S", "seed for initialisation, validation split and shuffling", "1"},
@@ -64,7 +64,6 @@ int runTrain(const std::vector<std::string>& words) {
   torch::set_num_threads(threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
 
   TrainingOptions options;
-  options.epochs = static_cast<int>(arguments.integer("epochs", 1, 100000));
   options.batchSize = static_cast<int>(arguments.integer("batch", 1, 4096));
   options.learningRate = arguments.number("lr", 1e-8, 10.0);
   options.weightDecay = arguments.number("weight-decay", 0.0, 1.0);
@@ -96,6 +95,10 @@ int runTrain(const std::vector<std::string>& words) {
     architecture.validate();
     options.spiralOrder = parseSpiralOrder(arguments.text("spiral-order"));
   }
+  const TrainingLength length = trainingLengthFrom(arguments, ConvergenceRule(), previous ? &previous->metadata : nullptr,
+                                                   kAutoencoderLengthKey);
+  options.epochs = length.epochs;
+  options.convergence = length.rule;
   if (resume) {
     // The run continues with the orderings it started with.
     for (const auto& [key, value] : previous->metadata) {
@@ -119,7 +122,10 @@ int runTrain(const std::vector<std::string>& words) {
       throw std::runtime_error(out.string() + ": was trained on a different template than " + dataset.description);
     }
     trainer.resumeFrom(previous->autoencoder->training);
-    std::printf("resuming at epoch %lld of %d\n", static_cast<long long>(trainer.schedule().epoch + 1), options.epochs);
+    std::printf("resuming at epoch %lld, training %s\n", static_cast<long long>(trainer.schedule().epoch + 1),
+                length.description().c_str());
+  } else {
+    std::printf("training %s\n", length.description().c_str());
   }
   std::printf("network: %s preset, %s convolutions, latent %d, %lld parameters, %s spiral order; %d threads\n",
               architecture.preset.c_str(), architecture.convolution.c_str(), architecture.latentSize,
@@ -130,10 +136,13 @@ int runTrain(const std::vector<std::string>& words) {
                                                  : fitPcaBaseline(dataset, trainer.normalisation(), architecture.latentSize);
   std::vector<std::pair<std::string, std::string>> extra = {{"command_line", commandLineOf(words)},
                                                             {"n3dmm_version", N3DMM_VERSION},
-                                                            {"spiral_order", spiralOrderName(options.spiralOrder)}};
+                                                            {"spiral_order", spiralOrderName(options.spiralOrder)},
+                                                            length.metadata(kAutoencoderLengthKey)};
   if (const std::string units = dataUnits(arguments); !units.empty()) extra.emplace_back("units", units);
   auto save = [&] {
-    auto [checkpoint, evaluation] = exportModel(trainer, dataset, pca, sampleCount, extra);
+    std::vector<std::pair<std::string, std::string>> metadata = extra;
+    if (trainer.finished()) metadata.emplace_back("stop_reason", trainer.stopReason());
+    auto [checkpoint, evaluation] = exportModel(trainer, dataset, pca, sampleCount, metadata);
     saveCheckpoint(out, checkpoint);
     return evaluation;
   };
@@ -144,15 +153,17 @@ int runTrain(const std::vector<std::string>& words) {
   ProgressBar bar(stdout);
   TrainingOutcome outcome = TrainingOutcome::Finished;
   // Train in stretches of save-every epochs so that a crash loses at most that much.
-  const int finalEpochs = options.epochs;
-  while (trainer.schedule().epoch < finalEpochs) {
-    const int stretchEnd = saveEvery > 0 ? std::min<int>(finalEpochs, static_cast<int>(trainer.schedule().epoch + saveEvery))
-                                         : finalEpochs;
+  while (!trainer.finished()) {
+    const int stretchEnd = saveEvery > 0 ? static_cast<int>(trainer.schedule().epoch + saveEvery) : -1;
     outcome = trainer.run(interrupted, [&](const TrainingProgress& progress) { bar.update(progress); }, stretchEnd);
     if (outcome != TrainingOutcome::Finished) break;
-    if (trainer.schedule().epoch < finalEpochs) save();
+    if (!trainer.finished()) save();
   }
   bar.finish();
+  if (trainer.finished()) {
+    std::printf("stopped after %lld epochs (%lld steps): %s\n", static_cast<long long>(trainer.schedule().epoch),
+                static_cast<long long>(trainer.schedule().globalStep), trainer.stopReason().c_str());
+  }
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
 

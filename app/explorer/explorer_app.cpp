@@ -326,6 +326,7 @@ std::filesystem::path ExplorerApp::startBenchTraining() {
   TrainingForm& form = session.form();
   form.generateDefaultDataset = options_.benchTraining == "default";
   if (!form.generateDefaultDataset) form.datasetFolder = options_.benchTraining;
+  form.untilConvergence = false;
   form.epochs = 1000;  // longer than any benchmark: it is stopped afterwards
   form.saveEveryEpochs = 0;
   const std::filesystem::path folder =

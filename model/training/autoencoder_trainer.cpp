@@ -30,7 +30,9 @@ AutoencoderTrainer::AutoencoderTrainer(const Dataset& dataset, const Architectur
                                        const TrainingOptions& options)
     : dataset_(dataset), architecture_(architecture), options_(options) {
   architecture_.validate();
+  options_.convergence.validate();
   if (options_.batchSize < 1) throw std::invalid_argument("batch size must be >= 1");
+  if (options_.epochs < 0) throw std::invalid_argument("epochs: expected >= 0 (0: until convergence)");
   if (dataset.train.count == 0) throw std::invalid_argument("the training split is empty");
   normalisation_ = Normalisation::fit(dataset.train, dataset.vertexCount());
   hierarchy_ = buildMeshHierarchy(dataset.templateMesh, architecture_.factors);
@@ -107,9 +109,8 @@ double AutoencoderTrainer::meanError(const MeshSet& meshes) {
 TrainingOutcome AutoencoderTrainer::run(const std::atomic<bool>& cancel,
                                         const std::function<void(const TrainingProgress&)>& onProgress,
                                         int untilEpoch) {
-  const int lastEpoch = untilEpoch >= 0 ? std::min(untilEpoch, options_.epochs) : options_.epochs;
   const auto trainCount = static_cast<int64_t>(dataset_.train.count);
-  const int64_t stepsPerEpoch = (trainCount + options_.batchSize - 1) / options_.batchSize;
+  const int64_t stepsPerEpoch = this->stepsPerEpoch();
   const MeshSet& validation = dataset_.validation.count > 0 ? dataset_.validation : dataset_.train;
   auto lastGoodWeights = copyOfWeights();
   const auto started = std::chrono::steady_clock::now();
@@ -117,8 +118,10 @@ TrainingOutcome AutoencoderTrainer::run(const std::atomic<bool>& cancel,
   const int64_t stepsBefore = schedule_.globalStep;
   network_->train();
 
-  for (; schedule_.epoch < lastEpoch; ++schedule_.epoch) {
+  convergence_ = assessConvergence(options_.convergence, schedule_.validationErrorPerEpoch, stepsPerEpoch);
+  for (; !finished() && (untilEpoch < 0 || schedule_.epoch < untilEpoch); ++schedule_.epoch) {
     setLearningRate(schedule_.learningRate);
+    const int64_t runLength = runEpochs(options_.epochs, convergence_);
     const std::vector<int64_t> order = epochOrder(dataset_.train.count, options_.seed, static_cast<int>(schedule_.epoch));
     const torch::Tensor orderTensor = torch::tensor(order, torch::kInt64);
     double lossSum = 0;
@@ -158,7 +161,8 @@ TrainingOutcome AutoencoderTrainer::run(const std::atomic<bool>& cancel,
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
       schedule_.secondsTrained = secondsBefore + elapsed;
       progress.epoch = static_cast<int>(schedule_.epoch);
-      progress.epochs = options_.epochs;
+      progress.epochs = static_cast<int>(runLength);
+      progress.epochsEstimated = options_.epochs == 0;
       progress.stepInEpoch = schedule_.stepInEpoch + 1;
       progress.stepsPerEpoch = stepsPerEpoch;
       progress.trainLoss = lossSum / static_cast<double>(lossCount);
@@ -168,7 +172,7 @@ TrainingOutcome AutoencoderTrainer::run(const std::atomic<bool>& cancel,
       const double stepsPerSecond = elapsed > 0 ? stepsDone / elapsed : 0;
       progress.meshesPerSecond = stepsPerSecond * options_.batchSize;
       const double stepsLeft =
-          static_cast<double>((options_.epochs - schedule_.epoch) * stepsPerEpoch - schedule_.stepInEpoch - 1);
+          static_cast<double>((runLength - schedule_.epoch) * stepsPerEpoch - schedule_.stepInEpoch - 1);
       progress.etaSeconds = stepsPerSecond > 0 ? stepsLeft / stepsPerSecond : 0;
       if (onProgress) onProgress(progress);
     }
@@ -184,7 +188,14 @@ TrainingOutcome AutoencoderTrainer::run(const std::atomic<bool>& cancel,
       bestWeights_ = copyOfWeights();
     }
     lastGoodWeights = copyOfWeights();
+    convergence_ = assessConvergence(options_.convergence, schedule_.validationErrorPerEpoch, stepsPerEpoch);
+    if (options_.epochs > 0) {
+      schedule_.learningRate *= options_.learningRateDecay;
+    } else if (convergence_.reducedAtLastEpoch) {
+      schedule_.learningRate *= options_.convergence.reductionFactor;
+    }
     if (onProgress) {
+      progress.epochs = static_cast<int>(runEpochs(options_.epochs, convergence_));
       progress.stepInEpoch = stepsPerEpoch;
       progress.trainLoss = schedule_.trainLossPerEpoch.back();
       progress.validationError = validationError;
@@ -192,10 +203,21 @@ TrainingOutcome AutoencoderTrainer::run(const std::atomic<bool>& cancel,
       onProgress(progress);
     }
     schedule_.stepInEpoch = 0;
-    schedule_.learningRate *= options_.learningRateDecay;
   }
   network_->eval();
   return TrainingOutcome::Finished;
+}
+
+int64_t AutoencoderTrainer::stepsPerEpoch() const {
+  return (static_cast<int64_t>(dataset_.train.count) + options_.batchSize - 1) / options_.batchSize;
+}
+
+bool AutoencoderTrainer::finished() const {
+  return runFinished(options_.epochs, schedule_.epoch, convergence_);
+}
+
+std::string AutoencoderTrainer::stopReason() const {
+  return runStopReason(options_.epochs, schedule_.epoch, convergence_);
 }
 
 TrainingState AutoencoderTrainer::trainingState() {
@@ -240,6 +262,7 @@ void AutoencoderTrainer::resumeFrom(const TrainingState& state) {
   schedule_ = state;
   schedule_.optimizerState.clear();
   options_.seed = state.seed;
+  convergence_ = assessConvergence(options_.convergence, schedule_.validationErrorPerEpoch, stepsPerEpoch());
 }
 
 }  // namespace n3dmm

@@ -19,14 +19,18 @@
 #include "model/nn/spiral_autoencoder.h"
 #include "model/nn/spiral_order.h"
 #include "model/training/checkpoint.h"
+#include "model/training/convergence.h"
 
 namespace n3dmm {
 
 struct TrainingOptions {
-  int epochs = 100;
+  // > 0: exactly this many epochs, the learning rate times learningRateDecay after each (the paper's
+  // schedule); 0: until the validation error stops improving (convergence), the rate reduced on plateaus.
+  int epochs = 0;
+  ConvergenceRule convergence;
   int batchSize = 16;
   double learningRate = 1e-3;
-  double learningRateDecay = 0.99;  // multiplied in after every epoch
+  double learningRateDecay = 0.99;  // multiplied in after every epoch of a fixed-length run
   double weightDecay = 5e-5;
   uint64_t seed = 1;
   // Training-time spiral orderings (the ablations); evaluation and the saved model use the fixed ones,
@@ -36,7 +40,8 @@ struct TrainingOptions {
 
 struct TrainingProgress {
   int epoch = 0;
-  int epochs = 0;
+  int epochs = 0;                  // the run's length, or its earliest end when epochsEstimated
+  bool epochsEstimated = false;    // a run until convergence: it ends at epochs at the earliest
   int64_t stepInEpoch = 0;
   int64_t stepsPerEpoch = 0;
   double trainLoss = 0;            // running mean of this epoch
@@ -59,13 +64,21 @@ class AutoencoderTrainer {
   // architecture asks, and initialises the network from options.seed.
   AutoencoderTrainer(const Dataset& dataset, const Architecture& architecture, const TrainingOptions& options);
 
-  // Runs epochs until options.epochs, cancel, or a non-finite loss (then the weights of the last finished
+  // Runs epochs until finished(), cancel, or a non-finite loss (then the weights of the last finished
   // epoch are restored and lastError() says what happened). onProgress is called after every step and
   // once more after each epoch's validation. cancel is polled between steps.
   // untilEpoch >= 0 pauses after that many epochs in total (for periodic saves); progress and ETA still
-  // count toward options.epochs.
+  // count toward the whole run.
   TrainingOutcome run(const std::atomic<bool>& cancel, const std::function<void(const TrainingProgress&)>& onProgress,
                       int untilEpoch = -1);
+
+  // Whether the run is over: options.epochs done, or the convergence rule says stop.
+  bool finished() const;
+  // Why the run ended ("converged: ...", "reached the cap of ...", "finished the 100 epochs asked for"),
+  // empty while it goes on.
+  std::string stopReason() const;
+  // The convergence rule's reading of the validation history (also for fixed-length runs).
+  const ConvergenceStatus& convergence() const { return convergence_; }
 
   // Mean per-vertex euclidean error (data units) of the given meshes through the network.
   double meanError(const MeshSet& meshes);
@@ -96,6 +109,7 @@ class AutoencoderTrainer {
   NamedTensors copyOfWeights() const;
   void loadWeights(const NamedTensors& weights);
   void setLearningRate(double rate);
+  int64_t stepsPerEpoch() const;
 
   const Dataset& dataset_;
   Architecture architecture_;
@@ -110,6 +124,7 @@ class AutoencoderTrainer {
   torch::Tensor trainData_;       // [N, V, 3] normalised
   TrainingState schedule_;  // optimizerState stays empty here: trainingState() fills it
   NamedTensors bestWeights_;
+  ConvergenceStatus convergence_;
   std::string lastError_;
 };
 

@@ -192,6 +192,9 @@ class ModelRun {
                                 const std::function<void(const TrainingProgress&)>& onProgress,
                                 int untilEpoch) = 0;
   virtual const TrainingState& schedule() const = 0;
+  // Whether the run is over (its epochs, or convergence) and why.
+  virtual bool finished() const = 0;
+  virtual std::string stopReason() const = 0;
   virtual const std::string& lastError() const = 0;
   // The last epoch's validation sample metrics (all zero for an autoencoder).
   virtual SampleMetrics sampleMetrics() const = 0;
@@ -209,6 +212,7 @@ class AutoencoderRun final : public ModelRun {
       : dataset_(std::move(dataset)), sampleCount_(request.sampleCount), metadata_(extraMetadataOf(request)) {
     TrainingOptions options;
     options.epochs = request.epochs;
+    if (request.convergence) options.convergence = *request.convergence;
     options.batchSize = request.batchSize;
     options.learningRate = request.learningRate;
     options.seed = request.seed;
@@ -233,12 +237,16 @@ class AutoencoderRun final : public ModelRun {
     return trainer_->run(stop, onProgress, untilEpoch);
   }
   const TrainingState& schedule() const override { return trainer_->schedule(); }
+  bool finished() const override { return trainer_->finished(); }
+  std::string stopReason() const override { return trainer_->stopReason(); }
   const std::string& lastError() const override { return trainer_->lastError(); }
   SampleMetrics sampleMetrics() const override { return {}; }
   const MeshSet& snapshotTestMeshes() const override { return testMeshes_; }
 
   Checkpoint modelFile() override {
-    return exportModel(*trainer_, dataset_, pca_, sampleCount_, metadata_).first;
+    auto metadata = metadata_;
+    if (trainer_->finished()) metadata.emplace_back("stop_reason", trainer_->stopReason());
+    return exportModel(*trainer_, dataset_, pca_, sampleCount_, metadata).first;
   }
 
   Checkpoint liveCheckpoint() override {
@@ -282,6 +290,7 @@ class GanRun final : public ModelRun {
     }
     GanOptions options;
     options.epochs = request.epochs;
+    if (request.convergence) options.convergence = *request.convergence;
     options.batchSize = request.batchSize;
     options.learningRate = request.learningRate;
     options.seed = request.seed;
@@ -305,12 +314,16 @@ class GanRun final : public ModelRun {
     return trainer_->run(stop, onProgress, untilEpoch);
   }
   const TrainingState& schedule() const override { return trainer_->schedule(); }
+  bool finished() const override { return trainer_->finished(); }
+  std::string stopReason() const override { return trainer_->stopReason(); }
   const std::string& lastError() const override { return trainer_->lastError(); }
   SampleMetrics sampleMetrics() const override { return trainer_->lastValidation(); }
   const MeshSet& snapshotTestMeshes() const override { return noMeshes_; }
 
   Checkpoint modelFile() override {
-    return exportGenerator(*trainer_, dataset_, beside_ ? &*beside_ : nullptr, pca_, sampleCount_, metadata_);
+    auto metadata = metadata_;
+    if (trainer_->finished()) metadata.emplace_back("gan_stop_reason", trainer_->stopReason());
+    return exportGenerator(*trainer_, dataset_, beside_ ? &*beside_ : nullptr, pca_, sampleCount_, metadata);
   }
 
   Checkpoint liveCheckpoint() override {
@@ -379,7 +392,14 @@ void TrainingRequest::validate() const {
   } catch (const std::invalid_argument& error) {
     fail("architecture", error.what());
   }
-  if (epochs < 1) fail("epochs", "expected >= 1, got " + std::to_string(epochs));
+  if (epochs < 0) fail("epochs", "expected >= 0 (0: until convergence), got " + std::to_string(epochs));
+  if (convergence) {
+    try {
+      convergence->validate();
+    } catch (const std::invalid_argument& error) {
+      fail("convergence", error.what());
+    }
+  }
   if (batchSize < 1) fail("batch size", "expected >= 1, got " + std::to_string(batchSize));
   if (!(learningRate > 0) || !std::isfinite(learningRate)) {
     fail("learning rate", "expected a positive number, got " + std::to_string(learningRate));
@@ -614,14 +634,13 @@ void BackgroundTrainer::runThread(TrainingRequest request) {
 
     // Stretches of saveEveryEpochs epochs, as n3dmm train runs them, so that a crash loses at most that much.
     TrainingOutcome outcome = TrainingOutcome::Finished;
-    while (run->schedule().epoch < request.epochs) {
+    while (!run->finished()) {
       const int stretchEnd = request.saveEveryEpochs > 0
-                                 ? std::min<int>(request.epochs, static_cast<int>(run->schedule().epoch) +
-                                                                     request.saveEveryEpochs)
-                                 : request.epochs;
+                                 ? static_cast<int>(run->schedule().epoch) + request.saveEveryEpochs
+                                 : -1;
       outcome = run->train(stopRequested_, onProgress, stretchEnd);
       if (outcome != TrainingOutcome::Finished) break;
-      if (run->schedule().epoch < request.epochs) {
+      if (!run->finished()) {
         save();
         setState(TrainerState::Running);
       }
@@ -632,7 +651,8 @@ void BackgroundTrainer::runThread(TrainingRequest request) {
     publishSnapshot(makeSnapshot(std::move(saved), schedule.epoch, schedule.globalStep, run->snapshotTestMeshes()));
     const std::string where = "saved " + request.output.string();
     if (outcome == TrainingOutcome::Finished) {
-      setState(TrainerState::Finished, where + " after " + std::to_string(schedule.epoch) + " epochs");
+      setState(TrainerState::Finished,
+               where + " after " + std::to_string(schedule.epoch) + " epochs (" + run->stopReason() + ")");
     } else if (outcome == TrainingOutcome::Cancelled) {
       setState(TrainerState::Stopped, "stopped in epoch " + std::to_string(schedule.epoch + 1) + " after " +
                                           std::to_string(schedule.stepInEpoch) + " of its steps; " + where);

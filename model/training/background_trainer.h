@@ -24,6 +24,7 @@
 #include <filesystem>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <utility>
@@ -34,6 +35,7 @@
 #include "model/nn/architecture.h"
 #include "model/training/autoencoder_trainer.h"
 #include "model/training/checkpoint.h"
+#include "model/training/convergence.h"
 #include "model/training/morphable_model.h"
 #include "model/training/sample_metrics.h"
 
@@ -53,7 +55,9 @@ struct TrainingRequest {
   ModelKind kind = ModelKind::Autoencoder;
   // Both networks of a GAN use it; the UI builds it with Architecture::fromPreset(preset, latent).
   Architecture architecture = Architecture::fromPreset("simple", 16);
-  int epochs = 100;
+  int epochs = 0;                  // > 0: exactly this many; 0: until convergence
+  // The rule of a run until convergence; empty: the kind's default (ConvergenceRule(), ganConvergenceRule()).
+  std::optional<ConvergenceRule> convergence;
   int batchSize = 16;
   double learningRate = 1e-3;      // Adam's initial rate; defaultLearningRate(kind) is the command line's
   uint64_t seed = 1;               // initialisation, validation split, shuffling (and the GAN's codes)

@@ -10,7 +10,11 @@
 namespace n3dmm {
 namespace {
 
-constexpr const char* kHeader = "method,latent,parameters,epochs,seed,test_error_mean,test_error_median,train_seconds";
+constexpr const char* kHeader =
+    "method,latent,parameters,epochs,seed,test_error_mean,test_error_median,train_seconds,length";
+// Files of version 0.1 have no length column: their networks trained for a fixed number of epochs.
+constexpr const char* kHeaderWithoutLength =
+    "method,latent,parameters,epochs,seed,test_error_mean,test_error_median,train_seconds";
 
 // Distinct on white and for the common colour-vision deficiencies (Okabe and Ito).
 constexpr std::array<std::array<uint8_t, 3>, 8> kPalette = {{{0, 114, 178},
@@ -74,7 +78,7 @@ std::string comparisonCsv(const std::vector<ComparisonRow>& rows) {
   for (const ComparisonRow& row : rows) {
     out << row.method << "," << row.latentSize << "," << row.parameters << "," << row.epochs << "," << row.seed << ","
         << formatted("%.6f", row.meanError) << "," << formatted("%.6f", row.medianError) << ","
-        << formatted("%.1f", row.seconds) << "\n";
+        << formatted("%.1f", row.seconds) << "," << (row.untilConvergence ? "auto" : "fixed") << "\n";
   }
   return out.str();
 }
@@ -82,9 +86,10 @@ std::string comparisonCsv(const std::vector<ComparisonRow>& rows) {
 std::vector<ComparisonRow> parseComparisonCsv(const std::string& text, const std::string& sourceName) {
   std::istringstream in(text);
   std::string line;
-  if (!std::getline(in, line) || line != kHeader) {
+  if (!std::getline(in, line) || (line != kHeader && line != kHeaderWithoutLength)) {
     throw std::runtime_error(sourceName + ": line 1: expected the header '" + std::string(kHeader) + "'");
   }
+  const size_t fieldCount = line == kHeader ? 9 : 8;
   std::vector<ComparisonRow> rows;
   for (int number = 2; std::getline(in, line); ++number) {
     if (line.empty()) continue;
@@ -94,7 +99,15 @@ std::vector<ComparisonRow> parseComparisonCsv(const std::string& text, const std
     const auto fail = [&](const std::string& what) {
       return std::runtime_error(sourceName + ": line " + std::to_string(number) + ": " + what);
     };
-    if (fields.size() != 8) throw fail("expected 8 comma-separated fields, got " + std::to_string(fields.size()));
+    if (fields.size() != fieldCount) {
+      throw fail("expected " + std::to_string(fieldCount) + " comma-separated fields, got " +
+                 std::to_string(fields.size()));
+    }
+    bool untilConvergence = false;
+    if (fieldCount == 9) {
+      if (fields[8] != "auto" && fields[8] != "fixed") throw fail("length: expected auto or fixed, got '" + fields[8] + "'");
+      untilConvergence = fields[8] == "auto";
+    }
     ComparisonRow row;
     row.method = fields[0];
     if (row.method.empty()) throw fail("empty method");
@@ -121,6 +134,7 @@ std::vector<ComparisonRow> parseComparisonCsv(const std::string& text, const std
       throw fail("expected non-negative numbers after the method, got '" + line + "'");
     }
     if (row.latentSize < 1) throw fail("latent size must be at least 1");
+    row.untilConvergence = untilConvergence;
     rows.push_back(row);
   }
   return rows;

@@ -27,14 +27,16 @@ struct ComparisonRow {
   std::string method;
   int latentSize = 0;
   int64_t parameters = 0;
-  int epochs = 0;           // 0 for PCA
+  int epochs = 0;           // epochs trained; 0 for PCA
   uint64_t seed = 0;
   double meanError = 0;     // mean per-vertex euclidean error on the test split, data units
   double medianError = 0;
   double seconds = 0;       // training time
+  bool untilConvergence = false;  // trained until convergence (else for a fixed number of epochs)
 };
 
-// method,latent,parameters,epochs,seed,test_error_mean,test_error_median,train_seconds; one row per line.
+// method,latent,parameters,epochs,seed,test_error_mean,test_error_median,train_seconds,length (auto or
+// fixed); one row per line. Files without the length column (version 0.1) read as fixed.
 std::string comparisonCsv(const std::vector<ComparisonRow>& rows);
 // Throws std::runtime_error "<sourceName>: line N: ..." for anything comparisonCsv would not write.
 std::vector<ComparisonRow> parseComparisonCsv(const std::string& text, const std::string& sourceName);

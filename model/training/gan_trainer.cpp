@@ -128,6 +128,8 @@ void validate(const GanOptions& options) {
         "GAN options: expected gradient penalty >= 0, learning rates > 0, betas in [0, 1)");
   }
   if (options.validationSamples < 2) throw std::invalid_argument("validation samples: expected >= 2");
+  if (options.epochs < 0) throw std::invalid_argument("epochs: expected >= 0 (0: until convergence)");
+  options.convergence.validate();
 }
 
 }  // namespace
@@ -360,9 +362,8 @@ SampleMetrics GanTrainer::sampleQuality(const MeshSet& meshes) {
 TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
                                 const std::function<void(const TrainingProgress&)>& onProgress,
                                 int untilEpoch) {
-  const int lastEpoch = untilEpoch >= 0 ? std::min(untilEpoch, options_.epochs) : options_.epochs;
   const auto trainCount = static_cast<int64_t>(dataset_.train.count);
-  const int64_t stepsPerEpoch = (trainCount + options_.batchSize - 1) / options_.batchSize;
+  const int64_t stepsPerEpoch = this->stepsPerEpoch();
   const MeshSet& validation = dataset_.validation.count > 0 ? dataset_.validation : dataset_.train;
   auto lastGoodWeights = copyOfWeights();
   const auto started = std::chrono::steady_clock::now();
@@ -377,7 +378,9 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
   // means only).
   double estimateSum = 0, generatorLoss = 0;
   int64_t estimateCount = 0;
-  for (; schedule_.epoch < lastEpoch; ++schedule_.epoch) {
+  assessConvergence();
+  for (; !finished() && (untilEpoch < 0 || schedule_.epoch < untilEpoch); ++schedule_.epoch) {
+    const int64_t runLength = runEpochs(options_.epochs, convergence_);
     const std::vector<int64_t> order = epochOrder(dataset_.train.count, options_.seed, schedule_.epoch);
     const torch::Tensor orderTensor = torch::tensor(order, torch::kInt64);
     TrainingProgress progress;
@@ -407,7 +410,8 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
           std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
       schedule_.secondsTrained = secondsBefore + elapsed;
       progress.epoch = static_cast<int>(schedule_.epoch);
-      progress.epochs = options_.epochs;
+      progress.epochs = static_cast<int>(runLength);
+      progress.epochsEstimated = options_.epochs == 0;
       progress.stepInEpoch = schedule_.stepInEpoch + 1;
       progress.stepsPerEpoch = stepsPerEpoch;
       progress.trainLoss = estimateSum / static_cast<double>(estimateCount);
@@ -418,7 +422,7 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
       const double stepsDone = static_cast<double>(schedule_.globalStep - stepsBefore);
       const double stepsPerSecond = elapsed > 0 ? stepsDone / elapsed : 0;
       progress.meshesPerSecond = stepsPerSecond * options_.batchSize;
-      const double stepsLeft = static_cast<double>((options_.epochs - schedule_.epoch) * stepsPerEpoch -
+      const double stepsLeft = static_cast<double>((runLength - schedule_.epoch) * stepsPerEpoch -
                                                    schedule_.stepInEpoch - 1);
       progress.etaSeconds = stepsPerSecond > 0 ? stepsLeft / stepsPerSecond : 0;
       if (onProgress) onProgress(progress);
@@ -442,7 +446,9 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
       bestWeights_ = copyOfWeights();
     }
     lastGoodWeights = copyOfWeights();
+    assessConvergence();
     if (onProgress) {
+      progress.epochs = static_cast<int>(runEpochs(options_.epochs, convergence_));
       progress.stepInEpoch = stepsPerEpoch;
       progress.trainLoss = schedule_.trainLossPerEpoch.back();
       progress.validationError = validationAccuracy;
@@ -456,6 +462,26 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
   generator_->eval();
   critic_->eval();
   return TrainingOutcome::Finished;
+}
+
+int64_t GanTrainer::stepsPerEpoch() const {
+  return (static_cast<int64_t>(dataset_.train.count) + options_.batchSize - 1) / options_.batchSize;
+}
+
+void GanTrainer::assessConvergence() {
+  // The best epoch is the one whose 1-NN accuracy is nearest 0.5 (see run()).
+  std::vector<double> scores;
+  scores.reserve(schedule_.validationErrorPerEpoch.size());
+  for (double accuracy : schedule_.validationErrorPerEpoch) scores.push_back(std::abs(accuracy - 0.5));
+  convergence_ = n3dmm::assessConvergence(options_.convergence, scores, stepsPerEpoch());
+}
+
+bool GanTrainer::finished() const {
+  return runFinished(options_.epochs, schedule_.epoch, convergence_);
+}
+
+std::string GanTrainer::stopReason() const {
+  return runStopReason(options_.epochs, schedule_.epoch, convergence_);
 }
 
 TrainingState GanTrainer::trainingState() {
@@ -512,6 +538,7 @@ void GanTrainer::resumeFrom(const TrainingState& state) {
   schedule_ = state;
   schedule_.optimizerState.clear();
   options_.seed = state.seed;
+  assessConvergence();
 }
 
 GeneratorPart GanTrainer::generatorPart(bool bestEpoch) {

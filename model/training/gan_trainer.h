@@ -20,12 +20,24 @@
 #include "model/nn/spiral_autoencoder.h"
 #include "model/training/autoencoder_trainer.h"
 #include "model/training/checkpoint.h"
+#include "model/training/convergence.h"
 #include "model/training/sample_metrics.h"
 
 namespace n3dmm {
 
+// The GAN's convergence rule: its validation score is |1-NN accuracy - 0.5|; the learning rates stay (a
+// plateau ends the run).
+inline ConvergenceRule ganConvergenceRule() {
+  ConvergenceRule rule;
+  rule.maxReductions = 0;
+  return rule;
+}
+
 struct GanOptions {
-  int epochs = 100;  // an epoch is one pass of the critic over the training meshes
+  // An epoch is one pass of the critic over the training meshes. > 0: exactly this many; 0: until the
+  // validation 1-NN accuracy stops approaching 0.5 (convergence).
+  int epochs = 0;
+  ConvergenceRule convergence = ganConvergenceRule();
   int batchSize = 16;
   int criticSteps = 5;          // critic updates per generator update
   // Critic-only steps before the first generator step (Arjovsky et al. train the critic alone at first), so
@@ -71,13 +83,18 @@ class GanTrainer {
   // architecture (filters, latent size, levels) is the generator's.
   void initialiseGenerator(const AutoencoderPart& autoencoder);
 
-  // Runs epochs until options.epochs, cancel, untilEpoch (>= 0: a pause after that many epochs in total)
+  // Runs epochs until finished(), cancel, untilEpoch (>= 0: a pause after that many epochs in total)
   // or a non-finite loss (then both networks get back the weights of the last finished epoch and
   // lastError() says what happened). Progress: trainLoss is the epoch's running mean of the critic's
   // Wasserstein estimate E[D(real)] - E[D(fake)] (normalised units), validationError the last epoch's
   // validation 1-NN accuracy (lastValidation() has all three metrics).
   TrainingOutcome run(const std::atomic<bool>& cancel,
                       const std::function<void(const TrainingProgress&)>& onProgress, int untilEpoch = -1);
+
+  // Whether the run is over (options.epochs done, or the convergence rule says stop), and why.
+  bool finished() const;
+  std::string stopReason() const;
+  const ConvergenceStatus& convergence() const { return convergence_; }
 
   // What the critic sees of normalised meshes [B, V, 3] (see GanOptions::criticInDataUnits).
   torch::Tensor criticInput(const torch::Tensor& normalised) const;
@@ -129,6 +146,8 @@ class GanTrainer {
   bool criticStep(const torch::Tensor& real, double& wasserstein, double& loss);
   bool generatorStep(double& loss);
   double generatorLearningRate() const;
+  int64_t stepsPerEpoch() const;
+  void assessConvergence();
 
   const Dataset& dataset_;
   Architecture architecture_;
@@ -143,6 +162,7 @@ class GanTrainer {
   TrainingState schedule_;   // optimizerState stays empty here: trainingState() fills it
   NamedTensors bestWeights_;
   SampleMetrics lastValidation_;
+  ConvergenceStatus convergence_;
   std::string lastError_;
 };
 

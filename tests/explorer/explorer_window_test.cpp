@@ -259,6 +259,7 @@ TEST_F(ExplorerWindowGLTest, TrainingFromThePanelFollowsTheRunAndClosingAsksToSt
   form.generateDefaultDataset = false;
   form.datasetFolder = (folder / "data").string();
   form.latentSize = 8;
+  form.untilConvergence = false;
   form.epochs = 1000;
   form.threads = 1;
   form.output = (folder / "run.n3dmm").string();

@@ -55,6 +55,7 @@ class TrainingSessionTest : public ::testing::Test {
     form.generateDefaultDataset = false;
     form.datasetFolder = data_->string();
     form.latentSize = 8;
+    form.untilConvergence = false;
     form.epochs = 2;
     form.threads = 1;
     form.saveEveryEpochs = 0;

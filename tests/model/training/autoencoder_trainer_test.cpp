@@ -104,6 +104,75 @@ TEST_F(AutoencoderTrainerTest, ResumingGivesTheSameWeightsAsTrainingStraightThro
   EXPECT_DOUBLE_EQ(straight.schedule().learningRate, second.schedule().learningRate);
 }
 
+// A rule that sees a plateau in every two epochs that do not halve the error: reductions at epochs 3 and
+// 5 and the end at epoch 7 unless the network halves its error in two epochs.
+ConvergenceRule impatientRule() {
+  ConvergenceRule rule;
+  rule.minSteps = 8;
+  rule.patienceEpochs = 2;
+  rule.patienceSteps = 0;
+  rule.minImprovement = 0.5;
+  rule.maxReductions = 2;
+  rule.smoothingSteps = 0;
+  rule.maxSteps = 120;  // 40 epochs of 3 steps
+  return rule;
+}
+
+TEST_F(AutoencoderTrainerTest, RunsUntilTheValidationErrorStopsImprovingAndSaysWhy) {
+  Dataset dataset = smallDataset(40, 4, 13);
+  splitValidation(dataset, 0.1, 1);
+  TrainingOptions options;
+  options.convergence = impatientRule();
+  ASSERT_EQ(options.epochs, 0) << "training until convergence is the default";
+  AutoencoderTrainer trainer(dataset, tinyArchitecture(), options);
+  std::vector<TrainingProgress> epochs;
+  const std::atomic<bool> cancel{false};
+  ASSERT_EQ(trainer.run(cancel, [&](const TrainingProgress& p) { if (p.epochFinished) epochs.push_back(p); }),
+            TrainingOutcome::Finished);
+  ASSERT_TRUE(trainer.finished());
+  const ConvergenceStatus& status = trainer.convergence();
+  EXPECT_TRUE(status.stop);
+  EXPECT_EQ(trainer.stopReason(), status.reason);
+  EXPECT_NE(trainer.stopReason().find("converged"), std::string::npos) << trainer.stopReason();
+  EXPECT_EQ(status.reductions, 2);
+  EXPECT_EQ(trainer.schedule().epoch, static_cast<int64_t>(epochs.size()));
+  EXPECT_LT(trainer.schedule().epoch, 40);
+  EXPECT_GE(trainer.schedule().globalStep, 8);
+  // Halved twice, no per-epoch decay.
+  EXPECT_DOUBLE_EQ(trainer.schedule().learningRate, options.learningRate * 0.25);
+  for (const TrainingProgress& p : epochs) EXPECT_TRUE(p.epochsEstimated);
+  EXPECT_EQ(epochs.back().epochs, trainer.schedule().epoch);
+  // A further run() does nothing: the run is over.
+  ASSERT_EQ(trainer.run(cancel, nullptr), TrainingOutcome::Finished);
+  EXPECT_EQ(trainer.schedule().epoch, static_cast<int64_t>(epochs.size()));
+}
+
+TEST_F(AutoencoderTrainerTest, ResumingARunUntilConvergenceReplaysItsPlateaus) {
+  Dataset dataset = smallDataset(40, 4, 13);
+  splitValidation(dataset, 0.1, 1);
+  TrainingOptions options;
+  options.convergence = impatientRule();
+  const std::atomic<bool> cancel{false};
+  AutoencoderTrainer straight(dataset, tinyArchitecture(), options);
+  ASSERT_EQ(straight.run(cancel, nullptr), TrainingOutcome::Finished);
+  ASSERT_GE(straight.schedule().epoch, 5);
+
+  AutoencoderTrainer first(dataset, tinyArchitecture(), options);
+  ASSERT_EQ(first.run(cancel, nullptr, 4), TrainingOutcome::Finished);
+  EXPECT_FALSE(first.finished());
+  AutoencoderTrainer second(dataset, tinyArchitecture(), options);
+  second.resumeFrom(first.trainingState());
+  EXPECT_EQ(second.convergence().reductions, first.convergence().reductions);
+  ASSERT_EQ(second.run(cancel, nullptr), TrainingOutcome::Finished);
+
+  auto a = straight.network()->named_parameters();
+  auto b = second.network()->named_parameters();
+  for (const auto& item : a) EXPECT_TRUE(torch::equal(item.value(), b[item.key()])) << item.key();
+  EXPECT_EQ(straight.schedule().validationErrorPerEpoch, second.schedule().validationErrorPerEpoch);
+  EXPECT_DOUBLE_EQ(straight.schedule().learningRate, second.schedule().learningRate);
+  EXPECT_EQ(straight.stopReason(), second.stopReason());
+}
+
 TEST_F(AutoencoderTrainerTest, CancelStopsBetweenStepsAndNonFiniteLossKeepsGoodWeights) {
   const Dataset dataset = smallDataset(32, 2, 5);
   TrainingOptions options;

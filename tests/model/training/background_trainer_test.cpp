@@ -177,6 +177,44 @@ TEST_F(BackgroundTrainerTest, ShortRunFinishesAndWritesALoadableCheckpoint) {
   expectSameParameters(last.checkpoint->autoencoder->weights, file.autoencoder->weights);
 }
 
+TEST_F(BackgroundTrainerTest, RunUntilConvergenceEndsWithItsReasonInTheMessageAndTheFile) {
+  TrainingRequest untilConvergence = request("auto.n3dmm", 0);
+  ConvergenceRule rule;
+  rule.minSteps = 6;
+  rule.maxSteps = 60;  // 30 epochs of 2 steps
+  rule.patienceEpochs = 2;
+  rule.patienceSteps = 0;
+  rule.smoothingSteps = 0;
+  rule.minImprovement = 0.5;
+  rule.maxReductions = 1;
+  untilConvergence.convergence = rule;
+  BackgroundTrainer trainer;
+  trainer.start(untilConvergence);
+  const Drained drained = drainToTheEnd(trainer);
+  ASSERT_EQ(drained.state, TrainerState::Finished) << drained.message;
+  const MorphableModel model = MorphableModel::load(untilConvergence.output);
+  const int64_t epochs = model.checkpoint().autoencoder->training.epoch;
+  EXPECT_GE(model.checkpoint().autoencoder->training.globalStep, 6);
+  EXPECT_LE(epochs, 30);
+  std::string reason;
+  for (const auto& [name, value] : model.checkpoint().metadata) {
+    if (name == "stop_reason") reason = value;
+  }
+  EXPECT_TRUE(reason.rfind("converged: ", 0) == 0 || reason == "reached the cap of 60 steps") << reason;
+  EXPECT_NE(drained.message.find("after " + std::to_string(epochs) + " epochs (" + reason + ")"), std::string::npos)
+      << drained.message;
+  // The progress said the run would end no earlier than it did.
+  for (const TrainingEvent& event : drained.events) {
+    EXPECT_TRUE(event.progress.epochsEstimated);
+    EXPECT_LE(event.progress.epochs, epochs);
+  }
+
+  TrainingRequest badRule = request("never.n3dmm", 0);
+  rule.maxSteps = 2;
+  badRule.convergence = rule;
+  EXPECT_THROW(trainer.start(badRule), std::invalid_argument);
+}
+
 TEST_F(BackgroundTrainerTest, PausedAndResumedRunGivesTheWeightsOfAnUninterruptedOne) {
   TrainingRequest plain = request("straight.n3dmm", 4);
   plain.saveEveryEpochs = 3;
@@ -361,10 +399,10 @@ TEST_F(BackgroundTrainerTest, FailuresArriveAsAFailedStateWithTheMessage) {
   EXPECT_FALSE(fs::exists(missing.output));
 
   // A request that cannot work is refused before anything starts, naming the field.
-  TrainingRequest noEpochs = request("never.n3dmm", 0);
+  TrainingRequest noEpochs = request("never.n3dmm", -1);
   try {
     trainer.start(noEpochs);
-    FAIL() << "a request for 0 epochs started";
+    FAIL() << "a request for -1 epochs started";
   } catch (const std::invalid_argument& error) {
     EXPECT_NE(std::string(error.what()).find("epochs"), std::string::npos) << error.what();
   }

@@ -193,6 +193,28 @@ TEST_F(GanTrainerTest, TheCriticSeesDeformationsInDataUnitsUnlessAskedForNormali
   EXPECT_TRUE(torch::equal(normalised.criticInput(ones), ones));
 }
 
+TEST_F(GanTrainerTest, RunsUntilTheValidationAccuracyStopsApproachingOneHalf) {
+  const Dataset dataset = smallDataset(24, 2, 3);
+  GanOptions options;
+  ASSERT_EQ(options.epochs, 0) << "training until convergence is the default";
+  options.batchSize = 8;
+  options.validationSamples = 4;
+  options.convergence.minSteps = 6;
+  options.convergence.patienceEpochs = 2;
+  options.convergence.patienceSteps = 0;
+  options.convergence.minImprovement = 0.5;
+  options.convergence.smoothingSteps = 0;
+  options.convergence.maxSteps = 90;  // 30 epochs
+  const std::atomic<bool> cancel{false};
+  GanTrainer trainer(dataset, tinyArchitecture(), options);
+  ASSERT_EQ(trainer.run(cancel, nullptr), TrainingOutcome::Finished);
+  ASSERT_TRUE(trainer.finished());
+  EXPECT_NE(trainer.stopReason().find("converged"), std::string::npos) << trainer.stopReason();
+  EXPECT_EQ(trainer.convergence().reductions, 0);  // a GAN keeps its learning rates
+  EXPECT_LT(trainer.schedule().epoch, 30);
+  EXPECT_GE(trainer.schedule().globalStep, 6);
+}
+
 TEST_F(GanTrainerTest, ResumingGivesTheSameWeightsAsTrainingStraightThrough) {
   const Dataset dataset = smallDataset(24, 2, 3);
   GanOptions options;
