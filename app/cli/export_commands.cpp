@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "app/cli/arguments.h"
@@ -35,6 +36,10 @@ const std::vector<OptionSpec> kExportOptions = joinedOptions(
          ""},
         {"random", "", "a random code from the Gaussian of the training codes (with --seed)", ""},
         {"seed", "S", "seed for --random", "1"},
+        {"principal", "K,S",
+         "the mean code moved S standard deviations along principal direction K of the training codes (0: the "
+         "direction of largest variance; S = 0: the mean face)",
+         ""},
         {"out", "FILE", "file to write: .obj, .ply, .glb or .gltf (+ .bin beside it)", ""},
         {"colors", "MODE", "vertex colours: none, or error (per-vertex reconstruction error; needs --sample)", "none"},
         {"colour-map", "NAME", "heatmap colour map: viridis, turbo, magma, inferno or coolwarm", "viridis"},
@@ -145,6 +150,32 @@ ColourMap colourMapOption(const std::string& command, const Arguments& arguments
   }
 }
 
+// --principal K,S: a direction index below the latent size and a finite number of standard deviations.
+std::pair<int, double> principalOption(const std::string& text, int latentSize) {
+  const size_t comma = text.find(',');
+  const auto fail = [&]() {
+    return UsageError("n3dmm export: --principal: expected K,S with K a direction from 0 to " +
+                      std::to_string(latentSize - 1) + " and S standard deviations (e.g. 0,3 or 2,-3), got '" +
+                      text + "'");
+  };
+  if (comma == std::string::npos) throw fail();
+  const std::string directionText = text.substr(0, comma), sigmaText = text.substr(comma + 1);
+  if (directionText.empty() || directionText.size() > 6 ||
+      directionText.find_first_not_of("0123456789") != std::string::npos) {
+    throw fail();
+  }
+  const int direction = std::stoi(directionText);
+  size_t used = 0;
+  double sigmas = 0;
+  try {
+    sigmas = std::stod(sigmaText, &used);
+  } catch (const std::exception&) {
+    throw fail();
+  }
+  if (used != sigmaText.size() || !std::isfinite(sigmas) || direction >= latentSize) throw fail();
+  return {direction, sigmas};
+}
+
 std::string numberText(double value) {
   char buffer[32];
   std::snprintf(buffer, sizeof(buffer), "%.6g", value);
@@ -165,9 +196,10 @@ int runExport(const std::vector<std::string>& words) {
   const Arguments arguments("export", kExportOptions, words);
   const std::string modelPath = arguments.requiredText("model");
   const std::filesystem::path out = arguments.requiredText("out");
-  const int sources = int{arguments.has("z")} + int{arguments.has("sample")} + int{arguments.has("random")};
+  const int sources = int{arguments.has("z")} + int{arguments.has("sample")} + int{arguments.has("random")} +
+                      int{arguments.has("principal")};
   if (sources != 1) {
-    throw UsageError("n3dmm export: give exactly one of --z CODE, --sample SPLIT:I and --random");
+    throw UsageError("n3dmm export: give exactly one of --z CODE, --sample SPLIT:I, --random and --principal K,S");
   }
   const std::string colours = arguments.text("colors");
   if (colours != "none" && colours != "error") {
@@ -236,6 +268,15 @@ int runExport(const std::vector<std::string>& words) {
       code = parseCodeOption("export", "z", arguments.text("z"), model.latentSize());
       info.name = "decoded code";
       info.properties.emplace_back("source", "latent code");
+    } else if (arguments.has("principal")) {
+      const auto [direction, sigmas] = principalOption(arguments.text("principal"), model.latentSize());
+      if (!model.checkpoint().autoencoder) throw std::runtime_error(modelPath + ": holds no autoencoder");
+      const LatentGaussian gaussian = LatentGaussian::fromStatistics(model.checkpoint().autoencoder->latentStatistics);
+      std::vector<float> along(static_cast<size_t>(model.latentSize()), 0.0f);
+      along[static_cast<size_t>(direction)] = static_cast<float>(sigmas);
+      code = gaussian.codeFromPrincipalSigmas(along);
+      info.name = "principal direction " + std::to_string(direction) + " at " + numberText(sigmas) + " sigma";
+      info.properties.emplace_back("source", info.name + " of the training codes");
     } else {
       const auto seed = static_cast<uint64_t>(arguments.integer("seed", 0, 1LL << 62));
       if (!model.checkpoint().autoencoder) throw std::runtime_error(modelPath + ": holds no autoencoder");

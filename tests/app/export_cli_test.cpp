@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -134,6 +135,40 @@ TEST_F(ExportCliTest, RandomCodesAreDeterministicInTheSeed) {
   ASSERT_EQ(run("export --model " + kModel + " --random --seed 8 --out " + path("c.glb")).status, 0);
   EXPECT_EQ(n3dmm::readFileBytes(path("a.glb")), n3dmm::readFileBytes(path("b.glb")));
   EXPECT_NE(n3dmm::readFileBytes(path("a.glb")), n3dmm::readFileBytes(path("c.glb")));
+}
+
+// The principal modes of the training codes: S = 0 is the mean face on every direction, +-S move it apart,
+// and the code is the mean plus S standard deviations along direction K.
+TEST_F(ExportCliTest, PrincipalDirectionsStartAtTheMeanFace) {
+  const auto exported = [&](const std::string& principal, const std::string& name) {
+    const Result result = run("export --model " + kModel + " --principal " + principal + " --out " + path(name));
+    EXPECT_EQ(result.status, 0) << result.output;
+    return n3dmm::readMesh(path(name)).positions;
+  };
+  const std::vector<float> mean = exported("0,0", "mean.obj"), alsoMean = exported("5,0", "mean5.obj");
+  const std::vector<float> plus = exported("0,3", "plus.obj"), minus = exported("0,-3", "minus.obj");
+  EXPECT_EQ(mean, alsoMean);
+  const n3dmm::LatentGaussian gaussian =
+      n3dmm::LatentGaussian::fromStatistics(defaultCheckpoint().autoencoder->latentStatistics);
+  std::string code;
+  for (size_t i = 0; i < gaussian.mean.size(); ++i) code += (i ? "," : "") + std::to_string(gaussian.mean[i]);
+  const Result decoded = run("export --model " + kModel + " --z " + code + " --out " + path("z.obj"));
+  ASSERT_EQ(decoded.status, 0) << decoded.output;
+  const std::vector<float> fromZ = n3dmm::readMesh(path("z.obj")).positions;
+  ASSERT_EQ(fromZ.size(), mean.size());
+  double largestMove = 0, largestRounding = 0;
+  for (size_t i = 0; i < mean.size(); ++i) {
+    largestMove = std::max(largestMove, static_cast<double>(std::abs(plus[i] - minus[i])));
+    largestRounding = std::max(largestRounding, static_cast<double>(std::abs(fromZ[i] - mean[i])));
+  }
+  EXPECT_GT(largestMove, 1.0);       // mm: the largest mode moves the face visibly
+  EXPECT_LT(largestRounding, 1e-2);  // the mean code printed with 6 digits decodes to the same face
+  for (const char* bad : {"16,1", "0", "a,1", "0,x", "-1,2", "0,nan"}) {
+    const Result refused = run("export --model " + kModel + " --principal " + bad + " --out " + path("bad.obj"));
+    EXPECT_EQ(refused.status, 2) << bad;
+    EXPECT_NE(refused.output.find("--principal: expected K,S with K a direction from 0 to 15"), std::string::npos)
+        << refused.output;
+  }
 }
 
 TEST_F(ExportCliTest, RefusalsExplainWhatIsMissing) {
