@@ -12,6 +12,8 @@
 #include <optional>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "app/cli/arguments.h"
 #include "app/cli/commands.h"
 #include "model/core/installed_files.h"
@@ -27,8 +29,11 @@ namespace {
 
 const std::vector<OptionSpec> kImportOptions = joinedOptions(datasetOptionSpecs(), {}, {
     {"out", "M.n3dmm", "model file to write", ""},
+    {"run", "NAME", "the run to import when PATH holds several, as listed (e.g. latent_16 or "
+                    "spirals_autoencoder/latent_16)", ""},
     {"reference-vertices", "I,...", "the spirals' reference vertex per connected component of the template, as the "
-                                    "training run had them (the reference notebook's reference_points)", ""},
+                                    "training run had them (the reference notebook's reference_points: 3567,4051,4597 "
+                                    "for COMA's template, 414 for DFAUST's)", ""},
     {"units", "NAME", "unit of the data's coordinates (the reference's DFAUST data is in metres)", ""},
     {"python", "PATH", "Python 3 with torch, numpy and scipy (Debian's python3-torch)", "/usr/bin/python3"},
     {"samples", "N", "with a dataset: test meshes stored in the model file for the explorer", "32"},
@@ -92,23 +97,43 @@ void runReader(const std::string& python, const std::vector<std::string>& argume
   throw std::runtime_error(last.empty() ? "the Neural3DMM reader failed" : last);
 }
 
+// What the reader read from where (its manifest's run, root and sources), so a user sees which run of a
+// folder and which of its files made the model.
+void printReaderSources(const std::filesystem::path& manifestPath) {
+  std::ifstream file(manifestPath);
+  const nlohmann::json manifest = nlohmann::json::parse(file, nullptr, false);
+  if (manifest.is_discarded() || !manifest.contains("sources")) return;  // the import reports a bad manifest
+  std::printf("run %s (dataset root %s), epoch %d\n", manifest.value("run", std::string("?")).c_str(),
+              manifest.value("root", std::string("?")).c_str(), manifest.value("epoch", -1));
+  for (const nlohmann::json& source : manifest["sources"]) {
+    if (source.is_array() && source.size() == 2 && source[0].is_string() && source[1].is_string()) {
+      std::printf("  read %-10s %s\n", source[0].get<std::string>().c_str(), source[1].get<std::string>().c_str());
+    }
+  }
+}
+
 }  // namespace
 
 int runImportNeural3dmm(const std::vector<std::string>& words) {
-  if (printHelpIfAsked(words, "import-neural3dmm DIR",
-                       "Converts a results folder of the reference PyTorch code (gbouritsas/Neural3DMM: checkpoint.pth.tar,\n"
-                       "*_params.json, template.obj, downsampling_matrices.pkl, mean.npy, std.npy, found anywhere under\n"
-                       "DIR) into a model file that decodes what the reference decodes.",
+  if (printHelpIfAsked(words, "import-neural3dmm PATH",
+                       "Converts a training run of the reference PyTorch code (gbouritsas/Neural3DMM) into a model file that\n"
+                       "decodes what the reference decodes. PATH is the dataset root (ROOT, holding template/ and results/),\n"
+                       "a run folder (ROOT/results/spirals_autoencoder/latent_16) or its checkpoint file. The files are found\n"
+                       "where the reference keeps them: checkpoints/checkpoint.pth.tar and checkpoints/_params.json in the run,\n"
+                       "ROOT/template/template.obj, ROOT/template/COMA_downsample/downsampling_matrices.pkl and\n"
+                       "ROOT/preprocessed/mean.npy and std.npy (else the shallowest file of that name under ROOT). Nothing in\n"
+                       "them can run code: only the classes the reference's files hold are unpickled.",
                        kImportOptions)) {
     return 0;
   }
   if (words.empty() || words[0].rfind("--", 0) == 0) {
-    throw UsageError("n3dmm import-neural3dmm: expected the results folder first (n3dmm import-neural3dmm DIR --out M.n3dmm)");
+    throw UsageError("n3dmm import-neural3dmm: expected the dataset root, a run folder or a checkpoint first "
+                     "(n3dmm import-neural3dmm PATH --out M.n3dmm)");
   }
   const std::filesystem::path results = words[0];
   const Arguments arguments("import-neural3dmm", kImportOptions, std::vector<std::string>(words.begin() + 1, words.end()));
   const std::filesystem::path out = arguments.requiredText("out");
-  if (!std::filesystem::is_directory(results)) throw std::runtime_error(results.string() + ": no such folder");
+  if (!std::filesystem::exists(results)) throw std::runtime_error(results.string() + ": no such file or folder");
 
   const ScratchFolder scratch;
   std::vector<std::string> readerArguments = {results.string(), (scratch.path() / "arrays").string()};
@@ -116,7 +141,9 @@ int runImportNeural3dmm(const std::vector<std::string>& words) {
     arguments.integerList("reference-vertices", 0, 1 << 30);  // refuses malformed lists here, not in Python
     readerArguments.insert(readerArguments.end(), {"--reference-vertices", arguments.text("reference-vertices")});
   }
+  if (arguments.has("run")) readerArguments.insert(readerArguments.end(), {"--run", arguments.text("run")});
   runReader(arguments.text("python"), readerArguments, scratch.path() / "reader.log");
+  printReaderSources(scratch.path() / "arrays" / "manifest.json");
   Checkpoint checkpoint = checkpointFromNeural3dmmArrays(scratch.path() / "arrays", arguments.text("units"));
   // With the run's data (the reference's preprocessed train.npy / test.npy and template): latent statistics,
   // the PCA baseline, test errors and sample meshes, as a model trained here has them.

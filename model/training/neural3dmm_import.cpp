@@ -50,21 +50,23 @@ Architecture architectureFrom(const json& manifest) {
   const size_t levels = manifest.at("levels").get<size_t>();
   const json& encoder = manifest.at("filter_sizes_enc");
   const json& decoder = manifest.at("filter_sizes_dec");
+  // The reader names the run's params file; older manifests did not.
+  const std::string params = manifest.value("params_file", std::string("params"));
   if (levels < 2 || encoder.size() != 2 || decoder.size() != 2 || encoder[0].size() != levels ||
       decoder[0].size() != levels || encoder[1].size() != levels || decoder[1].size() != levels) {
-    throw std::runtime_error("params: filter_sizes_enc and filter_sizes_dec must be two lists of " +
+    throw std::runtime_error(params + ": filter_sizes_enc and filter_sizes_dec must be two lists of " +
                              std::to_string(levels) + " entries (one per level)");
   }
-  if (encoder[0][0].get<int>() != 3) throw std::runtime_error("params: filter_sizes_enc must start with 3 (xyz)");
+  if (encoder[0][0].get<int>() != 3) throw std::runtime_error(params + ": filter_sizes_enc must start with 3 (xyz)");
   for (size_t i = 0; i < levels; ++i) {
     if (!noExtra(encoder[1][i]) || (i + 1 < levels && !noExtra(decoder[1][i]))) {
-      throw std::runtime_error("params: level " + std::to_string(i) +
+      throw std::runtime_error(params + ": level " + std::to_string(i) +
                                " has an extra convolution (filter_sizes_enc[1] / filter_sizes_dec[1]), which the "
                                "n3dmm skeleton does not have");
     }
   }
   if (noExtra(decoder[1][levels - 1]) || decoder[1][levels - 1].get<int>() != 3) {
-    throw std::runtime_error("params: filter_sizes_dec[1] must end with 3 (the final convolution to xyz)");
+    throw std::runtime_error(params + ": filter_sizes_dec[1] must end with 3 (the final convolution to xyz)");
   }
   Architecture architecture;
   architecture.preset = "neural3dmm";
@@ -78,7 +80,7 @@ Architecture architectureFrom(const json& manifest) {
   try {
     architecture.validate();
   } catch (const std::invalid_argument& error) {
-    throw std::runtime_error(std::string("params: ") + error.what());
+    throw std::runtime_error(params + ": " + error.what());
   }
   return architecture;
 }

@@ -177,17 +177,19 @@ def read_obj_vertices(path):
                         dtype=np.float32)
 
 
-def main(binary, source):
+def reference_network(source, levels=5, seed=3):
+    """A network of the reference's layer semantics on the two-component hierarchy, its params and matrices."""
     sys.path.insert(0, os.path.join(source, "tools", "neural3dmm"))
     import neural3dmm_reader as reader
 
-    torch.manual_seed(3)
-    levels = 5
+    torch.manual_seed(seed)
     meshes, down, up, adjacency, references = hierarchy(levels)
     params = {"generative_model": "autoencoder", "name": "", "nz": 16, "ds_factors": [4, 4, 4, 4],
               "filter_sizes_enc": [[3, 16, 32, 64, 128], [[], [], [], [], []]],
               "filter_sizes_dec": [[128, 64, 32, 32, 16], [[], [], [], [], 3]],
-              "step_sizes": [2, 2, 1, 1, 1], "dilation": [2, 2, 1, 1, 1], "seed": 2, "loss": "l1"}
+              "step_sizes": [2, 2, 1, 1, 1], "dilation": [2, 2, 1, 1, 1], "seed": 2, "loss": "l1",
+              "downsample_directory": "/path/to/dataset/root_dir/SYNTH/template/COMA_downsample",
+              "data": "/path/to/dataset/root_dir/SYNTH/preprocessed/"}
     # The reference's spirals, by the rules the importer's reader implements (checked against a
     # transcription of the reference's spiral code on n3dmm's default template: identical for 1-3 rings).
     level_references = [references] + [[int(np.argmin(np.sum((meshes[l][0] - meshes[0][0][r]) ** 2, axis=1)))
@@ -198,37 +200,63 @@ def main(binary, source):
                                      level_references[level], params["step_sizes"][level], params["dilation"][level])
         with_dummy = np.vstack([table, -np.ones((1, table.shape[1]))])
         spirals.append(torch.from_numpy(with_dummy).long())
-    padding_slots = [int((s[:-1] == -1).sum()) for s in spirals]
-    assert padding_slots[3] > 0, "the first decoder convolution must read the dummy vertex somewhere"
-
     sizes = [len(m[0]) for m in meshes]
     model = ReferenceAutoencoder(params["filter_sizes_enc"], params["filter_sizes_dec"], params["nz"], sizes, spirals,
                                  [padded(d) for d in down], [padded(u) for u in up])
     with torch.no_grad():
         for parameter in model.parameters():  # larger than the default init: every path matters
             parameter.mul_(2.0)
+    padding_slots = [int((s[:-1] == -1).sum()) for s in spirals]
+    return {"model": model, "params": params, "meshes": meshes, "down": down, "up": up, "adjacency": adjacency,
+            "references": references, "sizes": sizes, "padding_slots": padding_slots}
+
+
+def write_reference_folder(root, network, runs=("latent_16",)):
+    """The reference's layout under root (its root_dir/DATASET): template/, template/COMA_downsample/,
+    preprocessed/, results/spirals_autoencoder/<run>/checkpoints/ for every run. Returns the files' paths."""
+    meshes, sizes = network["meshes"], network["sizes"]
+    paths = {"root": root, "template": os.path.join(root, "template", "template.obj"),
+             "matrices": os.path.join(root, "template", "COMA_downsample", "downsampling_matrices.pkl"),
+             "data": os.path.join(root, "preprocessed")}
+    for folder in (os.path.dirname(paths["matrices"]), paths["data"]):
+        os.makedirs(folder, exist_ok=True)
+    for run in runs:
+        checkpoints = os.path.join(root, "results", "spirals_autoencoder", run, "checkpoints")
+        os.makedirs(checkpoints, exist_ok=True)
+        paths.setdefault("run", os.path.dirname(checkpoints))
+        paths.setdefault("checkpoint", os.path.join(checkpoints, "checkpoint.pth.tar"))
+        paths.setdefault("params", os.path.join(checkpoints, "_params.json"))
+        torch.save({"epoch": 299, "autoencoder_state_dict": network["model"].state_dict(), "optimizer_state_dict": {},
+                    "scheduler_state_dict": {}}, os.path.join(checkpoints, "checkpoint.pth.tar"),
+                   _use_new_zipfile_serialization=False)
+        with open(os.path.join(checkpoints, "_params.json"), "w") as handle:
+            json.dump(network["params"], handle)
+    write_obj(paths["template"], meshes[0][0], meshes[0][1])
+    matrices = {"M_verts_faces": [(v, np.array(f, dtype=np.uint32)) for v, f in meshes], "A": network["adjacency"],
+                "D": network["down"], "U": network["up"], "F": [np.array(f, dtype=np.int64) for _, f in meshes[1:]]}
+    with open(paths["matrices"], "wb") as handle:
+        pickle.dump(matrices, handle, protocol=2)
+    rng = np.random.default_rng(5)
+    network["mean"] = rng.normal(0, 0.1, (sizes[0], 3)).astype(np.float32)
+    network["std"] = rng.uniform(0.5, 2.0, (sizes[0], 3)).astype(np.float32)
+    np.save(os.path.join(paths["data"], "mean.npy"), network["mean"])
+    np.save(os.path.join(paths["data"], "std.npy"), network["std"])
+    return paths
+
+
+def main(binary, source):
+    network = reference_network(source)
+    model, params, sizes, references = network["model"], network["params"], network["sizes"], network["references"]
+    padding_slots = network["padding_slots"]
+    assert padding_slots[3] > 0, "the first decoder convolution must read the dummy vertex somewhere"
 
     with tempfile.TemporaryDirectory(prefix="n3dmm-neural3dmm-") as root:
-        results = os.path.join(root, "results", "spirals_autoencoder", "latent_16", "checkpoints")
-        template = os.path.join(root, "template")
-        data = os.path.join(root, "preprocessed")
-        for folder in (results, os.path.join(template, "COMA_downsample"), data):
-            os.makedirs(folder)
-        torch.save({"epoch": 299, "autoencoder_state_dict": model.state_dict(), "optimizer_state_dict": {},
-                    "scheduler_state_dict": {}}, os.path.join(results, "checkpoint.pth.tar"),
-                   _use_new_zipfile_serialization=False)
-        with open(os.path.join(results, "_params.json"), "w") as handle:
-            json.dump(params, handle)
-        write_obj(os.path.join(template, "template.obj"), meshes[0][0], meshes[0][1])
-        matrices = {"M_verts_faces": [(v, np.array(f, dtype=np.uint32)) for v, f in meshes], "A": adjacency,
-                    "D": down, "U": up, "F": [np.array(f, dtype=np.int64) for _, f in meshes[1:]]}
-        with open(os.path.join(template, "COMA_downsample", "downsampling_matrices.pkl"), "wb") as handle:
-            pickle.dump(matrices, handle, protocol=2)
-        rng = np.random.default_rng(5)
-        mean = rng.normal(0, 0.1, (sizes[0], 3)).astype(np.float32)
-        std = rng.uniform(0.5, 2.0, (sizes[0], 3)).astype(np.float32)
-        np.save(os.path.join(data, "mean.npy"), mean)
-        np.save(os.path.join(data, "std.npy"), std)
+        paths = write_reference_folder(root, network)
+        results = os.path.dirname(paths["checkpoint"])
+        template = os.path.dirname(paths["template"])
+        data = paths["data"]
+        mean, std = network["mean"], network["std"]
+        rng = np.random.default_rng(6)
 
         out = os.path.join(root, "imported.n3dmm")
         command = [binary, "import-neural3dmm", root, "--out", out,
