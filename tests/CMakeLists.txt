@@ -90,3 +90,10 @@ add_test(NAME Neural3dmmImportTest
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/neural3dmm_import_test.py $<TARGET_FILE:n3dmm>
     ${PROJECT_SOURCE_DIR})
 set_tests_properties(Neural3dmmImportTest PROPERTIES TIMEOUT 600)
+
+# Results folders from someone else: crafted pickles and checkpoints that try to run a command (nothing runs,
+# the file and class are named), malformed files (one line naming the file), the reference's layout and --run.
+add_test(NAME Neural3dmmUntrustedFilesTest
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/neural3dmm_untrusted_files_test.py $<TARGET_FILE:n3dmm>
+    ${PROJECT_SOURCE_DIR})
+set_tests_properties(Neural3dmmUntrustedFilesTest PROPERTIES TIMEOUT 600)

@@ -55,6 +55,7 @@ def _allowed_pickle_globals():
         # protocols 0 and 1 rebuild plain objects (the sparse matrices) through copyreg
         ("copyreg", "_reconstructor"): copyreg._reconstructor,
         ("builtins", "object"): object,
+        ("builtins", "bytes"): bytes,  # an empty array's data under protocol 2: bytes()
         # protocol 2 and below write bytes (an array's data) as _codecs.encode(text, 'latin1')
         ("_codecs", "encode"): codecs.encode,
         ("numpy", "ndarray"): np.ndarray,
@@ -90,7 +91,7 @@ class ReferencePickleUnpickler(pickle.Unpickler):
         found = self.allowed.get(key)
         if found is None:
             raise ReadError("%s: refuses to load class %s.%s: not one of the classes the reference's files hold "
-                            "(numpy arrays and dtypes, scipy sparse matrices, OrderedDict)" % (self.path, module, name))
+                            "(numpy arrays and dtypes, scipy sparse matrices, OrderedDict)" % (self.path, key[0], key[1]))
         return found
 
     def persistent_load(self, pid):
@@ -108,6 +109,11 @@ def load_reference_pickle(path):
     except EOFError:
         raise ReadError("%s: expected a pickle, found %s" %
                         (path, "an empty file" if os.path.getsize(path) == 0 else "a truncated one"))
+    except pickle.UnpicklingError as error:
+        if "truncated" in str(error):
+            raise ReadError("%s: expected a pickle, found a truncated one (%s)" % (path, error))
+        raise ReadError("%s: expected a pickle of the reference's matrices, found a damaged or foreign file (%s)" %
+                        (path, error))
     except Exception as error:  # pickle reports damage as UnpicklingError, ValueError, TypeError, ...
         raise ReadError("%s: expected a pickle of the reference's matrices, found a damaged or foreign file (%s: %s)" %
                         (path, type(error).__name__, error))
@@ -214,7 +220,7 @@ def check_matrices(path, matrices):
     levels = len(matrices["M_verts_faces"])
     if levels < 2 or len(matrices["A"]) != levels or any(len(matrices[k]) != levels - 1 for k in "DUF"):
         raise ReadError("%s: expected %d adjacency, %d D, U and F entries for %d levels, found %d, %d, %d and %d" %
-                        (path, levels, levels - 1, levels - 1, levels, len(matrices["A"]), len(matrices["D"]),
+                        (path, levels, levels - 1, levels, len(matrices["A"]), len(matrices["D"]),
                          len(matrices["U"]), len(matrices["F"])))
     counts = []
     for level, pair in enumerate(matrices["M_verts_faces"]):
