@@ -19,6 +19,7 @@
 #include "model/training/latent_space.h"
 #include "tests/model/io/export_test_support.h"
 #include "tests/app/cli_runner.h"
+#include "tests/model/core/cpu_time.h"
 
 namespace {
 
@@ -172,15 +173,16 @@ TEST_F(ExportCliTest, RefusalsExplainWhatIsMissing) {
 }
 
 TEST_F(ExportCliTest, ThirtyFrameWalkIsSmallFastAndValid) {
-  const auto start = std::chrono::steady_clock::now();
+  const double start = n3dmm::testing::childrenCpuSeconds();  // the command's CPU time, all its threads
   const Result walk = run("export-walk --model " + kModel + " --from bundled:0 --to bundled:5 --steps 30 --out " +
                           path("walk.glb"));
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = n3dmm::testing::childrenCpuSeconds() - start;
   ASSERT_EQ(walk.status, 0) << walk.output;
   EXPECT_NE(walk.output.find("30 frames of 5078 vertices"), std::string::npos) << walk.output;
   EXPECT_LT(fs::file_size(path("walk.glb")), 10u * 1000 * 1000);
-  // The whole process, model loading included; the acceptance figure is under 1 s on an idle machine, so
-  // this bound only catches a gross regression on a loaded one.
+  // The whole process's CPU time, model loading included (load elsewhere does not inflate it); the
+  // acceptance figure is under 1 s of wall time on an idle machine, so this bound only catches a gross
+  // regression.
   EXPECT_LT(seconds, 5.0) << walk.output;
   const tinygltf::Model model = n3dmm::testing::loadGltf(path("walk.glb"));
   ASSERT_EQ(model.meshes.size(), 1u);

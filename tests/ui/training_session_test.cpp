@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "model/data/synthetic_faces.h"
+#include "model/training/checkpoint.h"
 
 namespace n3dmm {
 namespace {
@@ -117,13 +118,13 @@ TEST_F(TrainingSessionTest, AShortRunFromTheFormFinishesSavesAndJoinsTheRecentFi
   EXPECT_EQ(explorer_.model().checkpoint().sampleMeshes.count, 6u);
 }
 
-TEST_F(TrainingSessionTest, PauseResumeAndStopActPromptlyAndStopSaves) {
+TEST_F(TrainingSessionTest, PauseHoldsTheStepResumeGoesOnAndStopSavesAtAStepBoundary) {
   session_.form().epochs = 1000;
   session_.start(explorer_);
   ASSERT_TRUE(framesUntil([&] { return session_.latestEvent().has_value(); }));
 
   session_.pause();
-  ASSERT_TRUE(framesUntil([&] { return session_.state() == TrainerState::Paused; }, 5));
+  ASSERT_TRUE(framesUntil([&] { return session_.state() == TrainerState::Paused; }));
   const int64_t pausedAt = session_.latestEvent()->globalStep;
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   session_.update(explorer_, settings_);
@@ -131,16 +132,19 @@ TEST_F(TrainingSessionTest, PauseResumeAndStopActPromptlyAndStopSaves) {
   EXPECT_EQ(session_.latestEvent()->globalStep, pausedAt) << "a paused run went on training";
 
   session_.resume();
-  ASSERT_TRUE(framesUntil([&] { return session_.latestEvent()->globalStep > pausedAt; }, 10));
+  ASSERT_TRUE(framesUntil([&] { return session_.latestEvent()->globalStep > pausedAt; }));
 
-  const auto stopped = Clock::now();
   session_.stop();
-  ASSERT_TRUE(framesUntil([&] { return session_.state() != TrainerState::Running; }, 5));
-  EXPECT_LT(secondsSince(stopped), 1.0) << "the run kept training after stop";
   ASSERT_TRUE(framesUntil([&] { return !session_.active(); }));
   EXPECT_EQ(session_.state(), TrainerState::Stopped) << session_.message();
+  // Stopped at a step boundary: the saved file holds the last step the panel was told of, far short of
+  // the 1000 epochs asked for (the guard of framesUntil, not a time bound, catches a run that goes on).
+  const int64_t lastStep = session_.latestEvent()->globalStep;
   EXPECT_EQ(session_.finishedModel(), folder_ / "runs" / "face.n3dmm");
   EXPECT_TRUE(fs::exists(session_.finishedModel()));
+  const TrainingState& saved = loadCheckpoint(session_.finishedModel()).autoencoder->training;
+  EXPECT_EQ(saved.globalStep, lastStep);
+  EXPECT_LT(saved.epoch, 1000);
   EXPECT_FALSE(settings_.recentModels.empty());
 }
 

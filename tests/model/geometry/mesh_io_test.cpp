@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "model/core/random.h"
+#include "tests/model/core/cpu_time.h"
 
 namespace n3dmm {
 namespace {
@@ -182,14 +183,12 @@ TEST_F(MeshIoTest, ObjWithTwentyEightThousandVerticesReadsInUnderFiftyMillisecon
   }
   const fs::path path = directory_ / "grid.obj";
   writeMesh(path, mesh);
-  // Best of three so a busy shared machine does not make the measurement meaningless.
+  // The reading thread's CPU time (a loaded machine does not inflate it), best of three against cache effects.
   double bestMilliseconds = std::numeric_limits<double>::infinity();
   for (int attempt = 0; attempt < 3; ++attempt) {
-    const auto start = std::chrono::steady_clock::now();
+    const double start = n3dmm::testing::threadCpuSeconds();
     const Mesh read = readMesh(path);
-    const auto stop = std::chrono::steady_clock::now();
-    bestMilliseconds =
-        std::min(bestMilliseconds, std::chrono::duration<double, std::milli>(stop - start).count());
+    bestMilliseconds = std::min(bestMilliseconds, 1000 * (n3dmm::testing::threadCpuSeconds() - start));
     ASSERT_EQ(read.positions, mesh.positions);
     ASSERT_EQ(read.triangles, mesh.triangles);
   }
@@ -624,9 +623,10 @@ TEST_F(MeshIoTest, KnownGoodAssimpModelsLoadWithHandCountedSizes) {
 }
 
 TEST_F(MeshIoTest, KnownBadAssimpModelsAreRefusedQuicklyWithUsefulMessages) {
-  const auto start = std::chrono::steady_clock::now();
+  // Refused before anything is allocated or read: well under a second of this thread's CPU time.
+  const double start = n3dmm::testing::threadCpuSeconds();
   expectRefusedPath(kAssimpModels / "invalid" / "OutOfMemory.off", {"line 2", "vertex count 353535235358"});
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
+  EXPECT_LT(n3dmm::testing::threadCpuSeconds() - start, 1.0);
   expectRefusedPath(kAssimpModels / "OFF" / "invalid.off", {"line 2", "3 vertices and 4 faces"});
   expectRefusedPath(kAssimpModels / "invalid" / "empty.obj", {"'v'"});
   expectRefusedPath(kAssimpModels / "invalid" / "empty.ply", {"empty file"});

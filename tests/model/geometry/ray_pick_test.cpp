@@ -9,6 +9,7 @@
 
 #include "model/core/random.h"
 #include "tests/model/geometry/test_meshes.h"
+#include "tests/model/core/cpu_time.h"
 
 namespace n3dmm {
 namespace {
@@ -117,14 +118,13 @@ TEST(RayPick, TenThousandTrianglesTakeWellUnderHalfAMillisecond) {
   Random random(7);
   const int picks = 200;
   int hits = 0;
-  const auto start = std::chrono::steady_clock::now();
+  const double start = n3dmm::testing::threadCpuSeconds();  // CPU time: load elsewhere does not inflate it
   for (int i = 0; i < picks; ++i) {
     const std::array<float, 3> target{static_cast<float>(random.uniform(-60, 60)),
                                       static_cast<float>(random.uniform(-60, 60)), 0};
     hits += pick(sphere, {0, 0, 400}, {target[0], target[1], -400}).has_value() ? 1 : 0;
   }
-  const double milliseconds =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() / picks;
+  const double milliseconds = 1000 * (n3dmm::testing::threadCpuSeconds() - start) / picks;
   std::printf("[ ray pick ] %zu triangles: %.3f ms per pick\n", sphere.triangleCount(), milliseconds);
   RecordProperty("pick_microseconds", static_cast<int>(milliseconds * 1000));
   EXPECT_EQ(hits, picks);

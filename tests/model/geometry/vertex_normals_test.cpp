@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "model/geometry/mesh.h"
+#include "tests/model/core/cpu_time.h"
 
 namespace n3dmm {
 namespace {
@@ -161,15 +162,16 @@ TEST(VertexNormalsTest, OutOfRangeIndexThrowsNamingTheTriangle) {
 
 TEST(VertexNormalsTest, FiveThousandVerticesTakeWellUnderAMillisecond) {
   // The explorer recomputes normals after every decode of a ~5,000-vertex face; the target is 0.2 ms.
-  // The bound is loose because this machine is shared; the median resists scheduling hiccups.
+  // The bound is loose and on this thread's CPU time, which load elsewhere does not inflate; the median
+  // resists cache effects.
   const Mesh grid = makeGrid(70, 70);
   ASSERT_EQ(grid.vertexCount(), 5041u);
   std::vector<float> normals(grid.positions.size());
   std::vector<double> seconds;
   for (int run = 0; run < 41; ++run) {
-    const auto start = std::chrono::steady_clock::now();
+    const double start = n3dmm::testing::threadCpuSeconds();
     computeVertexNormals(grid.positions.data(), grid.vertexCount(), grid.triangles, normals.data());
-    seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    seconds.push_back(n3dmm::testing::threadCpuSeconds() - start);
   }
   std::nth_element(seconds.begin(), seconds.begin() + 20, seconds.end());
   const double median = seconds[20];

@@ -16,6 +16,7 @@
 #include "model/io/latent_walk.h"
 #include "model/training/morphable_model.h"
 #include "tests/model/io/export_test_support.h"
+#include "tests/model/core/cpu_time.h"
 
 namespace n3dmm {
 namespace {
@@ -162,9 +163,9 @@ TEST_F(GltfExportTest, WalkBakesEveryFrameAsAMorphTargetWithAOneHotWeightsAnimat
   MorphWalk walk = bundledWalk(steps);
   ASSERT_EQ(walk.frames.size(), static_cast<size_t>(steps));
   walk.secondsPerFrame = 0.25f;
-  const auto start = std::chrono::steady_clock::now();
+  const double start = n3dmm::testing::threadCpuSeconds();  // CPU time: load elsewhere does not inflate it
   writeMorphWalkGltf(path("walk.glb"), walk, sampleInfo());
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = n3dmm::testing::threadCpuSeconds() - start;
   EXPECT_LT(seconds, 1.0);
   EXPECT_LT(fs::file_size(path("walk.glb")), 10u * 1000 * 1000);
 

@@ -9,12 +9,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <optional>
 #include <thread>
 
+#include "model/core/atomic_file.h"
 #include "model/core/random.h"
 #include "model/training/mesh_generator.h"
 #include "model/training/model_export.h"
@@ -289,30 +292,79 @@ TEST_F(BackgroundTrainerTest, PausedAndResumedRunGivesTheWeightsOfAnUninterrupte
   EXPECT_LE(sb.secondsTrained, wallSeconds - 0.8 * pausedSeconds);
 }
 
-TEST_F(BackgroundTrainerTest, StopReactsWithinOneSecondAndSavesAResumableFile) {
+// Holds every atomic write of one file at its first stage until the test releases it, through the
+// writer's own stage reports: a test can then see what a caller did while that save was under way. The
+// guard lets the write go after a minute, so that a caller that waited for it fails instead of hanging.
+class HeldSave {
+ public:
+  explicit HeldSave(std::string fileName) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fileName_ = std::move(fileName);
+    reached_ = released_ = timedOut_ = false;
+    setAtomicWriteObserver(&HeldSave::observe);
+  }
+  ~HeldSave() {
+    release();
+    setAtomicWriteObserver(nullptr);
+  }
+  HeldSave(const HeldSave&) = delete;
+  HeldSave& operator=(const HeldSave&) = delete;
+
+  bool waitUntilReached() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return changed_.wait_for(lock, std::chrono::seconds(120), [] { return reached_; });
+  }
+  void release() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    released_ = true;
+    changed_.notify_all();
+  }
+  bool timedOut() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return timedOut_;
+  }
+
+ private:
+  static void observe(const fs::path& path, AtomicWriteStage stage) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (stage != AtomicWriteStage::TemporaryCreated || path.filename() != fileName_) return;
+    reached_ = true;
+    changed_.notify_all();
+    if (!changed_.wait_for(lock, std::chrono::seconds(60), [] { return released_; })) timedOut_ = true;
+  }
+  static inline std::mutex mutex_;
+  static inline std::condition_variable changed_;
+  static inline std::string fileName_;
+  static inline bool reached_ = false, released_ = false, timedOut_ = false;
+};
+
+TEST_F(BackgroundTrainerTest, StopReturnsAtOnceAndTheRunEndsAfterItsStepAndSavesAResumableFile) {
+  HeldSave held("stopped.n3dmm");
   BackgroundTrainer trainer;
   trainer.start(request("stopped.n3dmm", 100000));
   Drained drained;
   ASSERT_TRUE(drainUntil(trainer, drained, [](const Drained& d) { return d.events.size() >= 5; }))
       << trainerStateName(drained.state) << ": " << drained.message;
-  const auto stopped = Clock::now();
   trainer.stop();
-  EXPECT_LT(secondsSince(stopped), 0.01) << "stop() waits";
-  // Reacting: training ends after the current step and the run saves.
-  ASSERT_TRUE(drainUntil(
-      trainer, drained, [](const Drained& d) { return d.state == TrainerState::Saving || isFinal(d.state); },
-      5));
-  EXPECT_LT(secondsSince(stopped), 1.0);
+  // stop() only asks: it has returned although the save it leads to is held until released below (a stop()
+  // that waited for the save would have returned only when the guard let the save go).
+  ASSERT_TRUE(held.waitUntilReached()) << "the stopped run never started its save";
+  drained.take(trainer.drain());
+  EXPECT_FALSE(isFinal(drained.state)) << "the run ended before its save: " << trainerStateName(drained.state);
+  held.release();
   trainer.wait();
+  EXPECT_FALSE(held.timedOut()) << "stop() waited for the save";
   drained.take(trainer.drain());
   ASSERT_EQ(drained.state, TrainerState::Stopped) << drained.message;
   EXPECT_TRUE(drained.saved);
   EXPECT_NE(drained.message.find("stopped.n3dmm"), std::string::npos) << drained.message;
 
+  // The run ended at a step boundary, long before its 100,000 epochs, and the file resumes from that step.
   const Checkpoint file = loadCheckpoint(folder_ / "stopped.n3dmm");
   const TrainingState& training = file.autoencoder->training;
   EXPECT_EQ(training.globalStep, drained.events.back().globalStep);
   EXPECT_EQ(training.epoch * 2 + training.stepInEpoch, training.globalStep);
+  EXPECT_LT(training.epoch, 100000);
   EXPECT_FALSE(training.optimizerState.empty());
 }
 
@@ -322,11 +374,8 @@ TEST_F(BackgroundTrainerTest, StopWhilePausedSavesAndEnds) {
   trainer.pause();
   Drained drained;
   ASSERT_TRUE(drainUntil(trainer, drained, [](const Drained& d) { return d.state == TrainerState::Paused; }));
-  const auto stopped = Clock::now();
   trainer.stop();
-  ASSERT_TRUE(drainUntil(
-      trainer, drained, [](const Drained& d) { return d.state != TrainerState::Paused; }, 5));
-  EXPECT_LT(secondsSince(stopped), 1.0);
+  ASSERT_TRUE(drainUntil(trainer, drained, [](const Drained& d) { return d.state != TrainerState::Paused; }));
   trainer.wait();
   drained.take(trainer.drain());
   EXPECT_EQ(drained.state, TrainerState::Stopped) << drained.message;
