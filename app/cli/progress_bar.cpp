@@ -51,6 +51,13 @@ void ProgressBar::update(const TrainingProgress& p) {
   std::fflush(stream_);
 }
 
+void ProgressBar::note(const std::string& line) {
+  if (lineOpen_) std::fprintf(stream_, "\n");
+  lineOpen_ = false;
+  std::fprintf(stream_, "%s\n", line.c_str());
+  std::fflush(stream_);
+}
+
 void ProgressBar::finish() {
   if (lineOpen_) std::fprintf(stream_, "\n");
   lineOpen_ = false;

@@ -2,6 +2,7 @@
 // Training progress on the terminal: a redrawn bar on a TTY, one plain line per epoch otherwise.
 #include <chrono>
 #include <cstdio>
+#include <string>
 
 #include "model/training/autoencoder_trainer.h"
 
@@ -12,6 +13,7 @@ class ProgressBar {
   explicit ProgressBar(std::FILE* stream);
   void update(const TrainingProgress& progress);
   void finish();  // ends a partly drawn bar line
+  void note(const std::string& line);  // a line of its own between bars, flushed at once
 
  private:
   std::FILE* stream_;

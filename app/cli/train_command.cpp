@@ -157,7 +157,13 @@ int runTrain(const std::vector<std::string>& words) {
     const int stretchEnd = saveEvery > 0 ? static_cast<int>(trainer.schedule().epoch + saveEvery) : -1;
     outcome = trainer.run(interrupted, [&](const TrainingProgress& progress) { bar.update(progress); }, stretchEnd);
     if (outcome != TrainingOutcome::Finished) break;
-    if (!trainer.finished()) save();
+    if (!trainer.finished()) {
+      save();
+      // Said after the file is complete: a run killed from here on loses only the epochs after this one
+      // (and a test of that waits for this line).
+      bar.note("saved " + out.string() + " at epoch " + std::to_string(trainer.schedule().epoch) + " (" +
+               std::to_string(trainer.schedule().globalStep) + " steps)");
+    }
   }
   bar.finish();
   if (trainer.finished()) {

@@ -2,9 +2,19 @@
 #pragma GCC diagnostic ignored "-Wstringop-overflow"
 
 // End-to-end tests of n3dmm train's length: until convergence by default (with the reason printed and kept
-// in the model file), a fixed --epochs, and --resume keeping the run's rule.
+// in the model file), a fixed --epochs, --resume keeping the run's rule, and a run killed with SIGKILL.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <torch/torch.h>
+#include <unistd.h>
 
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "model/training/checkpoint.h"
@@ -90,6 +100,128 @@ TEST_F(TrainLengthCliTest, FixedEpochsAndBadLengthsAreRefusedNamingTheOption) {
   const Result zero = run("train" + data_ + " --out " + path("z.n3dmm") + " --epochs 0");
   EXPECT_EQ(zero.status, 2);
   EXPECT_NE(zero.output.find("--epochs: expected an integer in [1, 1000000]"), std::string::npos) << zero.output;
+}
+
+}  // namespace
+
+namespace {
+
+// The n3dmm binary as a child whose output the test reads line by line, so that it acts on what the
+// program reports (here: kills it right after it says a save is complete), never on elapsed time.
+class RunningCli {
+ public:
+  explicit RunningCli(const std::string& arguments) {
+    const std::string command = "exec " + std::string(N3DMM_CLI) + " " + arguments + " 2>&1";
+    int fds[2];
+    if (::pipe(fds) != 0) throw std::runtime_error("pipe failed");
+    pid_ = ::fork();
+    if (pid_ == 0) {  // only async-signal-safe calls until exec: the test process has threads
+      ::dup2(fds[1], STDOUT_FILENO);
+      ::close(fds[0]);
+      ::close(fds[1]);
+      ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    ::close(fds[1]);
+    output_ = ::fdopen(fds[0], "r");
+  }
+  ~RunningCli() {
+    if (pid_ > 0 && !waited_) {
+      ::kill(pid_, SIGKILL);
+      wait();
+    }
+    if (output_) std::fclose(output_);
+  }
+  RunningCli(const RunningCli&) = delete;
+  RunningCli& operator=(const RunningCli&) = delete;
+
+  // The next line of output without its newline; nullopt once the program has ended and all is read.
+  std::optional<std::string> nextLine() {
+    std::string line;
+    char buffer[4096];
+    while (std::fgets(buffer, sizeof buffer, output_)) {
+      line += buffer;
+      if (!line.empty() && line.back() == '\n') {
+        line.pop_back();
+        return line;
+      }
+    }
+    if (line.empty()) return std::nullopt;
+    return line;
+  }
+  void kill(int signal) { ::kill(pid_, signal); }
+  int wait() {  // the raw waitpid status
+    int status = 0;
+    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+    waited_ = true;
+    return status;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  bool waited_ = false;
+  std::FILE* output_ = nullptr;
+};
+
+// "saved FILE at epoch K (S steps)" -> K, or -1 for any other line.
+int savedEpochIn(const std::string& line, const std::string& file) {
+  const std::string prefix = "saved " + file + " at epoch ";
+  if (line.rfind(prefix, 0) != 0) return -1;
+  return std::atoi(line.c_str() + prefix.size());
+}
+
+TEST_F(TrainLengthCliTest, KilledWithSigkillLosesAtMostTheEpochsSinceItsLastSaveAndResumesExactly) {
+  // 2000 epochs would take minutes: the run is killed long before, right after it reports its second save
+  // (the reports are the only synchronisation; the length is a guard should they never come).
+  const std::string model = path("killed.n3dmm");
+  int lastReported = -1;
+  std::string transcript;
+  {
+    RunningCli training("train" + data_ + " --out " + model + " --epochs 2000 --save-every 1");
+    while (const std::optional<std::string> line = training.nextLine()) {
+      transcript += *line + "\n";
+      const int epoch = savedEpochIn(*line, model);
+      if (epoch < 0) continue;
+      lastReported = epoch;
+      if (epoch == 2) training.kill(SIGKILL);
+    }
+    const int status = training.wait();
+    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << transcript;
+  }
+  ASSERT_GE(lastReported, 2) << transcript;
+
+  // The file is the last save reported, or the one after it if the kill came between that save's rename
+  // and its report: never a partial file, never older than what was reported.
+  const n3dmm::Checkpoint killed = n3dmm::loadCheckpoint(model);
+  const int64_t savedEpoch = killed.autoencoder->training.epoch;
+  EXPECT_TRUE(savedEpoch == lastReported || savedEpoch == lastReported + 1)
+      << "saved epoch " << savedEpoch << ", last reported " << lastReported << "\n" << transcript;
+  EXPECT_EQ(killed.autoencoder->training.trainLossPerEpoch.size(), static_cast<size_t>(savedEpoch));
+
+  // --resume continues from the saved epoch to the same weights as a run never killed.
+  const int total = static_cast<int>(savedEpoch) + 2;
+  const Result resumed = run("train" + data_ + " --out " + model + " --resume --epochs " + std::to_string(total));
+  ASSERT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("resuming at epoch " + std::to_string(savedEpoch + 1)), std::string::npos)
+      << resumed.output;
+  const Result straight = run("train" + data_ + " --out " + path("straight.n3dmm") + " --epochs " +
+                              std::to_string(total) + " --save-every 1");
+  ASSERT_EQ(straight.status, 0) << straight.output;
+  const n3dmm::Checkpoint a = n3dmm::loadCheckpoint(model);
+  const n3dmm::Checkpoint b = n3dmm::loadCheckpoint(path("straight.n3dmm"));
+  EXPECT_EQ(a.autoencoder->training.epoch, total);
+  EXPECT_EQ(a.autoencoder->training.trainLossPerEpoch, b.autoencoder->training.trainLossPerEpoch);
+  ASSERT_EQ(a.autoencoder->weights.size(), b.autoencoder->weights.size());
+  for (size_t i = 0; i < a.autoencoder->weights.size(); ++i) {
+    EXPECT_EQ(a.autoencoder->weights[i].first, b.autoencoder->weights[i].first);
+    EXPECT_TRUE(torch::equal(a.autoencoder->weights[i].second, b.autoencoder->weights[i].second))
+        << a.autoencoder->weights[i].first;
+  }
+  // The next write of the file removed any temporary file the killed writer left.
+  for (const auto& entry : std::filesystem::directory_iterator(directory_)) {
+    EXPECT_EQ(entry.path().filename().string().find(".killed.n3dmm.tmp."), std::string::npos) << entry.path();
+  }
 }
 
 }  // namespace
