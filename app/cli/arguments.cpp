@@ -135,6 +135,16 @@ std::vector<OptionSpec> joinedOptions(std::vector<OptionSpec> first, const std::
   return first;
 }
 
+void requireOutputFile(const std::filesystem::path& out) {
+  const std::filesystem::path folder = out.parent_path();
+  if (!folder.empty() && !std::filesystem::is_directory(folder)) {
+    throw std::runtime_error("--out: '" + out.string() + "': the folder '" + folder.string() + "' does not exist");
+  }
+  if (std::filesystem::is_directory(out)) {
+    throw std::runtime_error("--out: '" + out.string() + "' is a folder, expected a model file path");
+  }
+}
+
 bool printHelpIfAsked(const std::vector<std::string>& words, const std::string& command, const std::string& summary,
                       const std::vector<OptionSpec>& specs) {
   for (const std::string& word : words) {

@@ -1,5 +1,6 @@
 #pragma once
 // Command-line options for the n3dmm subcommands: declared once, parsed strictly, documented by --help.
+#include <filesystem>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -48,6 +49,10 @@ bool printHelpIfAsked(const std::vector<std::string>& words, const std::string& 
                       const std::vector<OptionSpec>& specs);
 
 // "Usage: n3dmm <command> ..." followed by one line per option.
+// Refuses an output file whose folder does not exist, or that is a folder, before a command does any work
+// (a training run would otherwise fail only at its first save). Throws std::runtime_error naming --out.
+void requireOutputFile(const std::filesystem::path& out);
+
 std::string usageText(const std::string& command, const std::string& summary, const std::vector<OptionSpec>& specs);
 
 }  // namespace n3dmm::cli

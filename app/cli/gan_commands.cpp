@@ -140,6 +140,7 @@ int runTrainGan(const std::vector<std::string>& words) {
   }
   const Arguments arguments("train-gan", kTrainGanOptions, words);
   const std::filesystem::path out = arguments.requiredText("out");
+  requireOutputFile(out);
   const bool resume = arguments.has("resume");
   if (resume && arguments.has("beside"))
     throw UsageError("n3dmm train-gan: --resume continues --out; drop --beside");

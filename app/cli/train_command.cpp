@@ -59,6 +59,7 @@ int runTrain(const std::vector<std::string>& words) {
   }
   const Arguments arguments("train", kTrainOptions, words);
   const std::filesystem::path out = arguments.requiredText("out");
+  requireOutputFile(out);
   const bool resume = arguments.has("resume");
   const int threads = static_cast<int>(arguments.integer("threads", 0, 256));
   torch::set_num_threads(threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));

@@ -1,6 +1,7 @@
 // The explorer's state and operations on the bundled default model, without a window.
 #include "ui/explorer.h"
 
+#include "model/data/dataset.h"
 #include "model/geometry/mesh_io.h"
 
 #include <gtest/gtest.h>
@@ -258,6 +259,75 @@ TEST_F(ExplorerTest, ExportsTheDecodedMeshTheHeatmapAndTheInterpolationWalk) {
   EXPECT_GT(std::filesystem::file_size(folder / "walk.glb"), 10u * 5078u * 24u);
   EXPECT_THROW(explorer_.exportCurrentMesh(folder / "mesh.stl", false), std::runtime_error);
   std::filesystem::remove_all(folder);
+}
+
+}  // namespace
+}  // namespace n3dmm
+
+namespace n3dmm {
+namespace {
+
+// A dataset folder in the Neural3DMM layout whose template is `mesh`, with two copies of it as each split.
+std::filesystem::path writeDatasetOf(const Mesh& mesh, const std::string& name) {
+  const std::filesystem::path folder = std::filesystem::temp_directory_path() / ("n3dmm-explorer-test-" + name);
+  std::filesystem::remove_all(folder);
+  std::filesystem::create_directories(folder);
+  MeshSet set;
+  set.positions = mesh.positions;
+  set.positions.insert(set.positions.end(), mesh.positions.begin(), mesh.positions.end());
+  set.labels = {"a", "b"};
+  set.count = 2;
+  writeNeural3dmmDataset(folder, mesh, {}, set, set);
+  return folder;
+}
+
+TEST_F(ExplorerTest, ADatasetOfAnotherTopologyIsRefusedAndTheModelStays) {
+  const std::vector<float> code = explorer_.code();
+  // Another vertex count: a single triangle.
+  Mesh triangle;
+  triangle.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  triangle.triangles = {{0, 1, 2}};
+  const std::filesystem::path small = writeDatasetOf(triangle, "triangle");
+  DatasetSource smallSource;
+  smallSource.directory = small;
+  const size_t vertices = explorer_.model().checkpoint().templateMesh.vertexCount();
+  try {
+    explorer_.openDataset(smallSource);
+    ADD_FAILURE() << "a 3-vertex dataset opened for a " << vertices << "-vertex model";
+  } catch (const std::runtime_error& error) {
+    const std::string message = error.what();
+    EXPECT_EQ(message.rfind("dataset ", 0), 0u) << message;
+    EXPECT_NE(message.find(": expected " + std::to_string(vertices) + " vertices (the model's template), found 3"),
+              std::string::npos)
+        << message;
+  }
+  // The model's vertex count, one face wound the other way.
+  Mesh rewound = explorer_.model().checkpoint().templateMesh;
+  std::swap(rewound.triangles[5][1], rewound.triangles[5][2]);
+  const std::filesystem::path other = writeDatasetOf(rewound, "rewound");
+  DatasetSource otherSource;
+  otherSource.directory = other;
+  try {
+    explorer_.openDataset(otherSource);
+    ADD_FAILURE() << "a dataset with other faces opened";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find(": its template's faces differ from the model's (not the same topology)"),
+              std::string::npos)
+        << error.what();
+  }
+  EXPECT_TRUE(explorer_.hasModel());
+  EXPECT_EQ(explorer_.code(), code);
+
+  // Without a model there is no topology to check a dataset against.
+  Explorer empty;
+  try {
+    empty.openDataset(smallSource);
+    ADD_FAILURE() << "a dataset opened without a model";
+  } catch (const std::runtime_error& error) {
+    EXPECT_STREQ(error.what(), "open a model before a dataset");
+  }
+  std::filesystem::remove_all(small);
+  std::filesystem::remove_all(other);
 }
 
 }  // namespace

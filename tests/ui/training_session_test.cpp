@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <optional>
 #include <string>
@@ -202,6 +203,30 @@ TEST_F(TrainingSessionTest, ABadFormIsRefusedNamingTheFieldAndNothingStarts) {
   EXPECT_EQ(session_.state(), TrainerState::Failed);
   EXPECT_NE(session_.message().find("no-such-data"), std::string::npos) << session_.message();
   EXPECT_TRUE(session_.finishedModel().empty());
+}
+
+TEST_F(TrainingSessionTest, ABadSeedOrAnOutputFolderThatCannotBeCreatedIsRefusedAndNothingStarts) {
+  TrainingForm& form = session_.form();
+  auto refusal = [&]() -> std::string {
+    try {
+      session_.start(explorer_);
+    } catch (const std::invalid_argument& error) {
+      return error.what();
+    }
+    return "(started)";
+  };
+  form.seed = -1;
+  EXPECT_EQ(refusal(), "seed: expected >= 0, got -1");
+  form.seed = 1;
+  // The output's folder would have to be made inside a regular file.
+  std::ofstream(folder_ / "plain-file") << "not a folder";
+  form.output = (folder_ / "plain-file" / "runs" / "face.n3dmm").string();
+  const std::string message = refusal();
+  EXPECT_EQ(message.rfind("output: cannot create the folder '" + (folder_ / "plain-file" / "runs").string() + "': ", 0),
+            0u)
+      << message;
+  EXPECT_FALSE(session_.started());
+  EXPECT_FALSE(session_.active());
 }
 
 // Sets an environment variable for the scope, restoring (or removing) it afterwards.

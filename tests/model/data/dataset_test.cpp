@@ -299,6 +299,10 @@ TEST_F(DatasetTest, Neural3dmmRefusesMismatchedAttributes) {
   expectLoadFails(folderSource(folder), {"attributes.txt", "line 2 is empty"});
 
   folder = writeNeural3dmmFolder();
+  writeText(folder / "attributes.txt", "\n\n");  // blank lines only: no names at all
+  expectLoadFails(folderSource(folder), {"attributes.txt", ": no attribute names"});
+
+  folder = writeNeural3dmmFolder();
   values.assign(6 * 2, 1.0f);
   values[5] = std::numeric_limits<float>::quiet_NaN();
   writeNpy(folder / "train_attributes.npy", {6, 2}, values.data());

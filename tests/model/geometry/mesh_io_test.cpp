@@ -300,6 +300,19 @@ TEST_F(MeshIoTest, PlyMalformedInputIsRefused) {
 
   expectRefused("truncated_vertex.ply", binaryHeader + vertices.bytes().substr(0, 20),
                 {"element 'vertex'", "declares 3", "truncated"});
+  expectRefused("vertex_twice.ply",
+                "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+                "element vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 1 1\n",
+                {"vertex_twice.ply", "line 7", "element 'vertex' is declared twice"});
+  expectRefused("face_twice.ply",
+                "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                "element face 1\nproperty list uchar int vertex_indices\nelement face 1\n"
+                "property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 1 2\n",
+                {"face_twice.ply", "line 9", "element 'face' is declared twice"});
+  expectRefused("list_coordinate.ply",
+                "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty list uchar float y\n"
+                "property float z\nend_header\n0 1 0 0\n",
+                {"list_coordinate.ply", "line 3", "vertex property 'y' must be a scalar, found a list"});
   // Passes the up-front size check (2 x 13 bytes) but the second vertex ends early.
   expectRefused(
       "truncated_list.ply",

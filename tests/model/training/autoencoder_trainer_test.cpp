@@ -195,6 +195,26 @@ TEST_F(AutoencoderTrainerTest, CancelStopsBetweenStepsAndNonFiniteLossKeepsGoodW
   }
 }
 
+// The refusal message itself, deterministically: one non-finite coordinate poisons the normalisation and
+// so the first batch's loss (the test above checks the text only when its huge learning rate diverges).
+TEST_F(AutoencoderTrainerTest, ANonFiniteLossStopsWithAMessageNamingTheEpochAndStepAndKeepsTheWeights) {
+  Dataset poisoned = smallDataset(32, 2, 5);
+  poisoned.train.positions[5] = NAN;
+  TrainingOptions options;
+  options.epochs = 2;
+  AutoencoderTrainer trainer(poisoned, tinyArchitecture(), options);
+  NamedTensors initial;
+  for (const auto& item : trainer.network()->named_parameters()) initial.emplace_back(item.key(), item.value().clone());
+  const std::atomic<bool> cancel{false};
+  ASSERT_EQ(trainer.run(cancel, nullptr), TrainingOutcome::NonFinite);
+  EXPECT_EQ(trainer.lastError(), "training stopped: the loss became nan at epoch 1, step 1; the weights of the last "
+                                 "finished epoch were kept (try a lower --lr)");
+  size_t i = 0;
+  for (const auto& item : trainer.network()->named_parameters()) {
+    EXPECT_TRUE(torch::equal(item.value(), initial[i++].second)) << item.key();
+  }
+}
+
 TEST_F(AutoencoderTrainerTest, SavedModelDecodesBitIdenticallyAfterLoading) {
   const Dataset dataset = smallDataset(24, 6, 11);
   TrainingOptions options;

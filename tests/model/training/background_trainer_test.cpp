@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -460,6 +461,70 @@ TEST_F(BackgroundTrainerTest, FailuresArriveAsAFailedStateWithTheMessage) {
   EXPECT_THROW(trainer.start(nowhere), std::invalid_argument);
   EXPECT_EQ(trainer.drain().state, TrainerState::Failed)
       << "the refused requests replaced the last run's state";
+}
+
+// Every field of a request is checked before anything starts, the message naming the field and what it
+// expected (docs/bad-input.md, training requests).
+TEST_F(BackgroundTrainerTest, EveryBadRequestFieldIsRefusedNamingTheFieldBeforeAnythingStarts) {
+  auto refusal = [](const TrainingRequest& bad) -> std::string {
+    try {
+      bad.validate();
+    } catch (const std::invalid_argument& error) {
+      return error.what();
+    }
+    return "(accepted)";
+  };
+  const TrainingRequest good = request("never.n3dmm", 1);
+  EXPECT_EQ(refusal(good), "(accepted)");
+  auto with = [&](const std::function<void(TrainingRequest&)>& change) {
+    TrainingRequest bad = good;
+    change(bad);
+    return refusal(bad);
+  };
+  EXPECT_EQ(with([](TrainingRequest& r) { r.validationFraction = 0.6; }),
+            "training request: validation fraction: expected 0 .. 0.5, got 0.600000");
+  EXPECT_EQ(with([](TrainingRequest& r) { r.batchSize = 0; }), "training request: batch size: expected >= 1, got 0");
+  EXPECT_EQ(with([](TrainingRequest& r) { r.learningRate = 0; }),
+            "training request: learning rate: expected a positive number, got 0.000000");
+  EXPECT_EQ(with([](TrainingRequest& r) { r.learningRate = std::nan(""); }),
+            "training request: learning rate: expected a positive number, got nan");
+  EXPECT_EQ(with([](TrainingRequest& r) { r.threads = -1; }),
+            "training request: threads: expected >= 0 (0: all cores), got -1");
+  EXPECT_EQ(with([](TrainingRequest& r) { r.saveEveryEpochs = -2; }),
+            "training request: save every: expected >= 0 epochs (0: only at the end), got -2");
+  EXPECT_EQ(with([](TrainingRequest& r) { r.snapshotEverySteps = -3; }),
+            "training request: snapshot every: expected >= 0 steps (0: every epoch), got -3");
+  EXPECT_EQ(with([](TrainingRequest& r) { r.extraMetadata = {{"", "v"}}; }),
+            "training request: extra metadata: empty key (value 'v')");
+  EXPECT_EQ(with([](TrainingRequest& r) { r.extraMetadata = {{"k", "1"}, {"k", "2"}}; }),
+            "training request: extra metadata: key 'k' given twice");
+  EXPECT_EQ(with([&](TrainingRequest& r) { r.output = folder_ / "data"; }),
+            "training request: output: '" + (folder_ / "data").string() + "' is a folder");
+  BackgroundTrainer trainer;
+  TrainingRequest folderOutput = good;
+  folderOutput.output = folder_ / "data";
+  EXPECT_THROW(trainer.start(folderOutput), std::invalid_argument);
+  EXPECT_EQ(trainer.drain().state, TrainerState::Idle) << "a refused request started a run";
+}
+
+// A run whose loss becomes non-finite ends Failed, says so and where it saved the last good weights. A
+// learning rate of 1e38 makes Adam's first step (about lr in size) overflow the next forward pass.
+TEST_F(BackgroundTrainerTest, ANonFiniteLossEndsTheRunFailedWithTheMessageAndWhereTheGoodWeightsWereSaved) {
+  TrainingRequest explosive = request("diverged.n3dmm", 3);
+  explosive.learningRate = 1e38;
+  BackgroundTrainer trainer;
+  trainer.start(explosive);
+  const Drained drained = drainToTheEnd(trainer);
+  ASSERT_EQ(drained.state, TrainerState::Failed) << drained.message;
+  EXPECT_EQ(drained.message.rfind("training stopped: the loss became ", 0), 0u) << drained.message;
+  const std::string saved = "; the weights of the last finished epoch were kept (try a lower --lr); saved " +
+                            explosive.output.string();
+  ASSERT_GE(drained.message.size(), saved.size());
+  EXPECT_EQ(drained.message.substr(drained.message.size() - saved.size()), saved) << drained.message;
+  const Checkpoint file = loadCheckpoint(explosive.output);
+  for (const auto& [name, tensor] : file.autoencoder->weights) {
+    EXPECT_TRUE(torch::isfinite(tensor).all().item<bool>()) << name;
+  }
 }
 
 TEST_F(BackgroundTrainerTest, DestroyingARunningTrainerStopsSavesAndJoins) {
