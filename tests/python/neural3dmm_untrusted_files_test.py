@@ -268,6 +268,21 @@ def the_layout_is_found(importer, paths, network):
     shutil.rmtree(os.path.dirname(second))
 
 
+def a_python_without_the_packages_is_named(importer):
+    """--python pointing at a Python that lacks numpy and torch (Debian's, without its site packages), or at
+    nothing: one line saying what to install."""
+    bare = os.path.join(importer.root, "python-without-packages")
+    with open(bare, "w") as handle:
+        handle.write("#!/bin/sh\nexec /usr/bin/python3 -S \"$@\"\n")
+    os.chmod(bare, 0o755)
+    refused_in_one_line(importer.run(extra=["--python", bare]), "a Python without numpy or torch",
+                        "ModuleNotFoundError: No module named 'numpy' (install Debian's python3-torch, "
+                        "python3-numpy and python3-scipy, or give --python)")
+    missing = os.path.join(importer.root, "no-such-python")
+    refused_in_one_line(importer.run(extra=["--python", missing]), "a --python that does not exist",
+                        "cannot run %s (No such file or directory): install Debian's python3-torch" % missing)
+
+
 def known_templates_get_the_notebooks_reference_points(source):
     """A COMA-sized template (5,023 vertices in 3 components) without reference points: the message gives
     the notebook's 3567,4051,4597; DFAUST's 6,890 vertices in one piece: 414."""
@@ -305,6 +320,7 @@ def main(binary, source):
         code_execution_is_refused(importer, paths, network)
         malformed_files_are_named(importer, paths, network)
         the_layout_is_found(importer, paths, network)
+        a_python_without_the_packages_is_named(importer)
         last = importer.run()
         check(last.returncode == 0, "the restored folder imports again (%s)" % last.stderr.strip())
     known_templates_get_the_notebooks_reference_points(source)
