@@ -20,6 +20,7 @@
 #include <fstream>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "model/core/atomic_file.h"
 #include "model/training/checkpoint.h"
@@ -215,7 +216,7 @@ TEST_F(BadInputCliTest, OptionsThatDoNotFitAreRefusedInOneLineBeforeAnyWork) {
       << epochs.output;
 
   // --out in a folder that does not exist: refused before the data is read or a step is trained.
-  for (const std::string command : {"train", "train-gan"}) {
+  for (const std::string& command : std::vector<std::string>{"train", "train-gan"}) {
     const Result nowhere = run(command + data + " --out " + path("no/such/folder/m.n3dmm"));
     EXPECT_EQ(nowhere.status, 1) << nowhere.output;
     EXPECT_EQ(nowhere.output, "n3dmm " + command + ": --out: '" + path("no/such/folder/m.n3dmm") +
