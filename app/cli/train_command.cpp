@@ -59,6 +59,7 @@ int runTrain(const std::vector<std::string>& words) {
   }
   const Arguments arguments("train", kTrainOptions, words);
   const std::filesystem::path out = arguments.requiredText("out");
+  requireOutputFile(out);
   const bool resume = arguments.has("resume");
   const int threads = static_cast<int>(arguments.integer("threads", 0, 256));
   torch::set_num_threads(threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
@@ -157,7 +158,13 @@ int runTrain(const std::vector<std::string>& words) {
     const int stretchEnd = saveEvery > 0 ? static_cast<int>(trainer.schedule().epoch + saveEvery) : -1;
     outcome = trainer.run(interrupted, [&](const TrainingProgress& progress) { bar.update(progress); }, stretchEnd);
     if (outcome != TrainingOutcome::Finished) break;
-    if (!trainer.finished()) save();
+    if (!trainer.finished()) {
+      save();
+      // Said after the file is complete: a run killed from here on loses only the epochs after this one
+      // (and a test of that waits for this line).
+      bar.note("saved " + out.string() + " at epoch " + std::to_string(trainer.schedule().epoch) + " (" +
+               std::to_string(trainer.schedule().globalStep) + " steps)");
+    }
   }
   bar.finish();
   if (trainer.finished()) {

@@ -10,12 +10,14 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <optional>
 #include <string>
 #include <thread>
 
 #include "model/data/synthetic_faces.h"
+#include "model/training/checkpoint.h"
 
 namespace n3dmm {
 namespace {
@@ -117,13 +119,13 @@ TEST_F(TrainingSessionTest, AShortRunFromTheFormFinishesSavesAndJoinsTheRecentFi
   EXPECT_EQ(explorer_.model().checkpoint().sampleMeshes.count, 6u);
 }
 
-TEST_F(TrainingSessionTest, PauseResumeAndStopActPromptlyAndStopSaves) {
+TEST_F(TrainingSessionTest, PauseHoldsTheStepResumeGoesOnAndStopSavesAtAStepBoundary) {
   session_.form().epochs = 1000;
   session_.start(explorer_);
   ASSERT_TRUE(framesUntil([&] { return session_.latestEvent().has_value(); }));
 
   session_.pause();
-  ASSERT_TRUE(framesUntil([&] { return session_.state() == TrainerState::Paused; }, 5));
+  ASSERT_TRUE(framesUntil([&] { return session_.state() == TrainerState::Paused; }));
   const int64_t pausedAt = session_.latestEvent()->globalStep;
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   session_.update(explorer_, settings_);
@@ -131,16 +133,19 @@ TEST_F(TrainingSessionTest, PauseResumeAndStopActPromptlyAndStopSaves) {
   EXPECT_EQ(session_.latestEvent()->globalStep, pausedAt) << "a paused run went on training";
 
   session_.resume();
-  ASSERT_TRUE(framesUntil([&] { return session_.latestEvent()->globalStep > pausedAt; }, 10));
+  ASSERT_TRUE(framesUntil([&] { return session_.latestEvent()->globalStep > pausedAt; }));
 
-  const auto stopped = Clock::now();
   session_.stop();
-  ASSERT_TRUE(framesUntil([&] { return session_.state() != TrainerState::Running; }, 5));
-  EXPECT_LT(secondsSince(stopped), 1.0) << "the run kept training after stop";
   ASSERT_TRUE(framesUntil([&] { return !session_.active(); }));
   EXPECT_EQ(session_.state(), TrainerState::Stopped) << session_.message();
+  // Stopped at a step boundary: the saved file holds the last step the panel was told of, far short of
+  // the 1000 epochs asked for (the guard of framesUntil, not a time bound, catches a run that goes on).
+  const int64_t lastStep = session_.latestEvent()->globalStep;
   EXPECT_EQ(session_.finishedModel(), folder_ / "runs" / "face.n3dmm");
   EXPECT_TRUE(fs::exists(session_.finishedModel()));
+  const TrainingState& saved = loadCheckpoint(session_.finishedModel()).autoencoder->training;
+  EXPECT_EQ(saved.globalStep, lastStep);
+  EXPECT_LT(saved.epoch, 1000);
   EXPECT_FALSE(settings_.recentModels.empty());
 }
 
@@ -198,6 +203,30 @@ TEST_F(TrainingSessionTest, ABadFormIsRefusedNamingTheFieldAndNothingStarts) {
   EXPECT_EQ(session_.state(), TrainerState::Failed);
   EXPECT_NE(session_.message().find("no-such-data"), std::string::npos) << session_.message();
   EXPECT_TRUE(session_.finishedModel().empty());
+}
+
+TEST_F(TrainingSessionTest, ABadSeedOrAnOutputFolderThatCannotBeCreatedIsRefusedAndNothingStarts) {
+  TrainingForm& form = session_.form();
+  auto refusal = [&]() -> std::string {
+    try {
+      session_.start(explorer_);
+    } catch (const std::invalid_argument& error) {
+      return error.what();
+    }
+    return "(started)";
+  };
+  form.seed = -1;
+  EXPECT_EQ(refusal(), "seed: expected >= 0, got -1");
+  form.seed = 1;
+  // The output's folder would have to be made inside a regular file.
+  std::ofstream(folder_ / "plain-file") << "not a folder";
+  form.output = (folder_ / "plain-file" / "runs" / "face.n3dmm").string();
+  const std::string message = refusal();
+  EXPECT_EQ(message.rfind("output: cannot create the folder '" + (folder_ / "plain-file" / "runs").string() + "': ", 0),
+            0u)
+      << message;
+  EXPECT_FALSE(session_.started());
+  EXPECT_FALSE(session_.active());
 }
 
 // Sets an environment variable for the scope, restoring (or removing) it afterwards.

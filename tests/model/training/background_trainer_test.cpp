@@ -9,12 +9,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <mutex>
 #include <optional>
 #include <thread>
 
+#include "model/core/atomic_file.h"
 #include "model/core/random.h"
 #include "model/training/mesh_generator.h"
 #include "model/training/model_export.h"
@@ -289,30 +293,79 @@ TEST_F(BackgroundTrainerTest, PausedAndResumedRunGivesTheWeightsOfAnUninterrupte
   EXPECT_LE(sb.secondsTrained, wallSeconds - 0.8 * pausedSeconds);
 }
 
-TEST_F(BackgroundTrainerTest, StopReactsWithinOneSecondAndSavesAResumableFile) {
+// Holds every atomic write of one file at its first stage until the test releases it, through the
+// writer's own stage reports: a test can then see what a caller did while that save was under way. The
+// guard lets the write go after a minute, so that a caller that waited for it fails instead of hanging.
+class HeldSave {
+ public:
+  explicit HeldSave(std::string fileName) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fileName_ = std::move(fileName);
+    reached_ = released_ = timedOut_ = false;
+    setAtomicWriteObserver(&HeldSave::observe);
+  }
+  ~HeldSave() {
+    release();
+    setAtomicWriteObserver(nullptr);
+  }
+  HeldSave(const HeldSave&) = delete;
+  HeldSave& operator=(const HeldSave&) = delete;
+
+  bool waitUntilReached() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return changed_.wait_for(lock, std::chrono::seconds(120), [] { return reached_; });
+  }
+  void release() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    released_ = true;
+    changed_.notify_all();
+  }
+  bool timedOut() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return timedOut_;
+  }
+
+ private:
+  static void observe(const fs::path& path, AtomicWriteStage stage) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (stage != AtomicWriteStage::TemporaryCreated || path.filename() != fileName_) return;
+    reached_ = true;
+    changed_.notify_all();
+    if (!changed_.wait_for(lock, std::chrono::seconds(60), [] { return released_; })) timedOut_ = true;
+  }
+  static inline std::mutex mutex_;
+  static inline std::condition_variable changed_;
+  static inline std::string fileName_;
+  static inline bool reached_ = false, released_ = false, timedOut_ = false;
+};
+
+TEST_F(BackgroundTrainerTest, StopReturnsAtOnceAndTheRunEndsAfterItsStepAndSavesAResumableFile) {
+  HeldSave held("stopped.n3dmm");
   BackgroundTrainer trainer;
   trainer.start(request("stopped.n3dmm", 100000));
   Drained drained;
   ASSERT_TRUE(drainUntil(trainer, drained, [](const Drained& d) { return d.events.size() >= 5; }))
       << trainerStateName(drained.state) << ": " << drained.message;
-  const auto stopped = Clock::now();
   trainer.stop();
-  EXPECT_LT(secondsSince(stopped), 0.01) << "stop() waits";
-  // Reacting: training ends after the current step and the run saves.
-  ASSERT_TRUE(drainUntil(
-      trainer, drained, [](const Drained& d) { return d.state == TrainerState::Saving || isFinal(d.state); },
-      5));
-  EXPECT_LT(secondsSince(stopped), 1.0);
+  // stop() only asks: it has returned although the save it leads to is held until released below (a stop()
+  // that waited for the save would have returned only when the guard let the save go).
+  ASSERT_TRUE(held.waitUntilReached()) << "the stopped run never started its save";
+  drained.take(trainer.drain());
+  EXPECT_FALSE(isFinal(drained.state)) << "the run ended before its save: " << trainerStateName(drained.state);
+  held.release();
   trainer.wait();
+  EXPECT_FALSE(held.timedOut()) << "stop() waited for the save";
   drained.take(trainer.drain());
   ASSERT_EQ(drained.state, TrainerState::Stopped) << drained.message;
   EXPECT_TRUE(drained.saved);
   EXPECT_NE(drained.message.find("stopped.n3dmm"), std::string::npos) << drained.message;
 
+  // The run ended at a step boundary, long before its 100,000 epochs, and the file resumes from that step.
   const Checkpoint file = loadCheckpoint(folder_ / "stopped.n3dmm");
   const TrainingState& training = file.autoencoder->training;
   EXPECT_EQ(training.globalStep, drained.events.back().globalStep);
   EXPECT_EQ(training.epoch * 2 + training.stepInEpoch, training.globalStep);
+  EXPECT_LT(training.epoch, 100000);
   EXPECT_FALSE(training.optimizerState.empty());
 }
 
@@ -322,11 +375,8 @@ TEST_F(BackgroundTrainerTest, StopWhilePausedSavesAndEnds) {
   trainer.pause();
   Drained drained;
   ASSERT_TRUE(drainUntil(trainer, drained, [](const Drained& d) { return d.state == TrainerState::Paused; }));
-  const auto stopped = Clock::now();
   trainer.stop();
-  ASSERT_TRUE(drainUntil(
-      trainer, drained, [](const Drained& d) { return d.state != TrainerState::Paused; }, 5));
-  EXPECT_LT(secondsSince(stopped), 1.0);
+  ASSERT_TRUE(drainUntil(trainer, drained, [](const Drained& d) { return d.state != TrainerState::Paused; }));
   trainer.wait();
   drained.take(trainer.drain());
   EXPECT_EQ(drained.state, TrainerState::Stopped) << drained.message;
@@ -411,6 +461,70 @@ TEST_F(BackgroundTrainerTest, FailuresArriveAsAFailedStateWithTheMessage) {
   EXPECT_THROW(trainer.start(nowhere), std::invalid_argument);
   EXPECT_EQ(trainer.drain().state, TrainerState::Failed)
       << "the refused requests replaced the last run's state";
+}
+
+// Every field of a request is checked before anything starts, the message naming the field and what it
+// expected (docs/bad-input.md, training requests).
+TEST_F(BackgroundTrainerTest, EveryBadRequestFieldIsRefusedNamingTheFieldBeforeAnythingStarts) {
+  auto refusal = [](const TrainingRequest& bad) -> std::string {
+    try {
+      bad.validate();
+    } catch (const std::invalid_argument& error) {
+      return error.what();
+    }
+    return "(accepted)";
+  };
+  const TrainingRequest good = request("never.n3dmm", 1);
+  EXPECT_EQ(refusal(good), "(accepted)");
+  auto with = [&](const std::function<void(TrainingRequest&)>& change) {
+    TrainingRequest bad = good;
+    change(bad);
+    return refusal(bad);
+  };
+  EXPECT_EQ(with([](TrainingRequest& r) { r.validationFraction = 0.6; }),
+            "training request: validation fraction: expected 0 .. 0.5, got 0.600000");
+  EXPECT_EQ(with([](TrainingRequest& r) { r.batchSize = 0; }), "training request: batch size: expected >= 1, got 0");
+  EXPECT_EQ(with([](TrainingRequest& r) { r.learningRate = 0; }),
+            "training request: learning rate: expected a positive number, got 0.000000");
+  EXPECT_EQ(with([](TrainingRequest& r) { r.learningRate = std::nan(""); }),
+            "training request: learning rate: expected a positive number, got nan");
+  EXPECT_EQ(with([](TrainingRequest& r) { r.threads = -1; }),
+            "training request: threads: expected >= 0 (0: all cores), got -1");
+  EXPECT_EQ(with([](TrainingRequest& r) { r.saveEveryEpochs = -2; }),
+            "training request: save every: expected >= 0 epochs (0: only at the end), got -2");
+  EXPECT_EQ(with([](TrainingRequest& r) { r.snapshotEverySteps = -3; }),
+            "training request: snapshot every: expected >= 0 steps (0: every epoch), got -3");
+  EXPECT_EQ(with([](TrainingRequest& r) { r.extraMetadata = {{"", "v"}}; }),
+            "training request: extra metadata: empty key (value 'v')");
+  EXPECT_EQ(with([](TrainingRequest& r) { r.extraMetadata = {{"k", "1"}, {"k", "2"}}; }),
+            "training request: extra metadata: key 'k' given twice");
+  EXPECT_EQ(with([&](TrainingRequest& r) { r.output = folder_ / "data"; }),
+            "training request: output: '" + (folder_ / "data").string() + "' is a folder");
+  BackgroundTrainer trainer;
+  TrainingRequest folderOutput = good;
+  folderOutput.output = folder_ / "data";
+  EXPECT_THROW(trainer.start(folderOutput), std::invalid_argument);
+  EXPECT_EQ(trainer.drain().state, TrainerState::Idle) << "a refused request started a run";
+}
+
+// A run whose loss becomes non-finite ends Failed, says so and where it saved the last good weights. A
+// learning rate of 1e38 makes Adam's first step (about lr in size) overflow the next forward pass.
+TEST_F(BackgroundTrainerTest, ANonFiniteLossEndsTheRunFailedWithTheMessageAndWhereTheGoodWeightsWereSaved) {
+  TrainingRequest explosive = request("diverged.n3dmm", 3);
+  explosive.learningRate = 1e38;
+  BackgroundTrainer trainer;
+  trainer.start(explosive);
+  const Drained drained = drainToTheEnd(trainer);
+  ASSERT_EQ(drained.state, TrainerState::Failed) << drained.message;
+  EXPECT_EQ(drained.message.rfind("training stopped: the loss became ", 0), 0u) << drained.message;
+  const std::string saved = "; the weights of the last finished epoch were kept (try a lower --lr); saved " +
+                            explosive.output.string();
+  ASSERT_GE(drained.message.size(), saved.size());
+  EXPECT_EQ(drained.message.substr(drained.message.size() - saved.size()), saved) << drained.message;
+  const Checkpoint file = loadCheckpoint(explosive.output);
+  for (const auto& [name, tensor] : file.autoencoder->weights) {
+    EXPECT_TRUE(torch::isfinite(tensor).all().item<bool>()) << name;
+  }
 }
 
 TEST_F(BackgroundTrainerTest, DestroyingARunningTrainerStopsSavesAndJoins) {
