@@ -17,3 +17,6 @@ find_path(N3DMM_STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
 target_include_directories(n3dmm_model SYSTEM PRIVATE ${N3DMM_STB_INCLUDE_DIR})
 # Torch's imported targets carry its include folders, so its headers count as system headers.
 target_link_libraries(n3dmm_model PUBLIC ${TORCH_LIBRARIES} OpenMP::OpenMP_CXX Threads::Threads PRIVATE n3dmm_warnings)
+# OpenMesh's half-edge structure carries the isotropic remesher that builds the default head template.
+find_package(OpenMesh REQUIRED)
+target_link_libraries(n3dmm_model PRIVATE OpenMeshCore)

@@ -88,7 +88,9 @@ void drawForm(PanelContext& context, TrainingSession& session) {
 
   if (ImGui::RadioButton("default dataset", form.generateDefaultDataset)) form.generateDefaultDataset = true;
   context.items.note("train/data/default");
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("4000 train and 1000 test synthetic faces, generated in memory");
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip(
+        "synthetic heads, 16 subjects x 12 expressions x 30 frames, interpolation protocol (every 10th frame "
+        "tested), generated in memory");
   ImGui::SameLine();
   if (ImGui::RadioButton("dataset folder", !form.generateDefaultDataset)) form.generateDefaultDataset = false;
   context.items.note("train/data/folder");

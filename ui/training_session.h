@@ -18,7 +18,7 @@ namespace n3dmm {
 
 // What the Train panel edits. Plain values; TrainingSession::request() turns them into a TrainingRequest.
 struct TrainingForm {
-  bool generateDefaultDataset = true;  // the default synthetic faces (n3dmm synth's), made in memory
+  bool generateDefaultDataset = true;  // the default synthetic heads (n3dmm synth's), made in memory
   std::string datasetFolder;           // otherwise: a dataset folder in any layout the loader reads
   ModelKind kind = ModelKind::Autoencoder;
   std::string preset = "simple";  // simple, large, dilated, coma (Chebyshev)

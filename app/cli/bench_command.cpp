@@ -3,7 +3,7 @@
 
 #include "app/cli/arguments.h"
 #include "app/cli/commands.h"
-#include "model/data/synthetic_faces.h"
+#include "model/data/synthetic_heads.h"
 #include "model/geometry/mesh_hierarchy.h"
 #include "model/nn/mesh_operators.h"
 #include "model/nn/network_timings.h"
@@ -45,7 +45,7 @@ int runBench(const std::vector<std::string>& words) {
   } else {
     const Architecture architecture =
         Architecture::fromPreset(arguments.text("arch"), static_cast<int>(arguments.integer("latent", 1, 4096)));
-    const Mesh templateMesh = SyntheticFaceModel().templateMesh();
+    const Mesh templateMesh = SyntheticHeadModel().templateMesh();
     const MeshHierarchy hierarchy = buildMeshHierarchy(templateMesh, architecture.factors);
     torch::manual_seed(1);
     SpiralAutoencoder network(architecture, buildMeshOperators(hierarchy, architecture));

@@ -41,7 +41,7 @@ const char* explorerUsage() {
          "  --bench-idle S       run the window's own frame loop for S seconds without input (it redraws only\n"
          "                       when something changes); print the frames drawn\n"
          "  --bench-training D   during either benchmark, train an autoencoder in the background on D (a\n"
-         "                       dataset folder, or 'default' for the default synthetic faces); print its meshes/s\n"
+         "                       dataset folder, or 'default' for the default synthetic heads); print its meshes/s\n"
          "  --version, --help\n";
 }
 

@@ -362,10 +362,10 @@ void TrainingRequest::validate() const {
     throw std::invalid_argument("training request: " + field + ": " + problem);
   };
   if (generateDefaultDataset) {
-    if (synthetic.trainCount < 1 || synthetic.testCount < 1) {
-      fail("synthetic", "expected at least 1 training and 1 test mesh, got " +
-                            std::to_string(synthetic.trainCount) + " and " +
-                            std::to_string(synthetic.testCount));
+    try {
+      synthetic.validate();
+    } catch (const std::invalid_argument& error) {
+      fail("synthetic", error.what());
     }
   } else if (dataset.directory.empty() && dataset.trainNpy.empty()) {
     fail("dataset",

@@ -30,7 +30,7 @@
 #include <vector>
 
 #include "model/data/dataset.h"
-#include "model/data/synthetic_faces.h"
+#include "model/data/synthetic_dataset.h"
 #include "model/nn/architecture.h"
 #include "model/training/autoencoder_trainer.h"
 #include "model/training/checkpoint.h"
@@ -43,7 +43,7 @@ enum class ModelKind { Autoencoder, Gan };
 
 // What to train, as the Train panel edits it. Plain values; validate() says what is wrong.
 struct TrainingRequest {
-  // The data: a dataset on disk in any layout loadDataset reads, or the default synthetic faces generated
+  // The data: a dataset on disk in any layout loadDataset reads, or the default synthetic heads generated
   // in memory (the dataset n3dmm synth writes, in millimetres).
   bool generateDefaultDataset = false;
   DatasetSource dataset;              // when !generateDefaultDataset

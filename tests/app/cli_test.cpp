@@ -63,17 +63,18 @@ TEST_F(CliTest, BadCommandLinesFailWithOneClearLine) {
 }
 
 TEST_F(CliTest, SynthThenDatasetThenHierarchy) {
-  const Result synth = run("synth --out " + path("faces") + " --count 24 --test-count 6 --seed 3");
+  const Result synth = run("synth --out " + path("faces") + " --subjects 1 --frames 10 --expressions mouth_open,eyebrow,mouth_side --seed 3");
   ASSERT_EQ(synth.status, 0) << synth.output;
   const n3dmm::Dataset dataset = n3dmm::loadDataset({path("faces"), {}, {}, {}, 10});
-  EXPECT_EQ(dataset.train.count, 24u);
-  EXPECT_EQ(dataset.test.count, 6u);
+  // Three sequences of ten frames: frame 9 of each is a test mesh (interpolation protocol).
+  EXPECT_EQ(dataset.train.count, 27u);
+  EXPECT_EQ(dataset.test.count, 3u);
   EXPECT_GE(dataset.vertexCount(), 5000u);
   EXPECT_GE(dataset.attributeNames.size(), 8u);
 
   const Result summary = run("dataset --data " + path("faces"));
   ASSERT_EQ(summary.status, 0) << summary.output;
-  EXPECT_NE(summary.output.find("24 meshes"), std::string::npos) << summary.output;
+  EXPECT_NE(summary.output.find("27 meshes"), std::string::npos) << summary.output;
   EXPECT_NE(summary.output.find("3 connected components"), std::string::npos) << summary.output;
 
   const Result table = run("hierarchy --template " + path("faces/template.obj") + " --factors 4,4,4,4 --json");
@@ -83,7 +84,7 @@ TEST_F(CliTest, SynthThenDatasetThenHierarchy) {
   EXPECT_NE(table.output.find("\"total_ms\""), std::string::npos);
 
   // The same seed gives the same files.
-  ASSERT_EQ(run("synth --out " + path("again") + " --count 24 --test-count 6 --seed 3").status, 0);
+  ASSERT_EQ(run("synth --out " + path("again") + " --subjects 1 --frames 10 --expressions mouth_open,eyebrow,mouth_side --seed 3").status, 0);
   auto bytes = [](const std::string& file) {
     std::ifstream stream(file, std::ios::binary);
     return std::string(std::istreambuf_iterator<char>(stream), {});
@@ -106,7 +107,7 @@ TEST_F(CliTest, EvalWithoutADatasetUsesTheModelFilesOwnTestMeshes) {
 }
 
 TEST_F(CliTest, HierarchyReportsEveryLevelWithPerLevelHops) {
-  const Result synth = run("synth --out " + path("faces") + " --count 2 --test-count 1");
+  const Result synth = run("synth --out " + path("faces") + " --subjects 1 --frames 10 --expressions mouth_open,eyebrow");
   ASSERT_EQ(synth.status, 0) << synth.output;
   const Result table = run("hierarchy --template " + path("faces/template.obj") + " --hops 2,2,1,1,1 --dilation 2,1,1,1,1");
   ASSERT_EQ(table.status, 0) << table.output;

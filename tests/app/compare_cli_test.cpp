@@ -25,7 +25,7 @@ std::string fileText(const std::filesystem::path& path) {
 }
 
 TEST_F(ResearchCliTest, ComaPresetAndRandomOrderingsTrainAndEvaluate) {
-  ASSERT_EQ(run("synth --out " + path("faces") + " --count 24 --test-count 6 --seed 4").status, 0);
+  ASSERT_EQ(run("synth --out " + path("faces") + " --subjects 1 --frames 10 --expressions mouth_open,eyebrow,mouth_side --seed 4").status, 0);
   const std::string data = " --data " + path("faces") + " --threads 1 --epochs 1 --latent 4 --samples 2";
   const Result coma = run("train" + data + " --arch coma --out " + path("coma.n3dmm"));
   ASSERT_EQ(coma.status, 0) << coma.output;
@@ -55,7 +55,7 @@ TEST_F(ResearchCliTest, ComaPresetAndRandomOrderingsTrainAndEvaluate) {
 }
 
 TEST_F(ResearchCliTest, CompareWritesTheTableThePlotAndTheModelsAndContinuesWhereItStopped) {
-  ASSERT_EQ(run("synth --out " + path("faces") + " --count 24 --test-count 6 --seed 4").status, 0);
+  ASSERT_EQ(run("synth --out " + path("faces") + " --subjects 1 --frames 10 --expressions mouth_open,eyebrow,mouth_side --seed 4").status, 0);
   const std::string command = "compare --data " + path("faces") +
                               " --latent 2,4 --operators spiral,cheb --spiral-orders random-per-epoch --epochs 1 "
                               "--threads 1 --out " + path("report");

@@ -17,7 +17,7 @@ using n3dmm::testing::run;
 using GanCliTest = n3dmm::testing::CliFolderTest;
 
 TEST_F(GanCliTest, TrainsBesideAnAutoencoderResumesSamplesAndScores) {
-  ASSERT_EQ(run("synth --out " + path("faces") + " --count 24 --test-count 6 --seed 2").status, 0);
+  ASSERT_EQ(run("synth --out " + path("faces") + " --subjects 1 --frames 10 --expressions mouth_open,eyebrow,mouth_side --seed 2").status, 0);
   const std::string data = " --data " + path("faces") + " --threads 1";
   const Result autoencoder = run("train" + data + " --out " + path("ae.n3dmm") + " --epochs 1 --samples 2");
   ASSERT_EQ(autoencoder.status, 0) << autoencoder.output;

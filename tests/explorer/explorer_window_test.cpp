@@ -12,7 +12,7 @@
 #include <memory>
 
 #include "app/explorer/explorer_app.h"
-#include "model/data/synthetic_faces.h"
+#include "model/data/synthetic_dataset.h"
 
 namespace n3dmm {
 namespace {
@@ -248,8 +248,9 @@ TEST_F(ExplorerWindowGLTest, TrainingFromThePanelFollowsTheRunAndClosingAsksToSt
       std::filesystem::temp_directory_path() / ("n3dmm-train-panel-" + std::to_string(::getpid()));
   std::filesystem::remove_all(folder);
   SyntheticDatasetOptions data;
-  data.trainCount = 40;
-  data.testCount = 6;
+  data.subjects = 1;
+  data.framesPerSequence = 12;
+  data.expressions = {"mouth_open", "eyebrow", "high_smile", "mouth_side"};
   const Dataset dataset = generateSyntheticDataset(data);
   writeNeural3dmmDataset(folder / "data", dataset.templateMesh, dataset.attributeNames, dataset.train, dataset.test);
 

@@ -15,7 +15,7 @@
 #include <string>
 #include <thread>
 
-#include "model/data/synthetic_faces.h"
+#include "model/data/synthetic_dataset.h"
 
 namespace n3dmm {
 namespace {
@@ -29,12 +29,14 @@ double secondsSince(Clock::time_point start) {
 
 class TrainingSessionTest : public ::testing::Test {
  protected:
-  // 38 training meshes (2 validation) at batch 16: 3 steps an epoch.
+  // One subject, four expressions of 12 frames (frame 9 of each tested): 44 training meshes (2 validation)
+  // at batch 16: 3 steps an epoch; 4 test meshes.
   static void SetUpTestSuite() {
     data_ = new fs::path(fs::temp_directory_path() / ("n3dmm-session-data-" + std::to_string(::getpid())));
     SyntheticDatasetOptions options;
-    options.trainCount = 40;
-    options.testCount = 6;
+    options.subjects = 1;
+    options.framesPerSequence = 12;
+    options.expressions = {"mouth_open", "eyebrow", "high_smile", "mouth_side"};
     options.seed = 3;
     const Dataset dataset = generateSyntheticDataset(options);
     writeNeural3dmmDataset(*data_, dataset.templateMesh, dataset.attributeNames, dataset.train, dataset.test);
@@ -113,7 +115,7 @@ TEST_F(TrainingSessionTest, AShortRunFromTheFormFinishesSavesAndJoinsTheRecentFi
   EXPECT_NE(explorer_.modelName().find("epoch 2"), std::string::npos) << explorer_.modelName();
   explorer_.openModel(session_.finishedModel());
   EXPECT_EQ(explorer_.model().checkpoint().autoencoder->training.epoch, 2);
-  EXPECT_EQ(explorer_.model().checkpoint().sampleMeshes.count, 6u);
+  EXPECT_EQ(explorer_.model().checkpoint().sampleMeshes.count, 4u);
 }
 
 TEST_F(TrainingSessionTest, PauseResumeAndStopActPromptlyAndStopSaves) {

@@ -12,7 +12,8 @@
 #include <vector>
 
 #include "model/core/random.h"
-#include "model/data/synthetic_faces.h"
+#include "model/data/synthetic_dataset.h"
+#include "model/data/synthetic_heads.h"
 #include "model/geometry/hierarchy_spirals.h"
 #include "model/nn/pca.h"
 #include "model/training/checkpoint.h"
@@ -240,11 +241,11 @@ TEST(SemanticDirections, FittedDirectionsSurviveACheckpointBitForBit) {
   }
 }
 
-TEST(SemanticDirections, JawDirectionFittedOnSyntheticFacesOpensTheJaw) {
+TEST(SemanticDirections, JawDirectionFittedOnSyntheticHeadsOpensTheJaw) {
   const auto start = std::chrono::steady_clock::now();
   SyntheticDatasetOptions options;
-  options.trainCount = 300;
-  options.testCount = 1;
+  options.subjects = 3;
+  options.framesPerSequence = 10;
   options.seed = 12;
   const Dataset dataset = generateSyntheticDataset(options);
   const size_t count = dataset.train.count;
@@ -275,8 +276,8 @@ TEST(SemanticDirections, JawDirectionFittedOnSyntheticFacesOpensTheJaw) {
       pca.decode(torch::stack({torch::tensor(rest), torch::tensor(open)})).contiguous();
   const float* before = decoded[0].data_ptr<float>();
   const float* after = decoded[1].data_ptr<float>();
-  const SyntheticFaceModel model;
-  const FaceTemplate& face = model.faceTemplate();
+  const SyntheticHeadModel model;
+  const HeadTemplate& face = model.headTemplate();
   const auto displacement = [&](int32_t vertex) {
     return Vec3d{after[3 * vertex] - before[3 * vertex], after[3 * vertex + 1] - before[3 * vertex + 1],
                  after[3 * vertex + 2] - before[3 * vertex + 2]};
