@@ -129,7 +129,7 @@ SubjectStyle sampleSubjectStyle(Random& random, size_t styleFieldCount) {
     coefficients.resize(styleFieldCount);
     for (size_t k = 0; k < styleFieldCount; ++k) {
       coefficients[k] =
-          static_cast<float>(0.6 * random.normal() * std::pow(static_cast<double>(k + 1), -0.35));
+          static_cast<float>(0.8 * random.normal() * std::pow(static_cast<double>(k + 1), -0.35));
     }
   }
   return style;

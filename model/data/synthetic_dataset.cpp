@@ -17,7 +17,7 @@ constexpr double kMaxPositionBytes = 8.0 * (1ull << 30);
 // Soft-tissue jitter: like the frame-to-frame noise of registered scans, every frame but the neutral ends
 // adds a random mix of a few smooth fields of the mobile face, drawn per sequence.
 constexpr int kJitterFields = 3;
-constexpr double kJitterScale = 0.2;  // sigma of the first style coefficient, mm
+constexpr double kJitterScale = 0.16;  // sigma of the first style coefficient, mm
 
 // kJitterFields displacement fields for one sequence.
 std::vector<std::vector<float>> jitterFields(const SyntheticHeadModel& model, Random& random) {

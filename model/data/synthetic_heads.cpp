@@ -64,9 +64,11 @@ constexpr int kWavesPerField = 6;
 constexpr uint64_t kFieldSeed = 0x4EAD5EEDull;  // fixed: the fields are part of the model, not the data
 
 // Expression style: each subject performs each expression in its own way, a smooth field over the mobile
-// face (not the scalp, neck or eyes) growing with the expression's intensity. Many fields of shortening
-// wavelength, so that the styles of many sequences span more than a few dimensions.
+// face (not the scalp, neck or eyes) growing with the expression's intensity. Many independent fields, so
+// that the styles of many sequences span many dimensions, all broad (wavelength 200 mm down to 50 mm, as
+// k^-0.3), so that none makes the face lumpy.
 constexpr size_t kStyleFieldCount = 96;
+constexpr double kStyleLongestWavelength = 200;
 constexpr uint64_t kStyleSeed = 0x57E1E5EEDull;
 
 enum Expression : size_t {
@@ -198,11 +200,13 @@ struct RandomField {
   }
 };
 
-std::vector<RandomField> randomFields(const Mesh& mesh, size_t skinVertexCount, size_t count, uint64_t seed) {
+// Field k (0-based) has wavelength longest * (k + 1)^-shortening.
+std::vector<RandomField> randomFields(const Mesh& mesh, size_t skinVertexCount, size_t count, uint64_t seed,
+                                      double longest, double shortening) {
   Random random(seed);
   std::vector<RandomField> fields(count);
   for (size_t k = 0; k < count; ++k) {
-    const double wavenumber = 2 * kPi * std::sqrt(static_cast<double>(k + 1)) / kLongestWavelength;
+    const double wavenumber = 2 * kPi * std::pow(static_cast<double>(k + 1), shortening) / longest;
     RandomField& field = fields[k];
     for (int j = 0; j < kWavesPerField; ++j) {
       const Vec3d direction = normalized({random.normal(), random.normal(), random.normal()});
@@ -342,7 +346,7 @@ size_t SyntheticHeadModel::namedIdentityCount() const {
 void SyntheticHeadModel::buildIdentityFields() {
   const Mesh& mesh = head_.mesh;
   const std::vector<RandomField> fields =
-      randomFields(mesh, head_.skinVertexCount, kRandomFieldCount, kFieldSeed);
+      randomFields(mesh, head_.skinVertexCount, kRandomFieldCount, kFieldSeed, kLongestWavelength, 0.5);
   auto displacement = [&](size_t factor, Vec3d p) {
     if (factor < kNamedCount) return namedDisplacement(factor, p);
     return outwardAt(p) * fields[factor - kNamedCount].at(p);
@@ -385,7 +389,7 @@ double styleMobility(Vec3d p, const HeadTemplate& head) {
 void SyntheticHeadModel::buildStyleFields() {
   const Mesh& mesh = head_.mesh;
   const std::vector<RandomField> fields =
-      randomFields(mesh, head_.skinVertexCount, kStyleFieldCount, kStyleSeed);
+      randomFields(mesh, head_.skinVertexCount, kStyleFieldCount, kStyleSeed, kStyleLongestWavelength, 0.3);
   styleFields_.assign(kStyleFieldCount, std::vector<float>(mesh.vertexCount() * 3, 0.0f));
   for (size_t v = 0; v < head_.surfaceVertexCount(); ++v) {
     const Vec3d p = vertexOf(mesh, v);
