@@ -479,8 +479,7 @@ MeshSet evenlySpacedMeshes(const MeshSet& from, size_t wanted, size_t vertexCoun
     picked.labels.push_back(from.labels[index]);
     if (attributeCount > 0 && !from.attributes.empty()) {
       const auto begin = from.attributes.begin() + static_cast<std::ptrdiff_t>(index * attributeCount);
-      picked.attributes.insert(picked.attributes.end(), begin,
-                               begin + static_cast<std::ptrdiff_t>(attributeCount));
+      picked.attributes.insert(picked.attributes.end(), begin, begin + static_cast<std::ptrdiff_t>(attributeCount));
     }
   }
   picked.count = count;

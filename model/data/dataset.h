@@ -12,9 +12,9 @@ namespace n3dmm {
 
 // One split (train, validation or test) of meshes in the template's vertex order.
 struct MeshSet {
-  std::vector<float> positions;     // count * vertexCount * 3
-  std::vector<std::string> labels;  // one per mesh (relative path for folder trees, "train/17" for npy)
-  std::vector<float> attributes;    // count * attributeNames.size(), empty when the dataset has none
+  std::vector<float> positions;        // count * vertexCount * 3
+  std::vector<std::string> labels;     // one per mesh (relative path for folder trees, "train/17" for npy)
+  std::vector<float> attributes;       // count * attributeNames.size(), empty when the dataset has none
   size_t count = 0;
 
   const float* mesh(size_t index, size_t vertexCount) const {
@@ -32,7 +32,7 @@ struct Dataset {
   MeshSet train;
   MeshSet validation;
   MeshSet test;
-  std::string description;  // where it came from, for summaries and checkpoints
+  std::string description;                  // where it came from, for summaries and checkpoints
 
   size_t vertexCount() const { return templateMesh.vertexCount(); }
 };
