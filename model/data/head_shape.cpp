@@ -307,7 +307,9 @@ double MouthCavityShape::radius(Vec3d d) const {
   const double a = clamp01((clamped - lip_[k - 1].azimuth) / (lip_[k].azimuth - lip_[k - 1].azimuth));
   const double lipElevation = lip_[k - 1].elevation + a * (lip_[k].elevation - lip_[k - 1].elevation);
   const double lipDistance = lip_[k - 1].distance + a * (lip_[k].distance - lip_[k - 1].distance);
-  const double funnel = (1 - smoothstep(0, 0.55, std::abs(elevation - lipElevation))) *
+  // Falling away linearly from the lip line, so that the inner lips leave the line backwards at a slant.
+  const double across = clamp01(std::abs(elevation - lipElevation) / 0.45);
+  const double funnel = (1 - across) * (1 - across) *
                         (1 - smoothstep(cornerAzimuth, cornerAzimuth + 0.35, std::abs(azimuth))) *
                         smoothstep(0, 0.3, d.z);
   return rEllipsoid + funnel * (lipDistance - rEllipsoid);
