@@ -230,22 +230,29 @@ double jawWeight(Vec3d p, int lipSide, bool cavity, double lipZ) {
   const double cornerY = HeadShape::lipLineY(half), hingeY = HeadShape::jawHinge().y;
   double line = HeadShape::lipLineY(p.x), width = 2;
   if (cavity) {
-    width = 1 + 0.6 * std::max(0.0, lipZ - 6 - p.z) + 6 * smoothstep(half - 4, half + 6, ax);
+    // The inner lips part sharply with the lips; deeper in, the floor and most of the back wall go with
+    // the jaw, blending into the palate over the wall's top, so that the wall stretches evenly.
+    const double depth = std::max(0.0, lipZ - 10 - p.z);
+    line += 9 * smoothstep(0, 25, depth);
+    width = (depth > 0 ? 2 + 0.2 * depth : 0) + 6 * smoothstep(half - 4, half + 6, ax);
   } else {
     line += (hingeY - cornerY) * smoothstep(half, 78, ax);
     width += 16 * smoothstep(half - 6, half + 30, ax);
   }
-  const double side = lipSide != 0 ? (lipSide < 0 ? 1.0 : 0.0) : smoothstep(line + width, line - width, p.y);
+  const double side = lipSide != 0 ? (lipSide < 0 ? 1.0 : 0.0)
+                      : width > 0  ? smoothstep(line + width, line - width, p.y)
+                                   : (p.y < line ? 1.0 : 0.0);
   const double corner = bump(ax - half, p.y - cornerY, 16, 12);
   const double share = side + corner * (0.5 - side);
   return cavity ? share : share * smoothstep(-15, 20, p.z) * smoothstep(-132, -102, p.y);
 }
 
 // The side of the mouth a point is on, 1 over the upper lip, 0 over the lower one, one half at the corners.
-double upperSide(Vec3d p, int lipSide) {
+// In the cavity the side is sharp: the inner lips leave the lip line within a millimetre of each other.
+double upperSide(Vec3d p, int lipSide, bool cavity) {
   if (lipSide != 0) return lipSide > 0 ? 1 : 0;
   const double line = HeadShape::lipLineY(p.x);
-  return smoothstep(line - 1.5, line + 1.5, p.y);
+  return cavity ? (p.y > line ? 1.0 : 0.0) : smoothstep(line - 1.5, line + 1.5, p.y);
 }
 
 struct RimProfile {
@@ -452,7 +459,7 @@ void SyntheticHeadModel::buildMouthActions() {
     const bool cavity = head_.isCavity(v);
     addWeighted(jaw_, v, jawWeight(p, lipSide_[v], cavity, lipZ));
     const double line = HeadShape::lipLineY(p.x), ax = std::abs(p.x);
-    const double up = upperSide(p, lipSide_[v]);
+    const double up = upperSide(p, lipSide_[v], cavity);
     const double acrossMouth =
         (1 - smoothstep(half - 10, half + 4, ax)) * (cavity ? smoothstep(lipZ - 24, lipZ - 8, p.z) : 1);
     addWeighted(upperLip_, v, up * acrossMouth * (1 - smoothstep(0, 20, p.y - line)));
