@@ -145,7 +145,8 @@ TEST_F(TrainingSessionTest, PauseHoldsTheStepResumeGoesOnAndStopSavesAtAStepBoun
   const int64_t lastStep = session_.latestEvent()->globalStep;
   EXPECT_EQ(session_.finishedModel(), folder_ / "runs" / "face.n3dmm");
   EXPECT_TRUE(fs::exists(session_.finishedModel()));
-  const TrainingState& saved = loadCheckpoint(session_.finishedModel()).autoencoder->training;
+  const Checkpoint savedFile = loadCheckpoint(session_.finishedModel());
+  const TrainingState& saved = savedFile.autoencoder->training;
   EXPECT_EQ(saved.globalStep, lastStep);
   EXPECT_LT(saved.epoch, 1000);
   EXPECT_FALSE(settings_.recentModels.empty());
