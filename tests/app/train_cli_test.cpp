@@ -198,6 +198,8 @@ TEST_F(TrainLengthCliTest, KilledWithSigkillLosesAtMostTheEpochsSinceItsLastSave
   EXPECT_TRUE(savedEpoch == lastReported || savedEpoch == lastReported + 1)
       << "saved epoch " << savedEpoch << ", last reported " << lastReported << "\n" << transcript;
   EXPECT_EQ(killed.autoencoder->training.trainLossPerEpoch.size(), static_cast<size_t>(savedEpoch));
+  std::printf("[ killed ] SIGKILL after the report of epoch 2's save: last report epoch %d, the file holds epoch %lld\n",
+              lastReported, static_cast<long long>(savedEpoch));
 
   // --resume continues from the saved epoch to the same weights as a run never killed.
   const int total = static_cast<int>(savedEpoch) + 2;

@@ -143,7 +143,8 @@ TEST_F(TrainingSessionTest, PauseHoldsTheStepResumeGoesOnAndStopSavesAtAStepBoun
   const int64_t lastStep = session_.latestEvent()->globalStep;
   EXPECT_EQ(session_.finishedModel(), folder_ / "runs" / "face.n3dmm");
   EXPECT_TRUE(fs::exists(session_.finishedModel()));
-  const TrainingState& saved = loadCheckpoint(session_.finishedModel()).autoencoder->training;
+  const Checkpoint file = loadCheckpoint(session_.finishedModel());
+  const TrainingState& saved = file.autoencoder->training;
   EXPECT_EQ(saved.globalStep, lastStep);
   EXPECT_LT(saved.epoch, 1000);
   EXPECT_FALSE(settings_.recentModels.empty());
@@ -219,7 +220,9 @@ TEST_F(TrainingSessionTest, ABadSeedOrAnOutputFolderThatCannotBeCreatedIsRefused
   EXPECT_EQ(refusal(), "seed: expected >= 0, got -1");
   form.seed = 1;
   // The output's folder would have to be made inside a regular file.
+  fs::create_directories(folder_);
   std::ofstream(folder_ / "plain-file") << "not a folder";
+  ASSERT_TRUE(fs::is_regular_file(folder_ / "plain-file"));
   form.output = (folder_ / "plain-file" / "runs" / "face.n3dmm").string();
   const std::string message = refusal();
   EXPECT_EQ(message.rfind("output: cannot create the folder '" + (folder_ / "plain-file" / "runs").string() + "': ", 0),

@@ -508,10 +508,10 @@ TEST_F(BackgroundTrainerTest, EveryBadRequestFieldIsRefusedNamingTheFieldBeforeA
 }
 
 // A run whose loss becomes non-finite ends Failed, says so and where it saved the last good weights. A
-// learning rate of 1e38 makes Adam's first step (about lr in size) overflow the next forward pass.
+// learning rate of 1e30 makes Adam's first step (about lr in size) overflow the next forward pass.
 TEST_F(BackgroundTrainerTest, ANonFiniteLossEndsTheRunFailedWithTheMessageAndWhereTheGoodWeightsWereSaved) {
   TrainingRequest explosive = request("diverged.n3dmm", 3);
-  explosive.learningRate = 1e38;
+  explosive.learningRate = 1e30;
   BackgroundTrainer trainer;
   trainer.start(explosive);
   const Drained drained = drainToTheEnd(trainer);
