@@ -10,6 +10,7 @@
 #include "model/data/dataset.h"
 #include "model/data/expression_sequences.h"
 #include "model/data/synthetic_dataset.h"
+#include "model/data/synthetic_heads.h"
 
 namespace n3dmm::cli {
 namespace {
@@ -82,10 +83,13 @@ int runSynth(const std::vector<std::string>& words) {
   if (error) throw std::runtime_error(out.string() + ": cannot create folder: " + error.message());
   size_t counts[2][2] = {};
   size_t vertexCount = 0;
+  // One model (template and fields) for both protocols; each protocol regenerates the same meshes.
+  const SyntheticHeadModel model;
+  generateMs += ms(start, std::chrono::steady_clock::now());
   for (const SyntheticProtocol protocol :
        {SyntheticProtocol::Interpolation, SyntheticProtocol::Extrapolation}) {
     const auto before = std::chrono::steady_clock::now();
-    const Dataset dataset = generateSyntheticDataset(options.withProtocol(protocol));
+    const Dataset dataset = generateSyntheticDataset(model, options.withProtocol(protocol));
     generateMs += ms(before, std::chrono::steady_clock::now());
     writeProtocol(protocol == SyntheticProtocol::Interpolation ? out : out / "extrapolation", dataset);
     const int p = protocol == SyntheticProtocol::Interpolation ? 0 : 1;

@@ -1,5 +1,5 @@
 #pragma once
-// Smooth, compactly supported falloffs: the shapes of the synthetic faces' features and of the weights
+// Smooth, compactly supported falloffs: the shapes of the synthetic heads' features and of the weights
 // of their deformations, so that every feature and every deformation fades out without a crease.
 #include <algorithm>
 #include <cmath>

@@ -119,7 +119,11 @@ std::string syntheticMeshLabel(size_t subject, size_t kind, size_t frame) {
 
 Dataset generateSyntheticDataset(const SyntheticDatasetOptions& options) {
   options.validate();
-  const SyntheticHeadModel model;
+  return generateSyntheticDataset(SyntheticHeadModel(), options);
+}
+
+Dataset generateSyntheticDataset(const SyntheticHeadModel& model, const SyntheticDatasetOptions& options) {
+  options.validate();
   const size_t heldOut = expressionKindIndex(options.heldOutExpression);
   const size_t frames = options.framesPerSequence, identityCount = model.identityCount();
   const size_t named = model.namedIdentityCount(), expressionCount = model.parameterCount() - identityCount;

@@ -15,6 +15,8 @@
 
 namespace n3dmm {
 
+class SyntheticHeadModel;
+
 enum class SyntheticProtocol { Interpolation, Extrapolation };
 
 // "interpolation" or "extrapolation"; the parser throws std::invalid_argument for anything else.
@@ -70,5 +72,7 @@ std::string syntheticMeshLabel(size_t subject, size_t kind, size_t frame);
 
 // Generates the meshes and splits them by the options' protocol. Throws std::invalid_argument as validate().
 Dataset generateSyntheticDataset(const SyntheticDatasetOptions& options);
+// The same on a model built once, for callers that generate several datasets (both protocols).
+Dataset generateSyntheticDataset(const SyntheticHeadModel& model, const SyntheticDatasetOptions& options);
 
 }  // namespace n3dmm

@@ -354,21 +354,22 @@ void SyntheticHeadModel::buildIdentityFields() {
   const Mesh& mesh = head_.mesh;
   const std::vector<RandomField> fields =
       randomFields(mesh, head_.skinVertexCount, kRandomFieldCount, kFieldSeed, kLongestWavelength, 0.5);
-  auto displacement = [&](size_t factor, Vec3d p) {
+  auto displacement = [fields](size_t factor, Vec3d p) {
     if (factor < kNamedCount) return namedDisplacement(factor, p);
     return outwardAt(p) * fields[factor - kNamedCount].at(p);
   };
   // Around each eye (eyeball, lids and the skin about them) every field moves rigidly with the eye's
-  // centre, so that the lids keep fitting the eyeball.
-  auto rigidAroundEyes = [&](size_t factor, Vec3d p) {
+  // centre, so that the lids keep fitting the eyeball. Defined everywhere: anchors inside the head (the
+  // jaw hinge, the lips' pivots) take the fields' values there.
+  identityAt_ = [displacement, eyes = head_.eyeCentres](size_t factor, Vec3d p) {
     Vec3d d = displacement(factor, p);
-    for (int eye = 0; eye < 2; ++eye) {
-      const Vec3d c = head_.eyeCentres[eye];
+    for (const Vec3d& c : eyes) {
       const double free = smoothstep(15, 27, length(p - c));
       if (free < 1) d = d * free + displacement(factor, c) * (1 - free);
     }
     return d;
   };
+  const auto& rigidAroundEyes = identityAt_;
   identityFields_.assign(firstExpression_, std::vector<float>(mesh.vertexCount() * 3, 0.0f));
   for (size_t factor = 0; factor < firstExpression_; ++factor) {
     for (size_t v = 0; v < mesh.vertexCount(); ++v) {
@@ -397,16 +398,17 @@ void SyntheticHeadModel::buildStyleFields() {
   const Mesh& mesh = head_.mesh;
   const std::vector<RandomField> fields =
       randomFields(mesh, head_.skinVertexCount, kStyleFieldCount, kStyleSeed, kStyleLongestWavelength, 0.3);
-  styleFields_.assign(kStyleFieldCount, std::vector<float>(mesh.vertexCount() * 3, 0.0f));
+  // Only the mobile vertices are stored: the fields are zero elsewhere.
+  styleFields_.assign(kStyleFieldCount, {});
   for (size_t v = 0; v < head_.surfaceVertexCount(); ++v) {
     const Vec3d p = vertexOf(mesh, v);
     const double mobility = styleMobility(p, head_);
     if (mobility == 0) continue;
+    styleVertices_.push_back(static_cast<int32_t>(v));
     for (size_t k = 0; k < kStyleFieldCount; ++k) {
       const Vec3d d = outwardAt(p) * (mobility * fields[k].at(p));
-      styleFields_[k][3 * v] = static_cast<float>(d.x);
-      styleFields_[k][3 * v + 1] = static_cast<float>(d.y);
-      styleFields_[k][3 * v + 2] = static_cast<float>(d.z);
+      styleFields_[k].insert(styleFields_[k].end(),
+                             {static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z)});
     }
   }
 }
@@ -420,30 +422,24 @@ std::vector<float> SyntheticHeadModel::expressionStyle(const std::vector<float>&
     throw std::runtime_error("synthetic heads: expression style needs " + std::to_string(kStyleFieldCount) +
                              " coefficients, got " + std::to_string(coefficients.size()));
   }
-  std::vector<float> displacement(head_.mesh.positions.size(), 0.0f);
+  std::vector<float> mobile(styleVertices_.size() * 3, 0.0f);
   for (size_t k = 0; k < kStyleFieldCount; ++k) {
     if (coefficients[k] == 0) continue;
     const float* field = styleFields_[k].data();
-    for (size_t i = 0; i < displacement.size(); ++i) displacement[i] += coefficients[k] * field[i];
+    for (size_t i = 0; i < mobile.size(); ++i) mobile[i] += coefficients[k] * field[i];
+  }
+  std::vector<float> displacement(head_.mesh.positions.size(), 0.0f);
+  for (size_t i = 0; i < styleVertices_.size(); ++i) {
+    std::copy(mobile.begin() + static_cast<long>(3 * i), mobile.begin() + static_cast<long>(3 * i + 3),
+              displacement.begin() + 3 * static_cast<long>(styleVertices_[i]));
   }
   return displacement;
 }
 
 SyntheticHeadModel::Anchor SyntheticHeadModel::anchorAt(Vec3d point) const {
-  // The field at the template vertex nearest the point stands for the point's own: anchors sit on or
-  // near the surface, and the fields are smooth.
-  const Mesh& mesh = head_.mesh;
-  size_t nearest = 0;
-  double best = 1e300;
-  for (size_t v = 0; v < head_.surfaceVertexCount(); ++v) {
-    const double distance = length(vertexOf(mesh, v) - point);
-    if (distance < best) best = distance, nearest = v;
-  }
   Anchor anchor{point, {}};
-  for (size_t factor = 0; factor < firstExpression_; ++factor) {
-    const std::vector<float>& field = identityFields_[factor];
-    anchor.displacement.push_back({field[3 * nearest], field[3 * nearest + 1], field[3 * nearest + 2]});
-  }
+  for (size_t factor = 0; factor < firstExpression_; ++factor)
+    anchor.displacement.push_back(identityAt_(factor, point));
   return anchor;
 }
 

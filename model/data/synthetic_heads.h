@@ -21,6 +21,7 @@
 // skin, so every expression stays correct on every subject.
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -93,8 +94,10 @@ class SyntheticHeadModel {
   HeadTemplate head_;
   std::vector<std::string> parameterNames_;
   size_t firstExpression_ = 0;
+  std::function<Vec3d(size_t, Vec3d)> identityAt_;  // identity parameter's displacement per unit at a point
   std::vector<std::vector<float>> identityFields_;  // per identity parameter: vertexCount() * 3 floats
-  std::vector<std::vector<float>> styleFields_;     // per style field: vertexCount() * 3 floats
+  std::vector<int32_t> styleVertices_;              // the vertices the style fields move
+  std::vector<std::vector<float>> styleFields_;     // per style field: 3 floats per style vertex
   std::vector<int> lipSide_;                        // per vertex: 1 upper lip side, -1 lower, 0 neither
   Anchor jawHinge_, mouthCentre_, upperLipPivot_, lowerLipPivot_;
   std::array<Anchor, 2> eyes_, mouthCorners_;

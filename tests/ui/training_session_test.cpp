@@ -1,6 +1,6 @@
 // The explorer's training session, driven as the Train panel drives it: the form, start, pause, resume,
 // stop, the per-frame update, and the viewer following the run. Real runs on a small dataset of the
-// default synthetic faces.
+// default synthetic heads.
 #include "ui/training_session.h"
 
 #include <gtest/gtest.h>
