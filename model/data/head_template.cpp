@@ -254,35 +254,25 @@ double headTargetEdgeLength(Vec3d p) {
   return h;
 }
 
-HeadTemplate buildHeadTemplate() {
-  const HeadShape shape;
-  const MouthCavityShape cavity(shape);
-  SkinRims rims;
-  const EditableMesh openedSkin = openSkin(shape, rims);
-  std::vector<Vec3d> lipRim;
-  for (int32_t v : rims.lips) lipRim.push_back(openedSkin.positions[v]);
-  std::vector<int32_t> cavityRim;
-  const EditableMesh openedCavity = openCavity(cavity, lipRim, cavityRim);
+namespace {
 
-  std::vector<bool> skinLocked(openedSkin.positions.size(), false);
-  for (const auto* rim : {&rims.neck, &rims.lips, &rims.eyes[0], &rims.eyes[1]}) {
-    for (int32_t v : *rim) skinLocked[v] = true;
-  }
-  std::vector<bool> cavityLocked(openedCavity.positions.size(), false);
-  for (int32_t v : cavityRim) cavityLocked[v] = true;
-  const Piece skin = remeshPiece(
-      openedSkin, skinLocked, [&](Vec3d p) { return shape.projectToSkin(p); }, headTargetEdgeLength);
-  // Closing the lips puts the k-th upper lip-line vertex onto the k-th lower one: no cavity edge may join
-  // two such partners. The rim holds the upper line (segments + 1) and then the lower one backwards.
-  const int segments = rims.lipSegments;
+// The cavity, remeshed with its rim (the lips' rim) locked. Closing the lips puts the k-th upper lip-line
+// vertex onto the k-th lower one, so no cavity edge may join two such partners. The rim holds the upper
+// line (segments + 1 points) and then the lower one backwards.
+Piece remeshCavity(const EditableMesh& opened, const std::vector<int32_t>& rim, int segments,
+                   const HeadShape& shape, const MouthCavityShape& cavity) {
+  std::vector<bool> locked(opened.positions.size(), false);
   std::map<int32_t, int> rimPosition;
-  for (size_t k = 0; k < cavityRim.size(); ++k) rimPosition[cavityRim[k]] = static_cast<int>(k);
+  for (size_t k = 0; k < rim.size(); ++k) {
+    locked[rim[k]] = true;
+    rimPosition[rim[k]] = static_cast<int>(k);
+  }
   auto xIndex = [&](int32_t v) {
     const int k = rimPosition.at(v);
     return k <= segments ? k : 2 * segments - k;
   };
-  const Piece mouth = remeshPiece(
-      openedCavity, cavityLocked, [&](Vec3d p) { return cavity.project(p); },
+  return remeshPiece(
+      opened, locked, [&](Vec3d p) { return cavity.project(p); },
       // Mostly hidden: as fine as the lips at the lips, coarser deeper in.
       [&](Vec3d p) {
         return std::min(kCavityEdge, kLipEdge + 0.3 * std::max(0.0, shape.mouthCentre().z - 4 - p.z));
@@ -294,16 +284,19 @@ HeadTemplate buildHeadTemplate() {
         return upperA != upperB && std::abs(xIndex(a) - xIndex(b)) <= 1 && xIndex(a) != 0 && xIndex(b) != 0 &&
                xIndex(a) != segments && xIndex(b) != segments;
       });
+}
 
-  // Merge: the cavity's rim vertices are the skin's lip-rim vertices.
-  HeadTemplate result;
-  std::vector<Vec3d> positions = skin.surface.positions;
-  std::vector<Triangle> triangles = skin.surface.triangles;
+// Skin then cavity in one vertex list; the cavity's rim vertices are the skin's lip-rim vertices.
+void mergeSkinAndCavity(const Piece& skin, const Piece& mouth, const std::vector<int32_t>& skinLipRim,
+                        const std::vector<int32_t>& cavityRim, HeadTemplate& result,
+                        std::vector<Vec3d>& positions, std::vector<Triangle>& triangles) {
+  positions = skin.surface.positions;
+  triangles = skin.surface.triangles;
   result.skinVertexCount = positions.size();
   result.cavityFirstVertex = positions.size();
   std::map<int32_t, int32_t> cavityRimToSkin;
   for (size_t k = 0; k < cavityRim.size(); ++k) {
-    cavityRimToSkin[mouth.lockedOutput.at(cavityRim[k])] = skin.lockedOutput.at(rims.lips[k]);
+    cavityRimToSkin[mouth.lockedOutput.at(cavityRim[k])] = skin.lockedOutput.at(skinLipRim[k]);
   }
   std::vector<int32_t> cavityIndex(mouth.surface.positions.size(), -1);
   for (size_t v = 0; v < mouth.surface.positions.size(); ++v) {
@@ -318,8 +311,10 @@ HeadTemplate buildHeadTemplate() {
   for (const Triangle& t : mouth.surface.triangles)
     triangles.push_back({cavityIndex[t[0]], cavityIndex[t[1]], cavityIndex[t[2]]});
   result.cavityVertexCount = positions.size() - result.cavityFirstVertex;
+}
 
-  // Rims in the merged numbering.
+// The rims in the merged numbering: neck, lids medial -> lateral, lip lines right -> left.
+void assignRims(const Piece& skin, const SkinRims& rims, HeadTemplate& result) {
   auto mapped = [&](const std::vector<int32_t>& rim, size_t from, size_t to) {
     std::vector<int32_t> out;
     for (size_t k = from; k < to; ++k) out.push_back(skin.lockedOutput.at(rim[k % rim.size()]));
@@ -327,30 +322,22 @@ HeadTemplate buildHeadTemplate() {
   };
   result.neckRim = mapped(rims.neck, 0, rims.neck.size());
   for (int eye = 0; eye < 2; ++eye) {
-    const int up = rims.eyeUpperSegments[eye], low = rims.eyeLowerSegments[eye];
-    result.upperLidRims[eye] = mapped(rims.eyes[eye], 0, static_cast<size_t>(up) + 1);
-    // The lower rim medial -> lateral: the medial corner (index 0), the lower points reversed, the lateral
-    // one.
-    std::vector<int32_t> lower = mapped(rims.eyes[eye], static_cast<size_t>(up), rims.eyes[eye].size() + 1);
+    const auto up = static_cast<size_t>(rims.eyeUpperSegments[eye]);
+    result.upperLidRims[eye] = mapped(rims.eyes[eye], 0, up + 1);
+    // The lower rim: the lateral corner, the lower points lateral -> medial, the medial corner; reversed.
+    std::vector<int32_t> lower = mapped(rims.eyes[eye], up, rims.eyes[eye].size() + 1);
     std::reverse(lower.begin(), lower.end());
     result.lowerLidRims[eye] = lower;
-    (void)low;
   }
-  const size_t n = static_cast<size_t>(rims.lipSegments);
+  const auto n = static_cast<size_t>(rims.lipSegments);
   result.upperLipLine = mapped(rims.lips, 0, n + 1);
   std::vector<int32_t> lowerLine = mapped(rims.lips, n, rims.lips.size() + 1);
   std::reverse(lowerLine.begin(), lowerLine.end());
   result.lowerLipLine = lowerLine;
+}
 
-  std::vector<int> lipSide(positions.size(), 0);
-  for (int32_t v : result.upperLipLine) lipSide[v] = 1;
-  for (int32_t v : result.lowerLipLine) lipSide[v] = lipSide[v] == 1 ? 0 : -1;
-  closeLips(shape, positions, lipSide);
-
+void appendEyeballs(HeadTemplate& result) {
   Mesh& mesh = result.mesh;
-  for (const Vec3d& p : positions) appendPosition(mesh, p);
-  mesh.triangles = triangles;
-
   const RemeshedSurface eyeball = unitEyeball();
   result.eyeballVertexCount = eyeball.positions.size();
   result.eyeballRadius = HeadShape::eyeballRadius();
@@ -363,6 +350,40 @@ HeadTemplate buildHeadTemplate() {
     for (const Triangle& t : eyeball.triangles)
       mesh.triangles.push_back({t[0] + first, t[1] + first, t[2] + first});
   }
+}
+
+}  // namespace
+
+HeadTemplate buildHeadTemplate() {
+  const HeadShape shape;
+  const MouthCavityShape cavity(shape);
+  SkinRims rims;
+  const EditableMesh openedSkin = openSkin(shape, rims);
+  std::vector<Vec3d> lipRim;
+  for (int32_t v : rims.lips) lipRim.push_back(openedSkin.positions[v]);
+  std::vector<int32_t> cavityRim;
+  const EditableMesh openedCavity = openCavity(cavity, lipRim, cavityRim);
+
+  std::vector<bool> skinLocked(openedSkin.positions.size(), false);
+  for (const auto* rim : {&rims.neck, &rims.lips, &rims.eyes[0], &rims.eyes[1]}) {
+    for (int32_t v : *rim) skinLocked[v] = true;
+  }
+  const Piece skin = remeshPiece(
+      openedSkin, skinLocked, [&](Vec3d p) { return shape.projectToSkin(p); }, headTargetEdgeLength);
+  const Piece mouth = remeshCavity(openedCavity, cavityRim, rims.lipSegments, shape, cavity);
+
+  HeadTemplate result;
+  std::vector<Vec3d> positions;
+  std::vector<Triangle> triangles;
+  mergeSkinAndCavity(skin, mouth, rims.lips, cavityRim, result, positions, triangles);
+  assignRims(skin, rims, result);
+  std::vector<int> lipSide(positions.size(), 0);
+  for (int32_t v : result.upperLipLine) lipSide[v] = 1;
+  for (int32_t v : result.lowerLipLine) lipSide[v] = lipSide[v] == 1 ? 0 : -1;
+  closeLips(shape, positions, lipSide);
+  for (const Vec3d& p : positions) appendPosition(result.mesh, p);
+  result.mesh.triangles = triangles;
+  appendEyeballs(result);
 
   result.jawHinge = HeadShape::jawHinge();
   result.mouthCentre = shape.mouthCentre();
