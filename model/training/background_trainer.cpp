@@ -65,7 +65,7 @@ void lowerThisThreadsPriority() {
   setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), current + kBackgroundNiceIncrement);
 }
 
-// The unit of the data's coordinates, as n3dmm train finds it: the synthetic faces are in millimetres, a
+// The unit of the data's coordinates, as n3dmm train finds it: the synthetic heads are in millimetres, a
 // dataset folder may say so in units.txt (n3dmm synth writes it).
 std::string unitsOf(const TrainingRequest& request) {
   if (request.generateDefaultDataset) return "mm";
