@@ -32,6 +32,15 @@ class SingleThread : public ::testing::Test {
 
 using AutoencoderTrainerTest = SingleThread;
 
+// A resumed run ends where the run trained straight through does: weights, validations, learning rate.
+void expectTheSameRun(AutoencoderTrainer& straight, AutoencoderTrainer& resumed) {
+  auto a = straight.network()->named_parameters();
+  auto b = resumed.network()->named_parameters();
+  for (const auto& item : a) EXPECT_TRUE(torch::equal(item.value(), b[item.key()])) << item.key();
+  EXPECT_EQ(straight.schedule().validationErrorPerEpoch, resumed.schedule().validationErrorPerEpoch);
+  EXPECT_DOUBLE_EQ(straight.schedule().learningRate, resumed.schedule().learningRate);
+}
+
 TEST_F(AutoencoderTrainerTest, OverfitsSixteenMeshesToNearZeroError) {
   const Dataset dataset = smallDataset(16, 2, 7);
   TrainingOptions options;
@@ -97,11 +106,7 @@ TEST_F(AutoencoderTrainerTest, ResumingGivesTheSameWeightsAsTrainingStraightThro
   second.resumeFrom(state);
   ASSERT_EQ(second.run(cancel, nullptr), TrainingOutcome::Finished);
 
-  auto a = straight.network()->named_parameters();
-  auto b = second.network()->named_parameters();
-  for (const auto& item : a) EXPECT_TRUE(torch::equal(item.value(), b[item.key()])) << item.key();
-  EXPECT_EQ(straight.schedule().validationErrorPerEpoch, second.schedule().validationErrorPerEpoch);
-  EXPECT_DOUBLE_EQ(straight.schedule().learningRate, second.schedule().learningRate);
+  expectTheSameRun(straight, second);
 }
 
 // A rule that sees a plateau in every two epochs that do not halve the error: reductions at epochs 3 and
@@ -165,11 +170,7 @@ TEST_F(AutoencoderTrainerTest, ResumingARunUntilConvergenceReplaysItsPlateaus) {
   EXPECT_EQ(second.convergence().reductions, first.convergence().reductions);
   ASSERT_EQ(second.run(cancel, nullptr), TrainingOutcome::Finished);
 
-  auto a = straight.network()->named_parameters();
-  auto b = second.network()->named_parameters();
-  for (const auto& item : a) EXPECT_TRUE(torch::equal(item.value(), b[item.key()])) << item.key();
-  EXPECT_EQ(straight.schedule().validationErrorPerEpoch, second.schedule().validationErrorPerEpoch);
-  EXPECT_DOUBLE_EQ(straight.schedule().learningRate, second.schedule().learningRate);
+  expectTheSameRun(straight, second);
   EXPECT_EQ(straight.stopReason(), second.stopReason());
 }
 
