@@ -14,55 +14,173 @@ namespace {
 using torch::autograd::AutogradContext;
 using torch::autograd::tensor_list;
 
-// x is [V, W] (every sample's channels side by side): each output row is a short weighted sum of
-// neighbour rows, read once, with no [E, W] intermediate.
-torch::Tensor compressedRowProduct(const torch::Tensor& rowStarts, const torch::Tensor& columnIndices,
-                                   const torch::Tensor& weights, const torch::Tensor& x) {
-  const int64_t vertices = x.size(0), width = x.size(1);
-  torch::Tensor y = torch::empty_like(x);
-  AT_DISPATCH_FLOATING_TYPES(x.scalar_type(), "laplacianProduct", [&] {
-    const scalar_t* in = x.data_ptr<scalar_t>();
-    scalar_t* out = y.data_ptr<scalar_t>();
-    const int64_t* rowStart = rowStarts.data_ptr<int64_t>();
-    const int64_t* columns = columnIndices.data_ptr<int64_t>();
-    const float* values = weights.data_ptr<float>();
-    parallelChunks(vertices, grainForWork(7 * width), [&](int64_t begin, int64_t end) {
+// glibc maps blocks above 32 MB (its largest mmap threshold) afresh on every allocation.
+constexpr int64_t kTermBytesPerGroup = 16 * 1024 * 1024;
+
+// Per-vertex rows of B samples x C channels inside a larger tensor: the Chebyshev terms [V, B, K, C]
+// (one term's slice) or a plain [V, B, C] block. Channels are contiguous.
+template <typename T>
+struct SampleRows {
+  T* data = nullptr;
+  int64_t vertexStride = 0, sampleStride = 0;
+  T* at(int64_t vertex, int64_t sample) const { return data + vertex * vertexStride + sample * sampleStride; }
+};
+
+template <typename T>
+SampleRows<T> termRows(const torch::Tensor& terms, int64_t k) {  // terms [V, B, K, C]
+  return {terms.data_ptr<T>() + k * terms.size(3), terms.stride(0), terms.stride(1)};
+}
+
+template <typename T>
+SampleRows<T> blockRows(const torch::Tensor& block) {  // block [V, B, C]
+  return {block.data_ptr<T>(), block.stride(0), block.stride(1)};
+}
+
+// out = scale * L~ in + plus - minus, row by row. `minus` may be `out` itself (each row is read before it
+// is written); `in` never is, since neighbours' rows are read.
+template <typename T>
+void laplacianStep(const ScaledLaplacian& laplacian, int64_t samples, int64_t channels, T scale,
+                   const SampleRows<T>& in, const SampleRows<T>* plus, const SampleRows<T>* minus,
+                   const SampleRows<T>& out) {
+  const int64_t* rowStart = laplacian.rowStart.data_ptr<int64_t>();
+  const int64_t* columns = laplacian.columns.data_ptr<int64_t>();
+  const float* values = laplacian.values.data_ptr<float>();
+  withChannelCount(channels, [&](auto fixed) {
+    constexpr int64_t kFixed = decltype(fixed)::value;
+    const int64_t width = kFixed > 0 ? kFixed : channels;
+    parallelChunks(laplacian.vertexCount, grainForWork(7 * samples * width), [&](int64_t begin, int64_t end) {
+      // The usual widths sum on the stack, where the compiler keeps the row in registers.
+      T fixedSum[kFixed > 0 ? kFixed : 1];
+      T* sum = kFixed > 0 ? fixedSum : threadScratch<T>(0, static_cast<size_t>(width));
       for (int64_t v = begin; v < end; ++v) {
-        scalar_t* __restrict target = out + v * width;
-        std::fill(target, target + width, scalar_t(0));
-        for (int64_t e = rowStart[v]; e < rowStart[v + 1]; ++e) {
-          const scalar_t* __restrict source = in + columns[e] * width;
-          const auto weight = static_cast<scalar_t>(values[e]);
-          for (int64_t c = 0; c < width; ++c) target[c] += weight * source[c];
+        for (int64_t b = 0; b < samples; ++b) {
+          std::fill(sum, sum + width, T(0));
+          for (int64_t e = rowStart[v]; e < rowStart[v + 1]; ++e) {
+            const T* __restrict source = in.at(columns[e], b);
+            const T weight = static_cast<T>(values[e]);
+            for (int64_t c = 0; c < width; ++c) sum[c] += weight * source[c];
+          }
+          T* target = out.at(v, b);
+          for (int64_t c = 0; c < width; ++c) sum[c] *= scale;
+          if (plus) {
+            const T* added = plus->at(v, b);
+            for (int64_t c = 0; c < width; ++c) sum[c] += added[c];
+          }
+          if (minus) {
+            const T* subtracted = minus->at(v, b);
+            for (int64_t c = 0; c < width; ++c) sum[c] -= subtracted[c];
+          }
+          std::copy(sum, sum + width, target);
         }
       }
     });
   });
-  return y;
 }
 
-class LaplacianProductFunction : public torch::autograd::Function<LaplacianProductFunction> {
- public:
-  // The structure travels as tensors in the graph, so the graph never outlives what it reads.
-  static torch::Tensor forward(AutogradContext* context, const torch::Tensor& x, const torch::Tensor& rowStart,
-                               const torch::Tensor& columns, const torch::Tensor& values) {
-    context->saved_data["rowStart"] = rowStart;
-    context->saved_data["columns"] = columns;
-    context->saved_data["values"] = values;
-    return compressedRowProduct(rowStart, columns, values, x.contiguous());
-  }
+// x [V, B, C] -> the K terms T_k(L~) x side by side, [V, B, K, C]: T_0 = x, T_1 = L~ x,
+// T_k = 2 L~ T_{k-1} - T_{k-2}. One pass over the Laplacian per term, no temporaries.
+torch::Tensor chebyshevTerms(const ScaledLaplacian& laplacian, const torch::Tensor& x, int64_t order) {
+  const int64_t vertices = x.size(0), samples = x.size(1), channels = x.size(2);
+  torch::Tensor terms = torch::empty({vertices, samples, order, channels}, x.options());
+  terms.select(2, 0).copy_(x);
+  AT_DISPATCH_FLOATING_TYPES(x.scalar_type(), "chebyshevTerms", [&] {
+    if (order > 1) {
+      laplacianStep<scalar_t>(laplacian, samples, channels, scalar_t(1), termRows<scalar_t>(terms, 0), nullptr, nullptr,
+                              termRows<scalar_t>(terms, 1));
+    }
+    for (int64_t k = 2; k < order; ++k) {
+      const SampleRows<scalar_t> beforePrevious = termRows<scalar_t>(terms, k - 2);
+      laplacianStep<scalar_t>(laplacian, samples, channels, scalar_t(2), termRows<scalar_t>(terms, k - 1), nullptr,
+                              &beforePrevious, termRows<scalar_t>(terms, k));
+    }
+  });
+  return terms;
+}
 
-  // The Laplacian is symmetric: the gradient is the same product, applied as a function again so that
-  // gradients of gradients (a critic's gradient penalty) stay exact.
+// The adjoint of chebyshevTerms: gradients of the terms [V, B, K, C] -> sum_k T_k(L~) G_k, [V, B, C]
+// (L~ is symmetric, so each T_k(L~) is its own adjoint), by Clenshaw's recurrence
+// c_k = G_k + 2 L~ c_{k+1} - c_{k+2}, result G_0 + L~ c_1 - c_2: again one pass per term.
+torch::Tensor chebyshevAdjoint(const ScaledLaplacian& laplacian, const torch::Tensor& termGradients) {
+  const int64_t vertices = termGradients.size(0), samples = termGradients.size(1), order = termGradients.size(2),
+                channels = termGradients.size(3);
+  if (order == 1) return termGradients.select(2, 0).contiguous();
+  torch::Tensor result = torch::empty({vertices, samples, channels}, termGradients.options());
+  AT_DISPATCH_FLOATING_TYPES(termGradients.scalar_type(), "chebyshevAdjoint", [&] {
+    // c_{K-1} = G_{K-1}, c_{K-2} = G_{K-2} + 2 L~ c_{K-1}; then two buffers take turns.
+    torch::Tensor next = termGradients.select(2, order - 1).contiguous();  // c_{k+1}
+    torch::Tensor afterNext;                                                // c_{k+2}
+    for (int64_t k = order - 2; k >= 1; --k) {
+      torch::Tensor current = afterNext.defined() ? afterNext : torch::empty_like(next);
+      const SampleRows<scalar_t> plus = termRows<scalar_t>(termGradients, k);
+      const SampleRows<scalar_t> minus = blockRows<scalar_t>(current);  // c_{k+2}, overwritten by c_k
+      laplacianStep<scalar_t>(laplacian, samples, channels, scalar_t(2), blockRows<scalar_t>(next), &plus,
+                              afterNext.defined() ? &minus : nullptr, blockRows<scalar_t>(current));
+      afterNext = next;
+      next = current;
+    }
+    const SampleRows<scalar_t> plus = termRows<scalar_t>(termGradients, 0);
+    SampleRows<scalar_t> minus;
+    if (afterNext.defined()) minus = blockRows<scalar_t>(afterNext);
+    laplacianStep<scalar_t>(laplacian, samples, channels, scalar_t(1), blockRows<scalar_t>(next), &plus,
+                            afterNext.defined() ? &minus : nullptr, blockRows<scalar_t>(result));
+  });
+  return result;
+}
+
+ScaledLaplacian laplacianOf(AutogradContext* context) {
+  ScaledLaplacian laplacian;
+  laplacian.rowStart = context->saved_data["rowStart"].toTensor();
+  laplacian.columns = context->saved_data["columns"].toTensor();
+  laplacian.values = context->saved_data["values"].toTensor();
+  laplacian.vertexCount = laplacian.rowStart.numel() - 1;
+  return laplacian;
+}
+
+void saveLaplacian(AutogradContext* context, const ScaledLaplacian& laplacian) {
+  // The structure travels as tensors in the graph, so the graph never outlives what it reads.
+  context->saved_data["rowStart"] = laplacian.rowStart;
+  context->saved_data["columns"] = laplacian.columns;
+  context->saved_data["values"] = laplacian.values;
+}
+
+torch::Tensor applyAdjoint(const ScaledLaplacian& laplacian, const torch::Tensor& termGradients);
+
+// The two maps are linear and each other's adjoint, so each one's backward is the other, applied as a
+// function again: gradients of gradients (a critic's gradient penalty) stay exact to any order.
+class ChebyshevTermsFunction : public torch::autograd::Function<ChebyshevTermsFunction> {
+ public:
+  static torch::Tensor forward(AutogradContext* context, const torch::Tensor& x, const torch::Tensor& rowStart,
+                               const torch::Tensor& columns, const torch::Tensor& values, int64_t order) {
+    const ScaledLaplacian laplacian{rowStart.numel() - 1, rowStart, columns, values};
+    saveLaplacian(context, laplacian);
+    return chebyshevTerms(laplacian, x.contiguous(), order);
+  }
   static tensor_list backward(AutogradContext* context, tensor_list gradOutputs) {
-    return {apply(gradOutputs[0], context->saved_data["rowStart"].toTensor(),
-                  context->saved_data["columns"].toTensor(), context->saved_data["values"].toTensor()),
+    return {applyAdjoint(laplacianOf(context), gradOutputs[0].contiguous()), torch::Tensor(), torch::Tensor(),
+            torch::Tensor(), torch::Tensor()};
+  }
+};
+
+class ChebyshevAdjointFunction : public torch::autograd::Function<ChebyshevAdjointFunction> {
+ public:
+  static torch::Tensor forward(AutogradContext* context, const torch::Tensor& termGradients,
+                               const torch::Tensor& rowStart, const torch::Tensor& columns,
+                               const torch::Tensor& values) {
+    const ScaledLaplacian laplacian{rowStart.numel() - 1, rowStart, columns, values};
+    saveLaplacian(context, laplacian);
+    context->saved_data["order"] = termGradients.size(2);
+    return chebyshevAdjoint(laplacian, termGradients.contiguous());
+  }
+  static tensor_list backward(AutogradContext* context, tensor_list gradOutputs) {
+    const ScaledLaplacian laplacian = laplacianOf(context);
+    return {ChebyshevTermsFunction::apply(gradOutputs[0].contiguous(), laplacian.rowStart, laplacian.columns,
+                                          laplacian.values, context->saved_data["order"].toInt()),
             torch::Tensor(), torch::Tensor(), torch::Tensor()};
   }
 };
 
-torch::Tensor applyLaplacian(const ScaledLaplacian& laplacian, const torch::Tensor& rows) {
-  return LaplacianProductFunction::apply(rows, laplacian.rowStart, laplacian.columns, laplacian.values);
+torch::Tensor applyAdjoint(const ScaledLaplacian& laplacian, const torch::Tensor& termGradients) {
+  return ChebyshevAdjointFunction::apply(termGradients, laplacian.rowStart, laplacian.columns, laplacian.values);
 }
 
 }  // namespace
@@ -130,21 +248,25 @@ torch::Tensor ChebConvImpl::forward(const torch::Tensor& x) {
                                 std::to_string(inChannels_) + "] of the weights' type, got " + c10::str(x.sizes()) +
                                 " " + c10::toString(x.scalar_type()));
   }
-  // The recurrence runs in [V, B * C] rows, the product's own layout; each term meets its block of the
-  // weights right away ([V * B, C] x [C, Cout]), so the K terms are never stacked or transposed.
-  const int64_t batch = x.size(0), vertices = x.size(1), channels = x.size(2);
-  const torch::Tensor& weight = linear_->weight;
-  auto weightsOf = [&](int64_t k) { return weight.narrow(1, k * channels, channels).t(); };
-  auto rows = [&](const torch::Tensor& term) { return term.view({vertices * batch, channels}); };
-  std::vector<torch::Tensor> terms{x.permute({1, 0, 2}).contiguous().view({vertices, batch * channels})};
-  torch::Tensor y = torch::mm(rows(terms[0]), weightsOf(0));
-  for (int64_t k = 1; k < order_; ++k) {
-    const torch::Tensor product = applyLaplacian(laplacian_, terms.back());
-    terms.push_back(k == 1 ? product : 2 * product - terms[terms.size() - 2]);
-    y = torch::addmm(y, rows(terms.back()), weightsOf(k));
+  // The terms are stacked per vertex and sample ([V, B, K, Cin]), the layout of the weights' columns, so
+  // all K terms meet the weights in one product. Samples go in groups whose terms stay below glibc's
+  // mmap threshold: larger blocks are mapped fresh on every step, and their page faults cost more than
+  // the arithmetic (a 6,402-vertex batch of 16 at 16 channels and K = 6 is 39 MB).
+  const int64_t batch = x.size(0), vertices = x.size(1);
+  const int64_t bytesPerSample = vertices * order_ * inChannels_ * static_cast<int64_t>(x.element_size());
+  const int64_t groupSize = std::max<int64_t>(1, kTermBytesPerGroup / bytesPerSample);
+  std::vector<torch::Tensor> groups;
+  for (int64_t first = 0; first < batch; first += groupSize) {
+    const int64_t samples = std::min(groupSize, batch - first);
+    const torch::Tensor terms = ChebyshevTermsFunction::apply(x.narrow(0, first, samples).permute({1, 0, 2}).contiguous(),
+                                                              laplacian_.rowStart, laplacian_.columns,
+                                                              laplacian_.values, order_);
+    groups.push_back(torch::addmm(linear_->bias, terms.view({vertices * samples, order_ * inChannels_}),
+                                  linear_->weight.t())
+                         .view({vertices, samples, outChannels_}));
   }
   // [V, B, Cout] memory seen as [B, V, Cout]: the next Chebyshev layer's transpose is then free.
-  y = y.view({vertices, batch, outChannels_}).permute({1, 0, 2}) + linear_->bias;
+  const torch::Tensor y = (groups.size() == 1 ? groups.front() : torch::cat(groups, 1)).permute({1, 0, 2});
   return elu_ ? torch::elu(y) : y.contiguous();
 }
 

@@ -85,6 +85,34 @@ TEST(ChebConv, EqualsTheChebyshevRecurrenceOnADenseLaplacian) {
   EXPECT_LT((withElu->forward(x) - torch::elu(expected)).abs().max().item<double>(), 1e-12);
 }
 
+// A batch whose terms exceed the layer's per-group budget (11 MB per sample here) runs in sample groups:
+// outputs and gradients equal those of each sample on its own.
+TEST(ChebConv, BatchesSplitIntoSampleGroupsEqualSamplesAlone) {
+  const Mesh mesh = testing::gridMesh(33, 33);
+  const auto v = static_cast<int64_t>(mesh.vertexCount());
+  const int64_t in = 64, out = 5, order = 20, batch = 3;
+  torch::manual_seed(14);
+  ChebConv conv(in, out, scaledLaplacian(mesh), order, true);
+  conv->to(torch::kFloat64);
+  const torch::Tensor x = torch::randn({batch, v, in}, torch::kFloat64);
+  const torch::Tensor r = torch::randn({batch, v, out}, torch::kFloat64);
+
+  const torch::Tensor input = x.clone().requires_grad_(true);
+  const torch::Tensor y = conv->forward(input);
+  (y * r).sum().backward();
+  const torch::Tensor weightGradient = conv->linear()->weight.grad().clone();
+
+  conv->zero_grad();
+  for (int64_t b = 0; b < batch; ++b) {
+    const torch::Tensor sample = x.narrow(0, b, 1).clone().requires_grad_(true);
+    const torch::Tensor alone = conv->forward(sample);
+    (alone * r.narrow(0, b, 1)).sum().backward();
+    EXPECT_LT((y.narrow(0, b, 1) - alone).abs().max().item<double>(), 1e-12) << "sample " << b;
+    EXPECT_LT((input.grad().narrow(0, b, 1) - sample.grad()).abs().max().item<double>(), 1e-12) << "sample " << b;
+  }
+  EXPECT_LT((weightGradient - conv->linear()->weight.grad()).abs().max().item<double>(), 1e-9);
+}
+
 // Central differences of loss = sum(y * r) in double for the input and every weight, and the gradient
 // of an input-gradient penalty (the GAN critic's), which differentiates the product's backward again.
 TEST(ChebConv, FirstAndSecondOrderGradientsMatchFiniteDifferences) {
