@@ -96,7 +96,7 @@ TEST_F(CliTest, EvalWithoutADatasetUsesTheModelFilesOwnTestMeshes) {
   const std::string model = std::string(N3DMM_SOURCE_DIR) + "/resources/default-face-model.n3dmm";
   const Result table = run("eval --model " + model);
   ASSERT_EQ(table.status, 0) << table.output;
-  EXPECT_NE(table.output.find("24 test meshes of the model file's own test meshes"), std::string::npos) << table.output;
+  EXPECT_NE(table.output.find("16 test meshes of the model file's own test meshes"), std::string::npos) << table.output;
   const Result json = run("eval --model " + model + " --json");
   ASSERT_EQ(json.status, 0) << json.output;
   // The bundled meshes are a sample of the test split: the network beats PCA on them too.

@@ -52,7 +52,7 @@ TEST_F(ExportCliTest, ExportOfACodeEqualsDecodeAndEveryFormatReadsBack) {
   for (const char* name : {"face.obj", "face.ply", "face.glb", "face.gltf"}) {
     const Result result = run("export --model " + kModel + " --z " + z + " --out " + path(name));
     ASSERT_EQ(result.status, 0) << result.output;
-    EXPECT_NE(result.output.find("wrote " + path(name) + " (5078 vertices"), std::string::npos) << result.output;
+    EXPECT_NE(result.output.find("wrote " + path(name) + " (6402 vertices"), std::string::npos) << result.output;
     if (fs::path(name).extension() == ".obj" || fs::path(name).extension() == ".ply") {
       const n3dmm::Mesh mesh = n3dmm::readMesh(path(name));
       EXPECT_EQ(mesh.positions, decoded.positions) << name;
@@ -123,10 +123,10 @@ TEST_F(ExportCliTest, TestSampleFromADatasetEqualsTheSameMeshBundled) {
   const std::string a = n3dmm::readFileBytes(path("test.ply")), b = n3dmm::readFileBytes(path("bundled.ply"));
   EXPECT_EQ(a.substr(a.find("end_header")), b.substr(b.find("end_header")));
 
-  const Result outOfRange = run("export --model " + kModel + " --sample test:24 --data " + path("data") +
+  const Result outOfRange = run("export --model " + kModel + " --sample test:16 --data " + path("data") +
                                 " --out " + path("x.obj"));
   EXPECT_EQ(outOfRange.status, 1);
-  EXPECT_NE(outOfRange.output.find("has 24 meshes (indices 0 to 23)"), std::string::npos) << outOfRange.output;
+  EXPECT_NE(outOfRange.output.find("has 16 meshes (indices 0 to 15)"), std::string::npos) << outOfRange.output;
 }
 
 TEST_F(ExportCliTest, RandomCodesAreDeterministicInTheSeed) {
@@ -198,7 +198,7 @@ TEST_F(ExportCliTest, RefusalsExplainWhatIsMissing) {
   EXPECT_NE(shortCode.output.find("expected 16 values, found 3"), std::string::npos) << shortCode.output;
   const Result badSample = run("export --model " + kModel + " --sample bundled:99 --out " + path("x.ply"));
   EXPECT_EQ(badSample.status, 1);
-  EXPECT_NE(badSample.output.find("bundled test set has 24 meshes"), std::string::npos) << badSample.output;
+  EXPECT_NE(badSample.output.find("bundled test set has 16 meshes"), std::string::npos) << badSample.output;
 
   const Result unwritable = run("export --model " + kModel + " --random --out " + path("no/such/folder/x.glb"));
   EXPECT_EQ(unwritable.status, 1);
@@ -213,7 +213,7 @@ TEST_F(ExportCliTest, ThirtyFrameWalkIsSmallFastAndValid) {
                           path("walk.glb"));
   const double seconds = n3dmm::testing::childrenCpuSeconds() - start;
   ASSERT_EQ(walk.status, 0) << walk.output;
-  EXPECT_NE(walk.output.find("30 frames of 5078 vertices"), std::string::npos) << walk.output;
+  EXPECT_NE(walk.output.find("30 frames of 6402 vertices"), std::string::npos) << walk.output;
   EXPECT_LT(fs::file_size(path("walk.glb")), 10u * 1000 * 1000);
   // The whole process's CPU time, model loading included (load elsewhere does not inflate it); the
   // acceptance figure is under 1 s of wall time on an idle machine, so this bound only catches a gross

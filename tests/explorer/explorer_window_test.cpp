@@ -104,7 +104,7 @@ class ExplorerWindowGLTest : public ::testing::Test {
 TEST_F(ExplorerWindowGLTest, DefaultModelRendersAndCoversASensibleShareOfTheScene) {
   open();
   ASSERT_TRUE(app_->explorer().hasModel());
-  EXPECT_EQ(app_->explorer().model().vertexCount(), 5078u);
+  EXPECT_EQ(app_->explorer().model().vertexCount(), 6402u);
   const Image image = app_->screenshot();
   EXPECT_EQ(image.width, app_->framebufferSize().x);
   const auto [x0, x1, y0, y1] = scene(image);

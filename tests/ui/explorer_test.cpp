@@ -48,7 +48,7 @@ TEST_F(ExplorerTest, OpensAtTheMeanCodeAndDescribesTheModel) {
   for (const auto& [label, value] : explorer_.modelSummary()) {
     if (label == "vertices") {
       sawVertices = true;
-      EXPECT_EQ(value, "5078");
+      EXPECT_EQ(value, "6402");
     }
   }
   EXPECT_TRUE(sawVertices);
@@ -129,11 +129,11 @@ TEST_F(ExplorerTest, SelectingASampleLoadsItsCodeAndReconstructions) {
   const std::vector<MeshView>& views = explorer_.views();
   ASSERT_EQ(views.size(), 3u);
   EXPECT_TRUE(views[0].errors.empty());
-  ASSERT_EQ(views[1].errors.size(), 5078u);
-  ASSERT_EQ(views[2].errors.size(), 5078u);
+  ASSERT_EQ(views[1].errors.size(), 6402u);
+  ASSERT_EQ(views[2].errors.size(), 6402u);
   double network = 0, pca = 0;
-  for (size_t v = 0; v < 5078; ++v) network += views[2].errors[v], pca += views[1].errors[v];
-  network /= 5078, pca /= 5078;
+  for (size_t v = 0; v < 6402; ++v) network += views[2].errors[v], pca += views[1].errors[v];
+  network /= 6402, pca /= 6402;
   // Reconstruction errors of a held-out face: well under a millimetre for both, never zero.
   EXPECT_GT(network, 0.01);
   EXPECT_LT(network, 3.0);
@@ -206,8 +206,8 @@ TEST_F(ExplorerTest, HeatmapOfTheTestMeanUsesTheChosenColourMap) {
   explorer_.heatmapChanged();
   const std::vector<MeshView>& views = explorer_.views();
   ASSERT_EQ(views.size(), 1u);
-  ASSERT_EQ(views[0].colours.size(), 5078u * 3);
-  for (size_t v = 0; v < 5078; v += 97) {
+  ASSERT_EQ(views[0].colours.size(), 6402u * 3);
+  for (size_t v = 0; v < 6402; v += 97) {
     const auto expected = colourAt(ColourMap::Magma, std::min(1.0f, views[0].errors[v]));
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(views[0].colours[3 * v + c], expected[c], 1e-5);
   }
@@ -249,14 +249,14 @@ TEST_F(ExplorerTest, ExportsTheDecodedMeshTheHeatmapAndTheInterpolationWalk) {
   explorer_.setViewMode(ViewMode::Heatmap);
   explorer_.selectSample({SampleSplit::Bundled, 2});
   explorer_.exportCurrentMesh(folder / "heatmap.ply", true);
-  EXPECT_GT(std::filesystem::file_size(folder / "heatmap.ply"), 5078u * 16u);
+  EXPECT_GT(std::filesystem::file_size(folder / "heatmap.ply"), 6402u * 16u);
 
   EXPECT_THROW(explorer_.exportInterpolationWalk(folder / "walk.glb", 10), std::runtime_error);  // no ends yet
   explorer_.interpolation().from = SampleRef{SampleSplit::Bundled, 0};
   explorer_.interpolation().to = SampleRef{SampleSplit::Bundled, 3};
   explorer_.exportInterpolationWalk(folder / "walk.glb", 10);
-  // Ten frames of 5078 positions and normals as deltas, plus the base mesh: well over 10 x 5078 x 24 bytes.
-  EXPECT_GT(std::filesystem::file_size(folder / "walk.glb"), 10u * 5078u * 24u);
+  // Ten frames of 6402 positions and normals as deltas, plus the base mesh: well over 10 x 6402 x 24 bytes.
+  EXPECT_GT(std::filesystem::file_size(folder / "walk.glb"), 10u * 6402u * 24u);
   EXPECT_THROW(explorer_.exportCurrentMesh(folder / "mesh.stl", false), std::runtime_error);
   std::filesystem::remove_all(folder);
 }

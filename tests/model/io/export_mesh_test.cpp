@@ -129,7 +129,7 @@ TEST_F(ExportMeshTest, FormatFollowsTheExtensionCaseInsensitively) {
 
 TEST_F(ExportMeshTest, HeatmapMeshHasUnitNormalsAndTheColourMapsColours) {
   const ExportMesh mesh = faceHeatmapMesh(ColourMap::Turbo);
-  ASSERT_EQ(mesh.vertexCount(), 5078u);
+  ASSERT_EQ(mesh.vertexCount(), 6402u);
   ASSERT_EQ(mesh.normals.size(), mesh.positions.size());
   ASSERT_EQ(mesh.colours.size(), mesh.positions.size());
   const std::vector<float> normals = computeVertexNormals(Mesh{mesh.positions, mesh.triangles});

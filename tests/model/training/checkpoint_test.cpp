@@ -642,7 +642,7 @@ TEST(Checkpoint, SemanticDirectionsAreOptionalAndCheckedOnLoad) {
   // determine the jaw opening, a large and non-linear deformation, almost completely.
   ASSERT_TRUE(bundled.autoencoder.has_value());
   const std::vector<SemanticDirection>& fitted = bundled.autoencoder->semanticDirections;
-  EXPECT_EQ(fitted.size(), 23u);
+  EXPECT_EQ(fitted.size(), 35u);
   const auto jaw = std::find_if(fitted.begin(), fitted.end(),
                                 [](const SemanticDirection& direction) { return direction.name == "jaw_open_deg"; });
   ASSERT_NE(jaw, fitted.end());
