@@ -32,6 +32,8 @@ class Arguments {
   long long integer(const std::string& name, long long minimum, long long maximum) const;
   double number(const std::string& name, double minimum, double maximum) const;
   std::vector<int> integerList(const std::string& name, int minimum, int maximum) const;
+  // A refusal of a combination of options, worded like the parser's own: "n3dmm train: MESSAGE".
+  UsageError refusal(const std::string& message) const { return UsageError("n3dmm " + command_ + ": " + message); }
 
  private:
   const OptionSpec& spec(const std::string& name) const;

@@ -52,8 +52,8 @@ TrainingLength trainingLengthFrom(const Arguments& arguments, const ConvergenceR
   if (arguments.has("max-steps")) length.rule.maxSteps = arguments.integer("max-steps", 1, 1LL << 40);
   if (arguments.has("patience")) length.rule.patienceSteps = arguments.integer("patience", 0, 1LL << 40);
   if (length.rule.maxSteps < length.rule.minSteps) {
-    throw UsageError("--max-steps: expected at least --min-steps (" + std::to_string(length.rule.minSteps) +
-                     "), got " + std::to_string(length.rule.maxSteps));
+    throw arguments.refusal("--max-steps: expected at least --min-steps (" + std::to_string(length.rule.minSteps) +
+                            "), got " + std::to_string(length.rule.maxSteps));
   }
   length.rule.validate();
   return length;

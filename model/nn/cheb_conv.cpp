@@ -258,8 +258,8 @@ torch::Tensor ChebConvImpl::forward(const torch::Tensor& x) {
   std::vector<torch::Tensor> groups;
   for (int64_t first = 0; first < batch; first += groupSize) {
     const int64_t samples = std::min(groupSize, batch - first);
-    const torch::Tensor terms = ChebyshevTermsFunction::apply(x.narrow(0, first, samples).permute({1, 0, 2}).contiguous(),
-                                                              laplacian_.rowStart, laplacian_.columns,
+    const torch::Tensor groupRows = x.narrow(0, first, samples).permute({1, 0, 2}).contiguous();
+    const torch::Tensor terms = ChebyshevTermsFunction::apply(groupRows, laplacian_.rowStart, laplacian_.columns,
                                                               laplacian_.values, order_);
     groups.push_back(torch::addmm(linear_->bias, terms.view({vertices * samples, order_ * inChannels_}),
                                   linear_->weight.t())

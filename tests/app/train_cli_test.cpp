@@ -95,7 +95,8 @@ TEST_F(TrainLengthCliTest, FixedEpochsAndBadLengthsAreRefusedNamingTheOption) {
 
   const Result backwards = run("train" + data_ + " --out " + path("b.n3dmm") + " --min-steps 100 --max-steps 50");
   EXPECT_EQ(backwards.status, 2);
-  EXPECT_NE(backwards.output.find("--max-steps: expected at least --min-steps (100), got 50"), std::string::npos)
+  EXPECT_NE(backwards.output.find("n3dmm train: --max-steps: expected at least --min-steps (100), got 50"),
+            std::string::npos)
       << backwards.output;
   const Result zero = run("train" + data_ + " --out " + path("z.n3dmm") + " --epochs 0");
   EXPECT_EQ(zero.status, 2);
