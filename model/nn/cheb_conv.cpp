@@ -97,8 +97,8 @@ torch::Tensor chebyshevTerms(const ScaledLaplacian& laplacian, const torch::Tens
   return terms;
 }
 
-// The adjoint of chebyshevTerms: gradients of the terms [V, B, K, C] -> sum_k T_k(L~) G_k, [V, B, C]
-// (L~ is symmetric, so each T_k(L~) is its own adjoint), by Clenshaw's recurrence
+// [V, B, K, C] -> sum_k T_k(L~) G_k, [V, B, C]: the adjoint of chebyshevTerms (L~ is symmetric, so each
+// T_k(L~) is its own adjoint), and the output of a layer that applies its weights first; by Clenshaw's recurrence
 // c_k = G_k + 2 L~ c_{k+1} - c_{k+2}, result G_0 + L~ c_1 - c_2: again one pass per term.
 torch::Tensor chebyshevAdjoint(const ScaledLaplacian& laplacian, const torch::Tensor& termGradients) {
   const int64_t vertices = termGradients.size(0), samples = termGradients.size(1), order = termGradients.size(2),
@@ -248,21 +248,35 @@ torch::Tensor ChebConvImpl::forward(const torch::Tensor& x) {
                                 std::to_string(inChannels_) + "] of the weights' type, got " + c10::str(x.sizes()) +
                                 " " + c10::toString(x.scalar_type()));
   }
-  // The terms are stacked per vertex and sample ([V, B, K, Cin]), the layout of the weights' columns, so
-  // all K terms meet the weights in one product. Samples go in groups whose terms stay below glibc's
-  // mmap threshold: larger blocks are mapped fresh on every step, and their page faults cost more than
-  // the arithmetic (a 6,402-vertex batch of 16 at 16 channels and K = 6 is 39 MB).
+  // The terms are stacked per vertex and sample ([V, B, K, C]), the layout of the weights' columns, so
+  // all K terms meet the weights in one product. A layer that narrows (Cout < Cin) applies the weights
+  // first and sums T_k(L~) (x W_k) by Clenshaw's recurrence, so its Laplacian passes run over the fewer
+  // channels. Samples go in groups whose terms stay below glibc's mmap threshold: larger blocks are mapped
+  // fresh on every step, and their page faults cost more than the arithmetic (a 6,402-vertex batch of 16
+  // at 16 channels and K = 6 is 39 MB).
   const int64_t batch = x.size(0), vertices = x.size(1);
-  const int64_t bytesPerSample = vertices * order_ * inChannels_ * static_cast<int64_t>(x.element_size());
+  const bool weightsFirst = outChannels_ < inChannels_;
+  const int64_t termChannels = weightsFirst ? outChannels_ : inChannels_;
+  const int64_t bytesPerSample = vertices * order_ * termChannels * static_cast<int64_t>(x.element_size());
   const int64_t groupSize = std::max<int64_t>(1, kTermBytesPerGroup / bytesPerSample);
+  const torch::Tensor& weight = linear_->weight;  // [Cout, K * Cin], term major
+  const torch::Tensor weightsByTerm =             // [Cin, K * Cout], term major
+      weightsFirst ? weight.view({outChannels_, order_, inChannels_}).permute({2, 1, 0}).reshape(
+                         {inChannels_, order_ * outChannels_})
+                   : torch::Tensor();
   std::vector<torch::Tensor> groups;
   for (int64_t first = 0; first < batch; first += groupSize) {
     const int64_t samples = std::min(groupSize, batch - first);
     const torch::Tensor groupRows = x.narrow(0, first, samples).permute({1, 0, 2}).contiguous();
+    if (weightsFirst) {
+      const torch::Tensor perTerm = torch::mm(groupRows.view({vertices * samples, inChannels_}), weightsByTerm);
+      groups.push_back(applyAdjoint(laplacian_, perTerm.view({vertices, samples, order_, outChannels_})) +
+                       linear_->bias);
+      continue;
+    }
     const torch::Tensor terms = ChebyshevTermsFunction::apply(groupRows, laplacian_.rowStart, laplacian_.columns,
                                                               laplacian_.values, order_);
-    groups.push_back(torch::addmm(linear_->bias, terms.view({vertices * samples, order_ * inChannels_}),
-                                  linear_->weight.t())
+    groups.push_back(torch::addmm(linear_->bias, terms.view({vertices * samples, order_ * inChannels_}), weight.t())
                          .view({vertices, samples, outChannels_}));
   }
   // [V, B, Cout] memory seen as [B, V, Cout]: the next Chebyshev layer's transpose is then free.

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <cstdint>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "tests/model/geometry/test_meshes.h"
@@ -54,75 +56,83 @@ TEST(ChebConv, ScaledLaplacianMatchesTheDenseDefinitionAndIsSymmetric) {
   EXPECT_LE(eigenvalues.max().item<double>(), 1 + 1e-9);
 }
 
+// Both ways the layer computes: terms first (Cout >= Cin) and weights first (Cout < Cin).
 TEST(ChebConv, EqualsTheChebyshevRecurrenceOnADenseLaplacian) {
   const Mesh mesh = testing::gridMesh(5, 4);
   const auto v = static_cast<int64_t>(mesh.vertexCount());
-  const int64_t in = 3, out = 4, order = 4;
-  torch::manual_seed(11);
-  ChebConv conv(in, out, scaledLaplacian(mesh), order, false);
-  conv->to(torch::kFloat64);
-  const torch::Tensor x = torch::randn({2, v, in}, torch::kFloat64);
-  const torch::Tensor y = conv->forward(x);
-  ASSERT_EQ(y.sizes(), (std::vector<int64_t>{2, v, out}));
-
+  const int64_t order = 4;
   const torch::Tensor l = denseOf(scaledLaplacian(mesh));
-  std::vector<torch::Tensor> terms{x, torch::matmul(l, x)};
-  for (int64_t k = 2; k < order; ++k) terms.push_back(2 * torch::matmul(l, terms[k - 1]) - terms[k - 2]);
-  const torch::Tensor weight = conv->linear()->weight;  // [out, order * in], term major
-  torch::Tensor expected = conv->linear()->bias.view({1, 1, out}).expand({2, v, out}).clone();
-  for (int64_t k = 0; k < order; ++k) {
-    expected += torch::matmul(terms[k], weight.narrow(1, k * in, in).t());
-  }
-  EXPECT_LT((y - expected).abs().max().item<double>(), 1e-12);
+  for (const auto& [in, out] : {std::pair<int64_t, int64_t>{3, 4}, {5, 2}}) {
+    SCOPED_TRACE(std::to_string(in) + " -> " + std::to_string(out) + " channels");
+    torch::manual_seed(11);
+    ChebConv conv(in, out, scaledLaplacian(mesh), order, false);
+    conv->to(torch::kFloat64);
+    const torch::Tensor x = torch::randn({2, v, in}, torch::kFloat64);
+    const torch::Tensor y = conv->forward(x);
+    ASSERT_EQ(y.sizes(), (std::vector<int64_t>{2, v, out}));
 
-  ChebConv withElu(in, out, scaledLaplacian(mesh), order, true);
-  withElu->to(torch::kFloat64);
-  {
-    torch::NoGradGuard noGrad;
-    withElu->linear()->weight.copy_(conv->linear()->weight);
-    withElu->linear()->bias.copy_(conv->linear()->bias);
+    std::vector<torch::Tensor> terms{x, torch::matmul(l, x)};
+    for (int64_t k = 2; k < order; ++k) terms.push_back(2 * torch::matmul(l, terms[k - 1]) - terms[k - 2]);
+    const torch::Tensor weight = conv->linear()->weight;  // [out, order * in], term major
+    torch::Tensor expected = conv->linear()->bias.view({1, 1, out}).expand({2, v, out}).clone();
+    for (int64_t k = 0; k < order; ++k) {
+      expected += torch::matmul(terms[k], weight.narrow(1, k * in, in).t());
+    }
+    EXPECT_LT((y - expected).abs().max().item<double>(), 1e-12);
+
+    ChebConv withElu(in, out, scaledLaplacian(mesh), order, true);
+    withElu->to(torch::kFloat64);
+    {
+      torch::NoGradGuard noGrad;
+      withElu->linear()->weight.copy_(conv->linear()->weight);
+      withElu->linear()->bias.copy_(conv->linear()->bias);
+    }
+    EXPECT_LT((withElu->forward(x) - torch::elu(expected)).abs().max().item<double>(), 1e-12);
   }
-  EXPECT_LT((withElu->forward(x) - torch::elu(expected)).abs().max().item<double>(), 1e-12);
 }
 
-// A batch whose terms exceed the layer's per-group budget (11 MB per sample here) runs in sample groups:
-// outputs and gradients equal those of each sample on its own.
+// A batch whose terms exceed the layer's per-group budget (11 MB per sample here, both ways of computing)
+// runs in sample groups: outputs and gradients equal those of each sample on its own.
 TEST(ChebConv, BatchesSplitIntoSampleGroupsEqualSamplesAlone) {
   const Mesh mesh = testing::gridMesh(33, 33);
   const auto v = static_cast<int64_t>(mesh.vertexCount());
-  const int64_t in = 64, out = 5, order = 20, batch = 3;
-  torch::manual_seed(14);
-  ChebConv conv(in, out, scaledLaplacian(mesh), order, true);
-  conv->to(torch::kFloat64);
-  const torch::Tensor x = torch::randn({batch, v, in}, torch::kFloat64);
-  const torch::Tensor r = torch::randn({batch, v, out}, torch::kFloat64);
+  const int64_t order = 20, batch = 3;
+  for (const auto& [in, out] : {std::pair<int64_t, int64_t>{64, 64}, {80, 64}}) {
+    SCOPED_TRACE(std::to_string(in) + " -> " + std::to_string(out) + " channels");
+    torch::manual_seed(14);
+    ChebConv conv(in, out, scaledLaplacian(mesh), order, true);
+    conv->to(torch::kFloat64);
+    const torch::Tensor x = torch::randn({batch, v, in}, torch::kFloat64);
+    const torch::Tensor r = torch::randn({batch, v, out}, torch::kFloat64);
 
-  const torch::Tensor input = x.clone().requires_grad_(true);
-  const torch::Tensor y = conv->forward(input);
-  (y * r).sum().backward();
-  const torch::Tensor weightGradient = conv->linear()->weight.grad().clone();
+    const torch::Tensor input = x.clone().requires_grad_(true);
+    const torch::Tensor y = conv->forward(input);
+    (y * r).sum().backward();
+    const torch::Tensor weightGradient = conv->linear()->weight.grad().clone();
 
-  conv->zero_grad();
-  for (int64_t b = 0; b < batch; ++b) {
-    const torch::Tensor sample = x.narrow(0, b, 1).clone().requires_grad_(true);
-    const torch::Tensor alone = conv->forward(sample);
-    (alone * r.narrow(0, b, 1)).sum().backward();
-    EXPECT_LT((y.narrow(0, b, 1) - alone).abs().max().item<double>(), 1e-12) << "sample " << b;
-    EXPECT_LT((input.grad().narrow(0, b, 1) - sample.grad()).abs().max().item<double>(), 1e-12) << "sample " << b;
+    conv->zero_grad();
+    for (int64_t b = 0; b < batch; ++b) {
+      const torch::Tensor sample = x.narrow(0, b, 1).clone().requires_grad_(true);
+      const torch::Tensor alone = conv->forward(sample);
+      (alone * r.narrow(0, b, 1)).sum().backward();
+      EXPECT_LT((y.narrow(0, b, 1) - alone).abs().max().item<double>(), 1e-12) << "sample " << b;
+      EXPECT_LT((input.grad().narrow(0, b, 1) - sample.grad()).abs().max().item<double>(), 1e-12) << "sample " << b;
+    }
+    EXPECT_LT((weightGradient - conv->linear()->weight.grad()).abs().max().item<double>(), 1e-9);
   }
-  EXPECT_LT((weightGradient - conv->linear()->weight.grad()).abs().max().item<double>(), 1e-9);
 }
 
 // Central differences of loss = sum(y * r) in double for the input and every weight, and the gradient
 // of an input-gradient penalty (the GAN critic's), which differentiates the product's backward again.
-TEST(ChebConv, FirstAndSecondOrderGradientsMatchFiniteDifferences) {
+void expectGradientsMatchFiniteDifferences(int64_t in, int64_t out) {
+  SCOPED_TRACE(std::to_string(in) + " -> " + std::to_string(out) + " channels");
   const Mesh mesh = testing::gridMesh(4, 3);
   const auto v = static_cast<int64_t>(mesh.vertexCount());
   torch::manual_seed(12);
-  ChebConv conv(2, 3, scaledLaplacian(mesh), 5, true);
+  ChebConv conv(in, out, scaledLaplacian(mesh), 5, true);
   conv->to(torch::kFloat64);
-  const torch::Tensor x = torch::randn({2, v, 2}, torch::kFloat64);
-  const torch::Tensor r = torch::randn({2, v, 3}, torch::kFloat64);
+  const torch::Tensor x = torch::randn({2, v, in}, torch::kFloat64);
+  const torch::Tensor r = torch::randn({2, v, out}, torch::kFloat64);
   auto loss = [&](const torch::Tensor& input) { return (conv->forward(input) * r).sum(); };
   auto penalty = [&](const torch::Tensor& input) {
     const torch::Tensor probe = input.detach().clone().requires_grad_(true);
@@ -181,6 +191,11 @@ TEST(ChebConv, FirstAndSecondOrderGradientsMatchFiniteDifferences) {
       }
     }
   }
+}
+
+TEST(ChebConv, FirstAndSecondOrderGradientsMatchFiniteDifferences) {
+  expectGradientsMatchFiniteDifferences(2, 3);  // terms first
+  expectGradientsMatchFiniteDifferences(3, 2);  // weights first
 }
 
 TEST(ChebConv, OrderOneIsAPerVertexLinearMap) {
