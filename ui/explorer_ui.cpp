@@ -98,6 +98,8 @@ void ExplorerUi::handleShortcuts() {
   const bool y = ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Y), false);
   if (io.KeyCtrl && z && !io.KeyShift) explorer_.undo();
   if (io.KeyCtrl && ((z && io.KeyShift) || y)) explorer_.redo();
+  // Quitting goes the way closing the window does, which asks first while a training run goes on.
+  if (io.KeyCtrl && ImGui::IsKeyPressed('Q', false)) requests_.quit = true;
   if (io.WantCaptureKeyboard || io.KeyCtrl) return;
   if (ImGui::IsKeyPressed('F', false)) requests_.frameCamera = true;
   if (ImGui::IsKeyPressed('R', false)) requests_.resetCamera = true;

@@ -119,6 +119,10 @@ void ExplorerApp::applyInjectedInput() {
   io.MouseDown[1] = injected_->right;
   io.MouseWheel = injected_->wheel;
   injected_->wheel = 0;
+  if (injectedKeyDown_ != 0) io.KeysDown[injectedKeyDown_] = false;
+  injectedKeyDown_ = injected_->key;
+  if (injectedKeyDown_ != 0) io.KeysDown[injectedKeyDown_] = true;
+  io.KeyCtrl = injected_->ctrl;
 }
 
 void ExplorerApp::frame(double deltaSeconds) {

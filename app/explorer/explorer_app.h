@@ -26,6 +26,8 @@ struct InjectedInput {
   float x = 0, y = 0;  // ImGui coordinates
   bool left = false, right = false;
   float wheel = 0;
+  int key = 0;  // a key held down (GLFW key code, e.g. 'Q'), 0 for none
+  bool ctrl = false;
 };
 
 struct FrameStatistics {
@@ -96,6 +98,7 @@ class ExplorerApp {
   Viewport sceneViewport_;  // all of the scene area: the views and the colour bar's strip
   std::vector<ScreenRect> viewRects_;
   std::optional<InjectedInput> injected_;
+  int injectedKeyDown_ = 0;  // the key the last injected frame held, released when the next one does not
   bool previousLeft_ = false, previousRight_ = false;
   bool needsFraming_ = true;
   FrameStatistics statistics_;

@@ -56,6 +56,14 @@ class ExplorerWindowGLTest : public ::testing::Test {
     for (int i = 0; i < 3; ++i) app_->frame(1.0 / 60);
   }
   void frame() { app_->frame(1.0 / 60); }
+  // Presses and releases a key with Ctrl held, one frame each, the pointer resting over the scene.
+  void pressWithCtrl(int key) {
+    const ScreenRect area = app_->ui().sceneArea();
+    const float x = area.x + 0.5f * area.width, y = area.y + 0.5f * area.height;
+    app_->setInjectedInput(InjectedInput{x, y, false, false, 0, key, true});
+    frame();
+    app_->setInjectedInput(InjectedInput{x, y, false, false, 0, 0, false});
+  }
   ItemRect item(const std::string& key) {
     const auto found = app_->ui().items().find(key);
     if (!found) ADD_FAILURE() << "no widget '" << key << "' was drawn in the last frame";
@@ -243,6 +251,18 @@ TEST_F(ExplorerWindowGLTest, ChoosingTwoMeshesAndInterpolating) {
 
 // The Train panel end to end: a run started by a click trains in the background while frames go on, the
 // viewer follows its snapshots, and closing the window asks first, then stops, saves and lets it close.
+TEST_F(ExplorerWindowGLTest, CtrlQQuitsAsTheMenuSays) {
+  open();
+  frame();
+  ASSERT_FALSE(app_->ui().requests().quit);
+  pressWithCtrl('Q');
+  EXPECT_TRUE(app_->ui().requests().quit) << "Ctrl+Q did not ask the window to close";
+  frame();
+  EXPECT_FALSE(app_->ui().requests().quit) << "the key stayed down after its release";
+  pressWithCtrl('W');
+  EXPECT_FALSE(app_->ui().requests().quit) << "another Ctrl shortcut quit";
+}
+
 TEST_F(ExplorerWindowGLTest, TrainingFromThePanelFollowsTheRunAndClosingAsksToStopAndSave) {
   const std::filesystem::path folder =
       std::filesystem::temp_directory_path() / ("n3dmm-train-panel-" + std::to_string(::getpid()));
