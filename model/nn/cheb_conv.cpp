@@ -143,6 +143,7 @@ void saveLaplacian(AutogradContext* context, const ScaledLaplacian& laplacian) {
   context->saved_data["values"] = laplacian.values;
 }
 
+torch::Tensor applyTerms(const ScaledLaplacian& laplacian, const torch::Tensor& x, int64_t order);
 torch::Tensor applyAdjoint(const ScaledLaplacian& laplacian, const torch::Tensor& termGradients);
 
 // The two maps are linear and each other's adjoint, so each one's backward is the other, applied as a
@@ -172,12 +173,14 @@ class ChebyshevAdjointFunction : public torch::autograd::Function<ChebyshevAdjoi
     return chebyshevAdjoint(laplacian, termGradients.contiguous());
   }
   static tensor_list backward(AutogradContext* context, tensor_list gradOutputs) {
-    const ScaledLaplacian laplacian = laplacianOf(context);
-    return {ChebyshevTermsFunction::apply(gradOutputs[0].contiguous(), laplacian.rowStart, laplacian.columns,
-                                          laplacian.values, context->saved_data["order"].toInt()),
+    return {applyTerms(laplacianOf(context), gradOutputs[0].contiguous(), context->saved_data["order"].toInt()),
             torch::Tensor(), torch::Tensor(), torch::Tensor()};
   }
 };
+
+torch::Tensor applyTerms(const ScaledLaplacian& laplacian, const torch::Tensor& x, int64_t order) {
+  return ChebyshevTermsFunction::apply(x, laplacian.rowStart, laplacian.columns, laplacian.values, order);
+}
 
 torch::Tensor applyAdjoint(const ScaledLaplacian& laplacian, const torch::Tensor& termGradients) {
   return ChebyshevAdjointFunction::apply(termGradients, laplacian.rowStart, laplacian.columns, laplacian.values);
@@ -274,8 +277,7 @@ torch::Tensor ChebConvImpl::forward(const torch::Tensor& x) {
                        linear_->bias);
       continue;
     }
-    const torch::Tensor terms = ChebyshevTermsFunction::apply(groupRows, laplacian_.rowStart, laplacian_.columns,
-                                                              laplacian_.values, order_);
+    const torch::Tensor terms = applyTerms(laplacian_, groupRows, order_);
     groups.push_back(torch::addmm(linear_->bias, terms.view({vertices * samples, order_ * inChannels_}), weight.t())
                          .view({vertices, samples, outChannels_}));
   }
