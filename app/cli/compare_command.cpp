@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -18,6 +19,7 @@
 #include "model/training/model_export.h"
 #include "model/training/morphable_model.h"
 #include "model/training/reconstruction_error.h"
+#include "model/training/training_stretches.h"
 
 namespace n3dmm::cli {
 namespace {
@@ -34,9 +36,12 @@ const std::vector<OptionSpec> kCompareOptions = joinedOptions(datasetOptionSpecs
     {"validation", "FRACTION", "share of the training split held out for validation", "0.05"},
     {"seed", "S", "seed of every run (initialisation, split, shuffling, orderings)", "1"},
     {"threads", "N", "CPU threads (0: all cores)", "0"},
-    {"retrain", "", "train every configuration again instead of reusing rows of an existing results.csv", ""},
+    {"save-every", "K", "also save each network every K epochs, so that a stopped comparison resumes its row there (0: only at the end)", "10"},
+    {"retrain", "", "train every configuration again instead of reusing rows of an existing results.csv or saved runs", ""},
     {"units", "NAME", "unit of the data's coordinates (default: the data folder's units.txt)", ""},
 });
+
+const char* const kComparisonSettingsKey = "comparison_settings";
 
 std::atomic<bool> interrupted{false};
 void onInterrupt(int) { interrupted.store(true); }
@@ -48,6 +53,27 @@ std::vector<std::string> splitList(const std::string& text) {
     if (!item.empty()) items.push_back(item);
   }
   return items;
+}
+
+// The saved run of a row that was stopped mid-training (or finished after the CSV was last written), if
+// the file is one of this comparison's: same settings, method, latent size and template. Anything else in
+// its place is trained afresh and overwritten.
+std::optional<TrainingState> resumableRun(const std::filesystem::path& path, const std::string& rowSettings,
+                                          const Dataset& dataset) {
+  if (!std::filesystem::exists(path)) return std::nullopt;
+  try {
+    const Checkpoint saved = loadCheckpoint(path);
+    const bool sameSettings = std::any_of(saved.metadata.begin(), saved.metadata.end(), [&](const auto& entry) {
+      return entry.first == kComparisonSettingsKey && entry.second == rowSettings;
+    });
+    if (saved.autoencoder && sameSettings && saved.templateMesh.triangles == dataset.templateMesh.triangles) {
+      return saved.autoencoder->training;
+    }
+    std::printf("%s: saved with other settings; training afresh\n", path.c_str());
+  } catch (const std::exception& error) {
+    std::printf("%s: not resumable (%s); training afresh\n", path.c_str(), error.what());
+  }
+  return std::nullopt;
 }
 
 std::string fileStem(const ComparisonMethod& method, int latent) {
@@ -64,8 +90,9 @@ int runCompare(const std::vector<std::string>& words) {
   if (printHelpIfAsked(words, "compare",
                        "Trains every method at every latent size on one dataset and writes the comparison: a CSV, a\n"
                        "Markdown table and a plot of test error against latent size (the paper's figure), plus each\n"
-                       "trained model. Rows of an existing results.csv with the same length and seed are reused, so an\n"
-                       "interrupted comparison continues where it stopped.",
+                       "trained model. Rows of an existing results.csv with the same length and seed are reused, and a\n"
+                       "network stopped mid-training resumes from its saved model (every --save-every epochs and on\n"
+                       "Ctrl+C), so an interrupted comparison continues where it stopped.",
                        kCompareOptions)) {
     return 0;
   }
@@ -89,6 +116,8 @@ int runCompare(const std::vector<std::string>& words) {
   options.learningRate = arguments.number("lr", 1e-8, 10.0);
   options.seed = static_cast<uint64_t>(arguments.integer("seed", 0, 1LL << 62));
   const double validationFraction = arguments.number("validation", 0.0, 0.5);
+  const int saveEvery = static_cast<int>(arguments.integer("save-every", 0, 100000));
+  const bool retrain = arguments.has("retrain");
   const int threads = static_cast<int>(arguments.integer("threads", 0, 256));
   torch::set_num_threads(threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   const std::string units = dataUnits(arguments);
@@ -100,7 +129,7 @@ int runCompare(const std::vector<std::string>& words) {
 
   std::vector<ComparisonRow> rows;
   const std::filesystem::path csvPath = out / "results.csv";
-  if (!arguments.has("retrain") && std::filesystem::exists(csvPath)) {
+  if (!retrain && std::filesystem::exists(csvPath)) {
     std::ifstream file(csvPath, std::ios::binary);
     std::stringstream text;
     text << file.rdbuf();
@@ -179,22 +208,42 @@ int runCompare(const std::vector<std::string>& words) {
         row.parameters = parameterCount(*trainer.network());
         row.untilConvergence = options.epochs == 0;
         std::printf("%-34s d=%-3d %lld parameters\n", method.name.c_str(), latent, static_cast<long long>(row.parameters));
-        ProgressBar bar(stdout);
-        const TrainingOutcome outcome =
-            trainer.run(interrupted, [&](const TrainingProgress& progress) { bar.update(progress); });
-        bar.finish();
-        if (outcome == TrainingOutcome::Cancelled) {
-          std::printf("interrupted: %s keeps the finished rows (run the same command to continue)\n", csvPath.c_str());
-          return 130;
+        const std::filesystem::path modelPath = out / "models" / (fileStem(method, latent) + ".n3dmm");
+        const std::string rowSettings =
+            settings.str() + " Method " + method.name + ", latent size " + std::to_string(latent) + ".";
+        if (std::optional<TrainingState> saved = retrain ? std::nullopt : resumableRun(modelPath, rowSettings, dataset)) {
+          trainer.resumeFrom(*saved);
+          std::printf("%-34s d=%-3d resuming %s at epoch %lld\n", method.name.c_str(), latent, modelPath.c_str(),
+                      static_cast<long long>(trainer.schedule().epoch + 1));
         }
-        if (outcome == TrainingOutcome::NonFinite) throw std::runtime_error(method.name + ": " + trainer.lastError());
         std::vector<std::pair<std::string, std::string>> metadata = {
             {"command_line", "n3dmm compare"}, {"n3dmm_version", N3DMM_VERSION},
             {"spiral_order", spiralOrderName(method.spiralOrder)}, length.metadata(kAutoencoderLengthKey),
-            {"stop_reason", trainer.stopReason()}};
+            {kComparisonSettingsKey, rowSettings}};
         if (!units.empty()) metadata.emplace_back("units", units);
-        auto [checkpoint, evaluation] = exportModel(trainer, dataset, pcaOfLatent(), 8, metadata);
-        saveCheckpoint(out / "models" / (fileStem(method, latent) + ".n3dmm"), checkpoint);
+        auto save = [&] {
+          std::vector<std::pair<std::string, std::string>> fileMetadata = metadata;
+          if (trainer.finished()) fileMetadata.emplace_back("stop_reason", trainer.stopReason());
+          auto [checkpoint, evaluation] = exportModel(trainer, dataset, pcaOfLatent(), 8, fileMetadata);
+          saveCheckpoint(modelPath, checkpoint);
+          return evaluation;
+        };
+        ProgressBar bar(stdout);
+        const TrainingOutcome outcome = trainInStretches(
+            trainer, saveEvery, interrupted, [&](const TrainingProgress& progress) { bar.update(progress); },
+            [&] {
+              save();
+              bar.note("saved " + modelPath.string() + " at epoch " + std::to_string(trainer.schedule().epoch));
+            });
+        bar.finish();
+        if (outcome == TrainingOutcome::Cancelled) {
+          save();
+          std::printf("interrupted: %s keeps the finished rows and %s the run so far (run the same command to "
+                      "continue)\n", csvPath.c_str(), modelPath.c_str());
+          return 130;
+        }
+        if (outcome == TrainingOutcome::NonFinite) throw std::runtime_error(method.name + ": " + trainer.lastError());
+        const ModelEvaluation evaluation = save();
         row.meanError = evaluation.network.mean;
         row.medianError = evaluation.network.median;
         row.seconds = trainer.schedule().secondsTrained;

@@ -19,6 +19,7 @@
 #include "model/training/model_export.h"
 #include "model/training/model_sampling.h"
 #include "model/training/sample_metrics.h"
+#include "model/training/training_stretches.h"
 
 namespace n3dmm::cli {
 namespace {
@@ -271,25 +272,18 @@ int runTrainGan(const std::vector<std::string>& words) {
   std::signal(SIGINT, onInterrupt);
   std::signal(SIGTERM, onInterrupt);
   ProgressBar bar(stdout);
-  TrainingOutcome outcome = TrainingOutcome::Finished;
-  // Train in stretches of save-every epochs so that a crash loses at most that much.
-  while (!trainer.finished()) {
-    const int stretchEnd = saveEvery > 0 ? static_cast<int>(trainer.schedule().epoch + saveEvery) : -1;
-    outcome = trainer.run(
-        interrupted,
-        [&](const TrainingProgress& progress) {
-          bar.update(progress);
-          if (progress.epochFinished) {
-            const SampleMetrics& m = trainer.lastValidation();
-            std::printf("  validation MMD %.4f  COV %.3f  1-NNA %.3f\n", m.minimumMatchingDistance, m.coverage,
-                        m.nearestNeighbourAccuracy);
-            std::fflush(stdout);
-          }
-        },
-        stretchEnd);
-    if (outcome != TrainingOutcome::Finished) break;
-    if (!trainer.finished()) save();
-  }
+  const TrainingOutcome outcome = trainInStretches(
+      trainer, static_cast<int>(saveEvery), interrupted,
+      [&](const TrainingProgress& progress) {
+        bar.update(progress);
+        if (progress.epochFinished) {
+          const SampleMetrics& m = trainer.lastValidation();
+          std::printf("  validation MMD %.4f  COV %.3f  1-NNA %.3f\n", m.minimumMatchingDistance, m.coverage,
+                      m.nearestNeighbourAccuracy);
+          std::fflush(stdout);
+        }
+      },
+      save);
   bar.finish();
   if (trainer.finished()) {
     std::printf("stopped after %lld epochs (%lld critic steps): %s\n",

@@ -13,6 +13,7 @@
 #include "model/training/autoencoder_trainer.h"
 #include "model/training/checkpoint.h"
 #include "model/training/model_export.h"
+#include "model/training/training_stretches.h"
 
 namespace n3dmm::cli {
 namespace {
@@ -152,20 +153,15 @@ int runTrain(const std::vector<std::string>& words) {
   std::signal(SIGINT, onInterrupt);
   std::signal(SIGTERM, onInterrupt);
   ProgressBar bar(stdout);
-  TrainingOutcome outcome = TrainingOutcome::Finished;
-  // Train in stretches of save-every epochs so that a crash loses at most that much.
-  while (!trainer.finished()) {
-    const int stretchEnd = saveEvery > 0 ? static_cast<int>(trainer.schedule().epoch + saveEvery) : -1;
-    outcome = trainer.run(interrupted, [&](const TrainingProgress& progress) { bar.update(progress); }, stretchEnd);
-    if (outcome != TrainingOutcome::Finished) break;
-    if (!trainer.finished()) {
-      save();
-      // Said after the file is complete: a run killed from here on loses only the epochs after this one
-      // (and a test of that waits for this line).
-      bar.note("saved " + out.string() + " at epoch " + std::to_string(trainer.schedule().epoch) + " (" +
-               std::to_string(trainer.schedule().globalStep) + " steps)");
-    }
-  }
+  const TrainingOutcome outcome = trainInStretches(
+      trainer, static_cast<int>(saveEvery), interrupted, [&](const TrainingProgress& progress) { bar.update(progress); },
+      [&] {
+        save();
+        // Said after the file is complete: a run killed from here on loses only the epochs after this one
+        // (and a test of that waits for this line).
+        bar.note("saved " + out.string() + " at epoch " + std::to_string(trainer.schedule().epoch) + " (" +
+                 std::to_string(trainer.schedule().globalStep) + " steps)");
+      });
   bar.finish();
   if (trainer.finished()) {
     std::printf("stopped after %lld epochs (%lld steps): %s\n", static_cast<long long>(trainer.schedule().epoch),

@@ -19,6 +19,7 @@
 #include "model/training/gan_trainer.h"
 #include "model/training/model_export.h"
 #include "model/training/reconstruction_error.h"
+#include "model/training/training_stretches.h"
 
 namespace n3dmm {
 namespace {
@@ -188,9 +189,8 @@ Checkpoint liveStructure(const Trainer& trainer, const Dataset& dataset, const P
 class ModelRun {
  public:
   virtual ~ModelRun() = default;
-  virtual TrainingOutcome train(const std::atomic<bool>& stop,
-                                const std::function<void(const TrainingProgress&)>& onProgress,
-                                int untilEpoch) = 0;
+  virtual TrainingOutcome run(const std::atomic<bool>& stop,
+                              const std::function<void(const TrainingProgress&)>& onProgress, int untilEpoch) = 0;
   virtual const TrainingState& schedule() const = 0;
   // Whether the run is over (its epochs, or convergence) and why.
   virtual bool finished() const = 0;
@@ -231,9 +231,8 @@ class AutoencoderRun final : public ModelRun {
     pca_ = fitPcaBaseline(dataset_, trainer_->normalisation(), trainer_->architecture().latentSize);
   }
 
-  TrainingOutcome train(const std::atomic<bool>& stop,
-                        const std::function<void(const TrainingProgress&)>& onProgress,
-                        int untilEpoch) override {
+  TrainingOutcome run(const std::atomic<bool>& stop, const std::function<void(const TrainingProgress&)>& onProgress,
+                      int untilEpoch) override {
     return trainer_->run(stop, onProgress, untilEpoch);
   }
   const TrainingState& schedule() const override { return trainer_->schedule(); }
@@ -308,9 +307,8 @@ class GanRun final : public ModelRun {
                : fitPcaBaseline(dataset_, trainer_->normalisation(), trainer_->architecture().latentSize);
   }
 
-  TrainingOutcome train(const std::atomic<bool>& stop,
-                        const std::function<void(const TrainingProgress&)>& onProgress,
-                        int untilEpoch) override {
+  TrainingOutcome run(const std::atomic<bool>& stop, const std::function<void(const TrainingProgress&)>& onProgress,
+                      int untilEpoch) override {
     return trainer_->run(stop, onProgress, untilEpoch);
   }
   const TrainingState& schedule() const override { return trainer_->schedule(); }
@@ -632,19 +630,10 @@ void BackgroundTrainer::runThread(TrainingRequest request) {
       return checkpoint;
     };
 
-    // Stretches of saveEveryEpochs epochs, as n3dmm train runs them, so that a crash loses at most that much.
-    TrainingOutcome outcome = TrainingOutcome::Finished;
-    while (!run->finished()) {
-      const int stretchEnd = request.saveEveryEpochs > 0
-                                 ? static_cast<int>(run->schedule().epoch) + request.saveEveryEpochs
-                                 : -1;
-      outcome = run->train(stopRequested_, onProgress, stretchEnd);
-      if (outcome != TrainingOutcome::Finished) break;
-      if (!run->finished()) {
-        save();
-        setState(TrainerState::Running);
-      }
-    }
+    const TrainingOutcome outcome = trainInStretches(*run, request.saveEveryEpochs, stopRequested_, onProgress, [&] {
+      save();
+      setState(TrainerState::Running);
+    });
 
     Checkpoint saved = save();
     const TrainingState schedule = run->schedule();

@@ -1,5 +1,7 @@
 // End-to-end tests of the research commands: Chebyshev and ordering-ablation training, `n3dmm compare`.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <torch/torch.h>
 
 #include <filesystem>
 #include <fstream>
@@ -15,6 +17,7 @@ namespace {
 
 using n3dmm::testing::Result;
 using n3dmm::testing::run;
+using n3dmm::testing::RunningCli;
 using ResearchCliTest = n3dmm::testing::CliFolderTest;
 
 std::string fileText(const std::filesystem::path& path) {
@@ -102,6 +105,61 @@ TEST_F(ResearchCliTest, CompareWritesTheTableThePlotAndTheModelsAndContinuesWher
   const Result bad = run("compare --data " + path("faces") + " --operators spectral --out " + path("bad"));
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.output.find("unknown operator 'spectral'"), std::string::npos) << bad.output;
+}
+
+TEST_F(ResearchCliTest, CompareKilledMidRowResumesThatRowFromItsLastSaveToTheWeightsOfARunNeverKilled) {
+  ASSERT_EQ(run("synth --out " + path("faces") + " --subjects 1 --frames 10 --expressions mouth_open,eyebrow,mouth_side --seed 4").status, 0);
+  const std::string options = "compare --data " + path("faces") +
+                              " --latent 2 --operators spiral --epochs 4 --save-every 1 --threads 1 --out ";
+  const std::string model = path("report") + "/models/spiral-d2.n3dmm";
+  // Killed right after it reports its second save of the row (the report is the only synchronisation).
+  std::string transcript;
+  {
+    RunningCli comparison(options + path("report"));
+    while (const std::optional<std::string> line = comparison.nextLine()) {
+      transcript += *line + "\n";
+      if (line->rfind("saved " + model + " at epoch 2", 0) == 0) comparison.kill(SIGKILL);
+    }
+    const int status = comparison.wait();
+    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << transcript;
+  }
+  const int64_t savedEpoch = n3dmm::loadCheckpoint(model).autoencoder->training.epoch;
+  ASSERT_TRUE(savedEpoch == 2 || savedEpoch == 3) << savedEpoch << "\n" << transcript;
+  EXPECT_FALSE(std::filesystem::exists(path("report") + "/results.csv")) << "no row finished";
+
+  // The saved run belongs to these settings only: under another seed the row is trained afresh.
+  std::filesystem::create_directories(path("other") + "/models");
+  std::filesystem::copy_file(model, path("other") + "/models/spiral-d2.n3dmm");
+  const Result other = run(options + path("other") + " --seed 2");
+  ASSERT_EQ(other.status, 0) << other.output;
+  EXPECT_NE(other.output.find("saved with other settings; training afresh"), std::string::npos) << other.output;
+  EXPECT_EQ(other.output.find("resuming"), std::string::npos) << other.output;
+
+  const Result resumed = run(options + path("report"));
+  ASSERT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("resuming " + model + " at epoch " + std::to_string(savedEpoch + 1)), std::string::npos)
+      << resumed.output;
+  const Result straight = run(options + path("straight"));
+  ASSERT_EQ(straight.status, 0) << straight.output;
+  const n3dmm::Checkpoint a = n3dmm::loadCheckpoint(model);
+  const n3dmm::Checkpoint b = n3dmm::loadCheckpoint(path("straight") + "/models/spiral-d2.n3dmm");
+  EXPECT_EQ(a.autoencoder->training.epoch, 4);
+  EXPECT_EQ(a.autoencoder->training.trainLossPerEpoch, b.autoencoder->training.trainLossPerEpoch);
+  ASSERT_EQ(a.autoencoder->weights.size(), b.autoencoder->weights.size());
+  for (size_t i = 0; i < a.autoencoder->weights.size(); ++i) {
+    EXPECT_TRUE(torch::equal(a.autoencoder->weights[i].second, b.autoencoder->weights[i].second))
+        << a.autoencoder->weights[i].first;
+  }
+  const auto rowOf = [&](const std::string& folder) {
+    const auto rows = n3dmm::parseComparisonCsv(fileText(path(folder) + "/results.csv"), "results.csv");
+    for (const auto& row : rows) {
+      if (row.method == "spiral") return row;
+    }
+    ADD_FAILURE() << folder << ": no spiral row";
+    return n3dmm::ComparisonRow{};
+  };
+  EXPECT_EQ(rowOf("report").epochs, 4);
+  EXPECT_DOUBLE_EQ(rowOf("report").meanError, rowOf("straight").meanError);
 }
 
 }  // namespace

@@ -25,6 +25,7 @@ namespace {
 
 using n3dmm::testing::Result;
 using n3dmm::testing::run;
+using n3dmm::testing::RunningCli;
 
 using TrainCliTest = n3dmm::testing::CliFolderTest;
 
@@ -106,64 +107,6 @@ TEST_F(TrainLengthCliTest, FixedEpochsAndBadLengthsAreRefusedNamingTheOption) {
 }  // namespace
 
 namespace {
-
-// The n3dmm binary as a child whose output the test reads line by line, so that it acts on what the
-// program reports (here: kills it right after it says a save is complete), never on elapsed time.
-class RunningCli {
- public:
-  explicit RunningCli(const std::string& arguments) {
-    const std::string command = "exec " + std::string(N3DMM_CLI) + " " + arguments + " 2>&1";
-    int fds[2];
-    if (::pipe(fds) != 0) throw std::runtime_error("pipe failed");
-    pid_ = ::fork();
-    if (pid_ == 0) {  // only async-signal-safe calls until exec: the test process has threads
-      ::dup2(fds[1], STDOUT_FILENO);
-      ::close(fds[0]);
-      ::close(fds[1]);
-      ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-    ::close(fds[1]);
-    output_ = ::fdopen(fds[0], "r");
-  }
-  ~RunningCli() {
-    if (pid_ > 0 && !waited_) {
-      ::kill(pid_, SIGKILL);
-      wait();
-    }
-    if (output_) std::fclose(output_);
-  }
-  RunningCli(const RunningCli&) = delete;
-  RunningCli& operator=(const RunningCli&) = delete;
-
-  // The next line of output without its newline; nullopt once the program has ended and all is read.
-  std::optional<std::string> nextLine() {
-    std::string line;
-    char buffer[4096];
-    while (std::fgets(buffer, sizeof buffer, output_)) {
-      line += buffer;
-      if (!line.empty() && line.back() == '\n') {
-        line.pop_back();
-        return line;
-      }
-    }
-    if (line.empty()) return std::nullopt;
-    return line;
-  }
-  void kill(int signal) { ::kill(pid_, signal); }
-  int wait() {  // the raw waitpid status
-    int status = 0;
-    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
-    }
-    waited_ = true;
-    return status;
-  }
-
- private:
-  pid_t pid_ = -1;
-  bool waited_ = false;
-  std::FILE* output_ = nullptr;
-};
 
 // "saved FILE at epoch K (S steps)" -> K, or -1 for any other line.
 int savedEpochIn(const std::string& line, const std::string& file) {
