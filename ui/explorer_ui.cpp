@@ -89,6 +89,14 @@ void ExplorerUi::build(float deltaSeconds) {
   drawErrorModal();
   drawCloseModal();
   explorer_.advanceInterpolation(deltaSeconds);
+  noticeSecondsLeft_ -= deltaSeconds;
+  if (noticeSecondsLeft_ <= 0) notice_.clear();
+}
+
+void ExplorerUi::showNotice(const std::string& message) {
+  constexpr float kNoticeSeconds = 6.0f;
+  notice_ = message;
+  noticeSecondsLeft_ = kNoticeSeconds;
 }
 
 void ExplorerUi::handleShortcuts() {
@@ -225,6 +233,7 @@ void ExplorerUi::handleBrowserResult() {
       } else {
         explorer_.exportInterpolationWalk(*chosen, panelState_.walkSteps);
       }
+      showNotice("Wrote " + chosen->string());
     } catch (const std::exception& error) {
       error_ = "Could not export " + chosen->string() + ":\n" + error.what();
     }
@@ -324,6 +333,14 @@ void ExplorerUi::drawOverlays(const std::vector<ScreenRect>& viewRects) {
     const std::string unitText = explorer_.units();
     const ImVec2 unitSize = ImGui::CalcTextSize(unitText.c_str());
     draw->AddText(ImVec2(x1 - unitSize.x, y0 - unitSize.y - 6), text, unitText.c_str());
+  }
+  if (!notice_.empty()) {
+    const ScreenRect scene = sceneArea();
+    const ImVec2 size = ImGui::CalcTextSize(notice_.c_str());
+    const ImVec2 at(scene.x + 12, scene.y + scene.height - size.y - 16);
+    draw->AddRectFilled(ImVec2(at.x - 6, at.y - 4), ImVec2(at.x + size.x + 6, at.y + size.y + 4),
+                        IM_COL32(255, 255, 255, 215), 4.0f);
+    draw->AddText(at, text, notice_.c_str());
   }
   const auto& hover = explorer_.hover();
   if (hover && hover->vertex >= 0 && !ImGui::GetIO().WantCaptureMouse) {

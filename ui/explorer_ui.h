@@ -38,6 +38,9 @@ class ExplorerUi {
   bool openModel(const std::filesystem::path& path);
   void showError(const std::string& message) { error_ = message; }
   const std::string& pendingError() const { return error_; }
+  // A line at the foot of the scene for a few seconds, saying what just happened ("Wrote ...").
+  void showNotice(const std::string& message);
+  const std::string& notice() const { return notice_; }
 
   // The window wants to close: true when it may now; during a training run it asks first (stop and save,
   // or keep training) and the quit request follows once the run has saved.
@@ -74,6 +77,8 @@ class ExplorerUi {
   bool scrollToTraining_ = false;  // a run just started: bring the Train section to the top
   int anchoredAfterSnapshot_ = 0;
   std::string error_;
+  std::string notice_;
+  float noticeSecondsLeft_ = 0;
   float menuHeight_ = 0;
 };
 

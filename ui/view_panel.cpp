@@ -20,7 +20,7 @@ void drawViewPanel(PanelContext& context) {
   ImGui::Checkbox("flat shading", &context.display.flatShading);
   ImGui::SameLine();
   ImGui::Checkbox("wireframe", &context.display.wireframe);
-  ImGui::SameLine();
+  // The buttons on their own line: beside the boxes the last ones fell off a panel of the default width.
   if (ImGui::Button("Frame (F)")) context.requests.frameCamera = true;
   ImGui::SameLine();
   if (ImGui::Button("Reset camera (R)")) context.requests.resetCamera = true;

@@ -5,12 +5,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cfloat>
 #include <chrono>
 #include <cmath>
 #include <iostream>
 #include <numeric>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -130,6 +132,10 @@ void ExplorerApp::frame(double deltaSeconds) {
   window_->makeCurrent();
   window_->beginFrame();
   applyInjectedInput();
+  // The pointer is hidden from the frame a screenshot is taken in, so that it shows no hover highlight
+  // or tooltip where the dialog's Save button was.
+  const std::optional<std::filesystem::path> screenshotPath = std::exchange(pendingScreenshot_, std::nullopt);
+  if (screenshotPath) ImGui::GetIO().MousePos = ImVec2(-FLT_MAX, -FLT_MAX);
   ImGui::NewFrame();
   for (const std::string& path : window_->takeDroppedFiles()) ui_->openModel(path);
   ui_->build(static_cast<float>(deltaSeconds));
@@ -166,13 +172,15 @@ void ExplorerApp::frame(double deltaSeconds) {
   const auto swapStart = Clock::now();
   window_->swapBuffers();
   statistics_.swapMs.push_back(millisecondsSince(swapStart));
-  if (ui_->requests().screenshot) {
+  if (screenshotPath) {
     try {
-      savePng(*ui_->requests().screenshot, screenshot());
+      savePng(*screenshotPath, screenshot());
+      ui_->showNotice("Saved the screenshot to " + screenshotPath->string());
     } catch (const std::exception& error) {
       ui_->showError(std::string("Could not save the screenshot:\n") + error.what());
     }
   }
+  if (ui_->requests().screenshot) pendingScreenshot_ = ui_->requests().screenshot;
   statistics_.frameMs.push_back(millisecondsSince(start));
 }
 
@@ -388,7 +396,7 @@ int ExplorerApp::frameLoop(double seconds) {
     frame(std::chrono::duration<double>(now - last).count());
     ++frames;
     last = now;
-    const double pause = ui_->idlePause();
+    const double pause = pendingScreenshot_ ? 0 : ui_->idlePause();
     if (pause > 0 && millisecondsSince(lastInput) > 1000 * kSettleSeconds && window_->waitEvents(pause)) {
       lastInput = Clock::now();
     }

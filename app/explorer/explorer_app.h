@@ -101,6 +101,8 @@ class ExplorerApp {
   int injectedKeyDown_ = 0;  // the key the last injected frame held, released when the next one does not
   bool previousLeft_ = false, previousRight_ = false;
   bool needsFraming_ = true;
+  // A screenshot the UI asked for, taken in the next frame: the one that asked still draws its dialog.
+  std::optional<std::filesystem::path> pendingScreenshot_;
   FrameStatistics statistics_;
 };
 

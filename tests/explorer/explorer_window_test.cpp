@@ -14,6 +14,11 @@
 #include "app/explorer/explorer_app.h"
 #include "model/data/synthetic_dataset.h"
 
+// The explorer test translation unit implementing stb_image, to read the window's PNGs back independently.
+#define STB_IMAGE_IMPLEMENTATION
+#define STB_IMAGE_STATIC
+#include <stb_image.h>
+
 namespace n3dmm {
 namespace {
 
@@ -247,6 +252,48 @@ TEST_F(ExplorerWindowGLTest, ChoosingTwoMeshesAndInterpolating) {
   const float before = interpolation.alpha;
   for (int i = 0; i < 10; ++i) frame();
   EXPECT_NE(interpolation.alpha, before);
+}
+
+// File > Screenshot... and the View panel's button save the view as the scripted screenshot shows it: not
+// the frame that still draws the Save dialog, and without the pointer's hover highlight.
+TEST_F(ExplorerWindowGLTest, ScreenshotFromTheUiEqualsTheScriptedScreenshotWithoutTheDialog) {
+  const std::filesystem::path folder =
+      std::filesystem::temp_directory_path() / ("n3dmm-ui-screenshot-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(folder);
+  std::filesystem::create_directories(folder);
+  const std::filesystem::path previous = std::filesystem::current_path();
+  std::filesystem::current_path(folder);  // where the dialog starts when no folder was used before
+  open();
+  reveal("view/screenshot");
+  pointer(ImVec2(-100, -100), false);  // no pointer in the window: the state the scripted screenshot shows
+  frame();
+  const Image scripted = app_->screenshot();
+
+  click("view/screenshot");
+  frame();  // the dialog's first frame places it; aim at where it settled
+  ASSERT_TRUE(app_->ui().items().find("browser/confirm")) << "the Save dialog did not open";
+  click("browser/confirm");
+  const std::filesystem::path saved = folder / "n3dmm-screenshot.png";
+  EXPECT_FALSE(std::filesystem::exists(saved)) << "taken in the frame that still drew the dialog";
+  frame();
+  std::filesystem::current_path(previous);
+  ASSERT_TRUE(std::filesystem::exists(saved)) << "the screenshot was not written in the frame after Save; notice: "
+                                               << app_->ui().notice() << "; dialog still open: "
+                                               << app_->ui().items().find("browser/confirm").has_value();
+  EXPECT_EQ(app_->ui().notice(), "Saved the screenshot to " + saved.string());
+
+  int width = 0, height = 0, channels = 0;
+  stbi_uc* decoded = stbi_load(saved.c_str(), &width, &height, &channels, 4);
+  ASSERT_NE(decoded, nullptr) << stbi_failure_reason();
+  Image fromUi;
+  fromUi.width = width;
+  fromUi.height = height;
+  fromUi.pixels.assign(decoded, decoded + static_cast<size_t>(width) * static_cast<size_t>(height) * 4);
+  stbi_image_free(decoded);
+  std::filesystem::remove_all(folder);
+  ASSERT_EQ(fromUi.width, scripted.width);
+  ASSERT_EQ(fromUi.height, scripted.height);
+  EXPECT_EQ(differingPixels(fromUi, scripted), 0u) << "the saved picture is not the view";
 }
 
 // The Train panel end to end: a run started by a click trains in the background while frames go on, the
