@@ -71,7 +71,7 @@ if(N3DMM_BUILD_GUI AND TARGET n3dmm_explorer_app)
   target_link_libraries(n3dmm_explorer_tests PRIVATE n3dmm_explorer_app GTest::gtest GTest::gtest_main
     n3dmm_warnings)
   target_compile_definitions(n3dmm_explorer_tests PRIVATE N3DMM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    N3DMM_EXPLORER="$<TARGET_FILE:n3dmm-explorer>")
+    N3DMM_EXPLORER="$<TARGET_FILE:n3dmm-explorer>" ${N3DMM_EXPORT_TEST_DEFINITIONS})
   add_dependencies(n3dmm_explorer_tests n3dmm-explorer)
   gtest_discover_tests(n3dmm_explorer_tests DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "N3DMM_CONFIG_DIR=${CMAKE_BINARY_DIR}/test-config;N3DMM_RUNS_DIR=${CMAKE_BINARY_DIR}/test-runs")

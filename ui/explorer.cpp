@@ -20,13 +20,6 @@ constexpr size_t kBatch = 64;
 // Semantic directions need clearly more codes than unknowns (one per attribute plus the intercept).
 constexpr size_t kSemanticFitMeshes = 2000;
 
-std::string metadataValue(const Checkpoint& checkpoint, const std::string& key) {
-  for (const auto& [name, value] : checkpoint.metadata) {
-    if (name == key) return value;
-  }
-  return {};
-}
-
 std::vector<float> perVertexErrors(const float* truth, const float* reconstruction, size_t vertexCount) {
   std::vector<float> errors(vertexCount);
   for (size_t v = 0; v < vertexCount; ++v) {
@@ -174,7 +167,7 @@ void Explorer::resetForModel() {
 }
 
 std::string Explorer::units() const {
-  const std::string value = model_ ? metadataValue(model_->checkpoint(), "units") : std::string();
+  const std::string value = model_ ? metadataValue(model_->checkpoint().metadata, "units") : std::string();
   return value.empty() ? "units" : value;
 }
 
@@ -204,12 +197,14 @@ std::vector<std::pair<std::string, std::string>> Explorer::modelSummary() const 
   lines.emplace_back("vertices", std::to_string(model_->vertexCount()));
   lines.emplace_back("levels", std::to_string(checkpoint.hierarchy.levels.size()) + " (x" + join(architecture.factors) +
                                    " fewer vertices)");
-  const std::string epochs = metadataValue(checkpoint, "epochs"), best = metadataValue(checkpoint, "best_epoch");
+  const std::string epochs = metadataValue(checkpoint.metadata, "epochs");
+  const std::string best = metadataValue(checkpoint.metadata, "best_epoch");
   if (!epochs.empty()) lines.emplace_back("trained", epochs + " epochs (best " + (best.empty() ? "-" : best) + ")");
-  const std::string dataset = metadataValue(checkpoint, "dataset");
+  const std::string dataset = metadataValue(checkpoint.metadata, "dataset");
   if (!dataset.empty()) lines.emplace_back("data", dataset);
-  lines.emplace_back("test error", "network " + millimetres(metadataValue(checkpoint, "test_error_network")) +
-                                       ", PCA " + millimetres(metadataValue(checkpoint, "test_error_pca")));
+  lines.emplace_back("test error",
+                     "network " + millimetres(metadataValue(checkpoint.metadata, "test_error_network")) + ", PCA " +
+                         millimetres(metadataValue(checkpoint.metadata, "test_error_pca")));
   lines.emplace_back("bundled", std::to_string(checkpoint.sampleMeshes.count) + " test meshes");
   lines.emplace_back("GAN", checkpoint.generator ? "generator included" : "none");
   return lines;
@@ -536,32 +531,41 @@ ExportInfo exportInfoOf(const MorphableModel& model, const std::string& modelNam
 
 }  // namespace
 
-void Explorer::exportCurrentMesh(const std::filesystem::path& path, bool withHeatmap) {
+void Explorer::exportCurrentMesh(const std::filesystem::path& path, const MeshExportChoice& choice) {
   if (!model_) throw std::runtime_error("no model is open");
   const std::vector<Triangle>& triangles = model_->checkpoint().templateMesh.triangles;
-  ExportInfo info = exportInfoOf(*model_, modelName_, "n3dmm " + std::string(withHeatmap ? "heatmap" : "decoded code"));
+  const ExportScale scale = exportScaleFor(exportFormatForPath(path), units(), choice.scale);
+  ExportInfo info =
+      exportInfoOf(*model_, modelName_, "n3dmm " + std::string(choice.withHeatmap ? "heatmap" : "decoded code"));
   info.properties.emplace_back("code", codeText());
   if (selected_) info.properties.emplace_back("selected_mesh", sampleLabel(*selected_));
-  if (!withHeatmap) {
-    exportMesh(path, makeExportMesh(model_->decode(code_.data(), 1), triangles), info);
-    return;
+  info.properties.emplace_back("scale", scale.description);
+  ExportMesh mesh;
+  if (!choice.withHeatmap) {
+    mesh = makeExportMesh(model_->decode(code_.data(), 1), triangles);
+  } else {
+    const std::vector<MeshView>& shown = views();
+    const auto view = std::find_if(shown.begin(), shown.end(), [&](const MeshView& v) {
+      return !v.errors.empty() && v.reconstructor == choice.heatmapOf;
+    });
+    if (view == shown.end()) {
+      throw std::runtime_error(std::string("no view shows the errors of ") +
+                               (choice.heatmapOf == Reconstructor::Network ? "the network" : "PCA") +
+                               ": choose the side-by-side view, or the heatmap view of it, and a mesh first");
+    }
+    info.properties.emplace_back("view", view->title);
+    info.properties.emplace_back("colour_map", colourMapName(heatmap_.colourMap));
+    info.properties.emplace_back("error_range", std::to_string(range_.first) + " .. " +
+                                                    std::to_string(range_.second) + " " + units());
+    mesh = makeHeatmapExportMesh(view->positions, triangles, view->errors, range_.first, range_.second,
+                                 heatmap_.colourMap);
   }
-  const std::vector<MeshView>& shown = views();
-  const auto view = std::find_if(shown.begin(), shown.end(), [](const MeshView& v) { return !v.errors.empty(); });
-  if (view == shown.end()) {
-    throw std::runtime_error("no view shows errors: choose the heatmap or side-by-side view and a mesh first");
-  }
-  info.properties.emplace_back("view", view->title);
-  info.properties.emplace_back("colour_map", colourMapName(heatmap_.colourMap));
-  info.properties.emplace_back("error_range", std::to_string(range_.first) + " .. " + std::to_string(range_.second) +
-                                                  " " + units());
-  exportMesh(path,
-             makeHeatmapExportMesh(view->positions, triangles, view->errors, range_.first, range_.second,
-                                   heatmap_.colourMap),
-             info);
+  scaleCoordinates(mesh.positions, scale.factor);
+  exportMesh(path, mesh, info);
 }
 
-void Explorer::exportInterpolationWalk(const std::filesystem::path& path, int steps, float secondsPerFrame) {
+void Explorer::exportInterpolationWalk(const std::filesystem::path& path, int steps, float secondsPerFrame,
+                                       std::optional<double> scale) {
   if (!model_) throw std::runtime_error("no model is open");
   if (const std::string missing = interpolationMissing(); !missing.empty()) {
     throw std::runtime_error("the walk needs both ends of the interpolation: " + missing);
@@ -580,9 +584,12 @@ void Explorer::exportInterpolationWalk(const std::filesystem::path& path, int st
   }
   MorphWalk walk = decodeWalk(*model_, codes, names);
   walk.secondsPerFrame = secondsPerFrame;
+  const ExportScale fileScale = exportScaleFor(exportFormatForPath(path), units(), scale);
+  for (std::vector<float>& frame : walk.frames) scaleCoordinates(frame, fileScale.factor);
   ExportInfo info = exportInfoOf(*model_, modelName_, "n3dmm interpolation walk");
   info.properties.emplace_back("from", sampleLabel(*interpolation_.from));
   info.properties.emplace_back("to", sampleLabel(*interpolation_.to));
+  info.properties.emplace_back("scale", fileScale.description);
   writeMorphWalkGltf(path, walk, info);
 }
 
@@ -659,7 +666,7 @@ void Explorer::rebuildViews() {
 
   switch (viewMode_) {
     case ViewMode::Shaded:
-      views_.push_back({"decoded code", std::move(decoded), {}, {}});
+      views_.push_back({"decoded code", std::move(decoded), {}, {}, std::nullopt});
       break;
     case ViewMode::Heatmap: {
       const bool network = heatmap_.reconstructor == Reconstructor::Network;
@@ -668,6 +675,7 @@ void Explorer::rebuildViews() {
       view.positions = network ? std::move(decoded) : selectedPca_;
       if (view.positions.empty()) view.positions = model_->decode(code_.data(), 1);
       view.errors = errorsOf(view.positions, heatmap_.reconstructor);
+      view.reconstructor = heatmap_.reconstructor;
       views_.push_back(std::move(view));
       break;
     }
@@ -676,10 +684,10 @@ void Explorer::rebuildViews() {
       groundTruth.title = selected_ ? "ground truth: " + sampleLabel(*selected_) : "ground truth (none selected)";
       groundTruth.positions =
           truth ? std::vector<float>(truth, truth + vertexCount * 3) : model_->checkpoint().normalisation.mean;
-      MeshView pca{"PCA", selectedPca_, {}, {}};
+      MeshView pca{"PCA", selectedPca_, {}, {}, Reconstructor::Pca};
       if (pca.positions.empty()) pca.positions = groundTruth.positions;
       pca.errors = errorsOf(pca.positions, Reconstructor::Pca);
-      MeshView network{"network", std::move(decoded), {}, {}};
+      MeshView network{"network", std::move(decoded), {}, {}, Reconstructor::Network};
       network.errors = errorsOf(network.positions, Reconstructor::Network);
       views_.push_back(std::move(groundTruth));
       views_.push_back(std::move(pca));

@@ -57,6 +57,16 @@ struct MeshView {
   std::vector<float> positions;  // V * 3
   std::vector<float> colours;    // V * 3 sRGB, empty: the surface colour
   std::vector<float> errors;     // V, data units, empty when the view has none
+  std::optional<Reconstructor> reconstructor;  // what made the view's mesh; none for ground truth and codes
+};
+
+// How the Export section writes the current mesh.
+struct MeshExportChoice {
+  // With the heatmap's colours and raw errors: those of the view made by heatmapOf (side by side shows
+  // both reconstructions; the heatmap view shows one).
+  bool withHeatmap = false;
+  Reconstructor heatmapOf = Reconstructor::Network;
+  std::optional<double> scale;  // none: the format's convention (glTF in metres; exportScaleFor)
 };
 
 struct InterpolationState {
@@ -181,11 +191,13 @@ class Explorer {
   std::string testSetName() const;
 
   // Exports (format by extension: .obj, .ply, .glb, .gltf; atomic; throw std::runtime_error naming the
-  // file). The current mesh is the decoded code; withHeatmap takes the first view with errors instead,
+  // file). The current mesh is the decoded code, or with the heatmap the chosen reconstruction's view
   // with its colours (the shown map and range) and raw errors. The walk bakes the current interpolation
-  // (A to B, or the extrapolation range) into a glTF morph-target animation of `steps` frames.
-  void exportCurrentMesh(const std::filesystem::path& path, bool withHeatmap);
-  void exportInterpolationWalk(const std::filesystem::path& path, int steps, float secondsPerFrame = 0.1f);
+  // (A to B, or the extrapolation range) into a glTF morph-target animation of `steps` frames. Both
+  // scale the coordinates as exportScaleFor says (scale: none for the format's convention).
+  void exportCurrentMesh(const std::filesystem::path& path, const MeshExportChoice& choice);
+  void exportInterpolationWalk(const std::filesystem::path& path, int steps, float secondsPerFrame = 0.1f,
+                               std::optional<double> scale = std::nullopt);
 
   // Hover picking results, set by the app.
   std::optional<HoverInfo>& hover() { return hover_; }

@@ -228,10 +228,12 @@ void ExplorerUi::handleBrowserResult() {
     requests_.screenshot = *chosen;
   } else if (purpose == kExportMeshPurpose || purpose == kExportWalkPurpose) {
     try {
+      const std::optional<double> scale =
+          panelState_.exportScaleAutomatic ? std::nullopt : std::optional<double>(panelState_.exportScale);
       if (purpose == kExportMeshPurpose) {
-        explorer_.exportCurrentMesh(*chosen, panelState_.exportWithHeatmap);
+        explorer_.exportCurrentMesh(*chosen, {panelState_.exportWithHeatmap, panelState_.exportHeatmapOf, scale});
       } else {
-        explorer_.exportInterpolationWalk(*chosen, panelState_.walkSteps);
+        explorer_.exportInterpolationWalk(*chosen, panelState_.walkSteps, 0.1f, scale);
       }
       showNotice("Wrote " + chosen->string());
     } catch (const std::exception& error) {

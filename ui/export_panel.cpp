@@ -29,6 +29,33 @@ void drawExportPanel(PanelContext& context) {
   ImGui::Checkbox("with the heatmap's colours and errors", &state.exportWithHeatmap);
   ImGui::EndDisabled();
   context.items.note("export/with-heatmap");
+  if (state.exportWithHeatmap && explorer.viewMode() == ViewMode::SideBySide) {
+    // Side by side shows two reconstructions' errors: the user says whose.
+    int of = static_cast<int>(state.exportHeatmapOf);
+    ImGui::TextUnformatted("of");
+    ImGui::SameLine();
+    ImGui::RadioButton("the network", &of, static_cast<int>(Reconstructor::Network));
+    context.items.note("export/heatmap-of/network");
+    ImGui::SameLine();
+    ImGui::RadioButton("PCA", &of, static_cast<int>(Reconstructor::Pca));
+    context.items.note("export/heatmap-of/pca");
+    state.exportHeatmapOf = static_cast<Reconstructor>(of);
+  } else if (explorer.viewMode() == ViewMode::Heatmap) {
+    state.exportHeatmapOf = explorer.heatmap().reconstructor;  // the one view there is
+  }
+  ImGui::Checkbox("scale by the format", &state.exportScaleAutomatic);
+  context.items.note("export/scale-automatic");
+  if (ImGui::IsItemHovered()) {
+    ImGui::SetTooltip("glTF is in metres: %s become metres (mm: x 0.001). OBJ and PLY keep the model's units.",
+                      explorer.units().c_str());
+  }
+  if (!state.exportScaleAutomatic) {
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(110);
+    ImGui::InputFloat("x coordinates", &state.exportScale, 0.0f, 0.0f, "%g");
+    context.items.note("export/scale");
+    if (!(state.exportScale > 0)) state.exportScale = 1.0f;
+  }
   if (ImGui::Button("Export mesh...")) openExportMeshBrowser(context);
   context.items.note("export/mesh");
   ImGui::SameLine();

@@ -32,6 +32,9 @@ struct PanelState {
   SampleSplit shownSplit = SampleSplit::Bundled;
   float samplingTruncation = 1.0f;
   bool exportWithHeatmap = false;
+  Reconstructor exportHeatmapOf = Reconstructor::Network;
+  bool exportScaleAutomatic = true;  // glTF in metres, OBJ and PLY in the model's units
+  float exportScale = 1.0f;
   int walkSteps = 30;
   bool lossLogScale = false;
 };

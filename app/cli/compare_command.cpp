@@ -1,4 +1,3 @@
-#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -63,9 +62,7 @@ std::optional<TrainingState> resumableRun(const std::filesystem::path& path, con
   if (!std::filesystem::exists(path)) return std::nullopt;
   try {
     const Checkpoint saved = loadCheckpoint(path);
-    const bool sameSettings = std::any_of(saved.metadata.begin(), saved.metadata.end(), [&](const auto& entry) {
-      return entry.first == kComparisonSettingsKey && entry.second == rowSettings;
-    });
+    const bool sameSettings = metadataValue(saved.metadata, kComparisonSettingsKey) == rowSettings;
     if (saved.autoencoder && sameSettings && saved.templateMesh.triangles == dataset.templateMesh.triangles) {
       return saved.autoencoder->training;
     }

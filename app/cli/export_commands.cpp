@@ -20,6 +20,7 @@
 #include "model/io/gltf_export.h"
 #include "model/io/latent_walk.h"
 #include "model/io/reconstruction_heatmap.h"
+#include "model/training/checkpoint.h"
 #include "model/training/latent_space.h"
 #include "model/training/morphable_model.h"
 
@@ -45,6 +46,8 @@ const std::vector<OptionSpec> kExportOptions = joinedOptions(
         {"colour-map", "NAME", "heatmap colour map: viridis, turbo, magma, inferno or coolwarm", "viridis"},
         {"error-max", "E", "error (data units) at the top of the colour map; default: the largest error", ""},
         {"ground-truth", "", "with --sample: write the sample itself instead of its reconstruction", ""},
+        {"scale", "S|auto", "multiply the coordinates by S; auto: glTF in metres from the model's units (mm: x 0.001), "
+                            "OBJ and PLY in the model's units", "auto"},
     },
     datasetOptionSpecs(), {});
 
@@ -60,11 +63,19 @@ const std::vector<OptionSpec> kExportWalkOptions = joinedOptions(
         {"fps", "F", "frames per second of the animation", "10"},
         {"interpolation", "MODE", "between frames: linear (smooth) or step", "linear"},
         {"out", "FILE", "file to write: .glb or .gltf (+ .bin beside it)", ""},
+        {"scale", "S|auto", "multiply the coordinates by S; auto: glTF in metres from the model's units (mm: x 0.001), "
+                            "OBJ and PLY in the model's units", "auto"},
     },
     datasetOptionSpecs(), {});
 
 std::string generatorName() {
   return std::string("n3dmm ") + N3DMM_VERSION;
+}
+
+// --scale: nullopt for auto (the format's convention), else the factor asked for.
+std::optional<double> scaleOption(const Arguments& arguments) {
+  if (arguments.text("scale") == "auto") return std::nullopt;
+  return arguments.number("scale", 1e-12, 1e12);
 }
 
 bool isSampleRef(const std::string& text) {
@@ -291,9 +302,13 @@ int runExport(const std::vector<std::string>& words) {
     mesh = makeExportMesh(model.decode(code.data(), 1), triangles);
     summary = "no colours";
   }
+  const ExportScale scale = exportScaleFor(exportFormatForPath(out), metadataValue(model.checkpoint().metadata, "units"),
+                                          scaleOption(arguments));
+  scaleCoordinates(mesh.positions, scale.factor);
+  info.properties.emplace_back("scale", scale.description);
   exportMesh(out, mesh, info);
-  std::printf("wrote %s (%zu vertices, %zu triangles, %s)\n", out.c_str(), mesh.vertexCount(), mesh.triangles.size(),
-              summary.c_str());
+  std::printf("wrote %s (%zu vertices, %zu triangles, %s; scale %s)\n", out.c_str(), mesh.vertexCount(),
+              mesh.triangles.size(), summary.c_str(), scale.description.c_str());
   if (exportFormatForPath(out) == ExportFormat::Gltf) std::printf("wrote %s\n", gltfBufferPath(out).c_str());
   return 0;
 }
@@ -404,6 +419,10 @@ int runExportWalk(const std::vector<std::string>& words) {
   MorphWalk walk = decodeWalk(model, codes, names);
   walk.secondsPerFrame = static_cast<float>(1.0 / fps);
   walk.interpolation = interpolation == "linear" ? WalkInterpolation::Linear : WalkInterpolation::Step;
+  const ExportScale scale = exportScaleFor(exportFormatForPath(out), metadataValue(model.checkpoint().metadata, "units"),
+                                          scaleOption(arguments));
+  for (std::vector<float>& frame : walk.frames) scaleCoordinates(frame, scale.factor);
+  info.properties.emplace_back("scale", scale.description);
   writeMorphWalkGltf(out, walk, info);
 
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

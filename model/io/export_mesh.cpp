@@ -160,6 +160,56 @@ std::vector<std::string> exportCommentLines(const ExportInfo& info) {
   return lines;
 }
 
+std::optional<double> metresPerUnit(const std::string& units) {
+  struct Unit {
+    const char* names[5];
+    double metres;
+  };
+  static const Unit kUnits[] = {
+      {{"mm", "millimetre", "millimetres", "millimeter", "millimeters"}, 0.001},
+      {{"cm", "centimetre", "centimetres", "centimeter", "centimeters"}, 0.01},
+      {{"m", "metre", "metres", "meter", "meters"}, 1.0},
+      {{"in", "inch", "inches", "in.", "\""}, 0.0254},
+  };
+  std::string name = units;
+  std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  for (const Unit& unit : kUnits) {
+    for (const char* spelling : unit.names) {
+      if (name == spelling) return unit.metres;
+    }
+  }
+  return std::nullopt;
+}
+
+ExportScale exportScaleFor(ExportFormat format, const std::string& dataUnits, std::optional<double> explicitScale) {
+  ExportScale scale;
+  if (explicitScale) {
+    if (!(*explicitScale > 0) || !std::isfinite(*explicitScale)) {
+      throw std::invalid_argument("scale: expected a positive number, got " + numberText(*explicitScale));
+    }
+    scale.factor = *explicitScale;
+    scale.description = numberText(scale.factor) + " (asked for)";
+    return scale;
+  }
+  const bool gltf = format == ExportFormat::Glb || format == ExportFormat::Gltf;
+  const std::optional<double> metres = metresPerUnit(dataUnits);
+  if (gltf && metres) {
+    scale.factor = *metres;
+    scale.description = numberText(scale.factor) + " (data in " + dataUnits + ", the file in metres, as glTF defines)";
+  } else if (gltf) {
+    scale.description = "1 (the data's units are unknown; written as metres unchanged)";
+  } else {
+    scale.description = "1 (the data's units" + (metres ? " (" + dataUnits + ")" : std::string()) +
+                        "; the format has none)";
+  }
+  return scale;
+}
+
+void scaleCoordinates(std::vector<float>& positions, double factor) {
+  if (factor == 1) return;
+  for (float& value : positions) value = static_cast<float>(value * factor);
+}
+
 void exportMesh(const std::filesystem::path& path, const ExportMesh& mesh, const ExportInfo& info) {
   switch (exportFormatForPath(path)) {
     case ExportFormat::Obj: writeObjExport(path, mesh, info); return;

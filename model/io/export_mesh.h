@@ -4,6 +4,7 @@
 // follows the file's extension: .obj, .ply, .glb or .gltf (+ .bin). Every writer is atomic: an
 // unwritable path or a full disk throws and leaves neither a partial file nor a temporary one.
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -47,6 +48,24 @@ ExportFormat exportFormatForPath(const std::filesystem::path& path);
 
 // The lower-case extension of a format, with its dot (".glb").
 const char* exportFormatExtension(ExportFormat format);
+
+// Metres per unit for the unit names data folders and model files use ("mm", "millimetres", "cm", "m",
+// "metres", "in", "inches" and their spellings); nullopt for anything else, "units" (unknown) included.
+std::optional<double> metresPerUnit(const std::string& units);
+
+// The factor from data coordinates to a file's, and what it means.
+struct ExportScale {
+  double factor = 1;        // file coordinates = data coordinates x factor
+  std::string description;  // "0.001 (data in mm, the file in metres, as glTF defines)"
+};
+
+// explicitScale when given (> 0); else glTF, which is in metres by definition, gets metresPerUnit of the
+// data's units (1 when they are unknown), and OBJ and PLY, which have no unit, keep the data's (1).
+ExportScale exportScaleFor(ExportFormat format, const std::string& dataUnits, std::optional<double> explicitScale);
+
+// Multiplies coordinates by factor (normals and raw errors are left to keep theirs: errors stay in data
+// units, and the scale goes into the file's properties as "scale").
+void scaleCoordinates(std::vector<float>& positions, double factor);
 
 // Checks sizes, finiteness, index range, colour range and normal length; throws std::runtime_error
 // "<path>: <field>: expected ..., found ..." for the first problem.

@@ -47,6 +47,8 @@ std::string objExportText(const ExportMesh& mesh, const ExportInfo& info) {
     }
     out += '\n';
   }
+  // One smoothing group: Blender and others shade faces outside any group flat, whatever the normals say.
+  out += "s 1\n";
   for (const Triangle& triangle : mesh.triangles) {
     out += 'f';
     for (int32_t index : triangle) {

@@ -9,8 +9,8 @@
 namespace n3dmm {
 
 // The file's text: a comment header (generator, name, properties), "v" lines (with colours when the
-// mesh has them), "vn" lines and "f a//a b//b c//c" faces (1-based). Floats use the shortest digits
-// that read back to the same float.
+// mesh has them), "vn" lines, smoothing group 1 ("s 1") and "f a//a b//b c//c" faces (1-based). Floats use
+// the shortest digits that read back to the same float.
 std::string objExportText(const ExportMesh& mesh, const ExportInfo& info);
 
 // Writes objExportText atomically. Throws std::runtime_error naming the path on invalid meshes and

@@ -803,6 +803,13 @@ void setMetadata(std::vector<std::pair<std::string, std::string>>& metadata, con
   metadata.emplace_back(key, value);
 }
 
+std::string metadataValue(const std::vector<std::pair<std::string, std::string>>& metadata, const std::string& key) {
+  for (const auto& [name, value] : metadata) {
+    if (name == key) return value;
+  }
+  return {};
+}
+
 std::string metadataNumber(double value) {
   char text[64];
   std::snprintf(text, sizeof text, "%.6f", value);

@@ -86,15 +86,17 @@ struct Checkpoint {
   std::vector<std::string> sampleAttributeNames;
 };
 
-// Checks every size and cross-reference (mesh and spiral indices, kept vertices, sampling matrices,
-// normalisation, tensor shapes against the template's vertex count and the architectures' latent sizes).
-// Throws std::runtime_error "<sourceName>: section '<name>': ..." naming the section that holds the fault.
 // Sets key to value in the metadata list, replacing an existing entry (the list keeps its order).
 void setMetadata(std::vector<std::pair<std::string, std::string>>& metadata, const std::string& key,
                  const std::string& value);
+// The value of key in the metadata list; empty when it has none.
+std::string metadataValue(const std::vector<std::pair<std::string, std::string>>& metadata, const std::string& key);
 // A number as metadata stores it ("%.6f").
 std::string metadataNumber(double value);
 
+// Checks every size and cross-reference (mesh and spiral indices, kept vertices, sampling matrices,
+// normalisation, tensor shapes against the template's vertex count and the architectures' latent sizes).
+// Throws std::runtime_error "<sourceName>: section '<name>': ..." naming the section that holds the fault.
 void validateCheckpoint(const Checkpoint& checkpoint, const std::string& sourceName);
 
 // The archive of a checkpoint, validated first (so that a file that cannot be loaded is never written).

@@ -61,7 +61,10 @@ TEST_F(ExportCliTest, ExportOfACodeEqualsDecodeAndEveryFormatReadsBack) {
       const tinygltf::Model model = n3dmm::testing::loadGltf(path(name));
       ASSERT_EQ(model.meshes.size(), 1u);
       const tinygltf::Primitive& primitive = model.meshes[0].primitives.at(0);
-      EXPECT_EQ(n3dmm::testing::gltfFloats(model, primitive.attributes.at("POSITION")), decoded.positions) << name;
+      // glTF is in metres: the model's millimetres x 0.001.
+      std::vector<float> metres = decoded.positions;
+      for (float& value : metres) value = static_cast<float>(value * 0.001);
+      EXPECT_EQ(n3dmm::testing::gltfFloats(model, primitive.attributes.at("POSITION")), metres) << name;
       EXPECT_EQ(primitive.attributes.count("COLOR_0"), 0u);
       EXPECT_EQ(model.asset.generator.rfind("n3dmm ", 0), 0u);
       EXPECT_EQ(model.asset.extras.Get("model").Get("dataset").IsString(), true);
@@ -72,6 +75,45 @@ TEST_F(ExportCliTest, ExportOfACodeEqualsDecodeAndEveryFormatReadsBack) {
   EXPECT_EQ(files(), (std::set<std::string>{"decoded.obj", "face.obj", "face.ply", "face.glb", "face.gltf",
                                             "face.bin"}));
   n3dmm::testing::expectValidGltf(path("face.gltf"));
+}
+
+// Blender and every glTF viewer read glTF in metres: the bundled head (millimetres) must arrive head-sized.
+TEST_F(ExportCliTest, GltfOfTheBundledHeadIsHeadSizedInMetresAndScaleOverridesIt) {
+  const Result glb = run("export --model " + kModel + " --principal 0,0 --out " + path("head.glb"));
+  ASSERT_EQ(glb.status, 0) << glb.output;
+  EXPECT_NE(glb.output.find("scale 0.001 (data in mm, the file in metres"), std::string::npos) << glb.output;
+  const tinygltf::Model model = n3dmm::testing::loadGltf(path("head.glb"));
+  const tinygltf::Accessor& position = model.accessors.at(
+      static_cast<size_t>(model.meshes.at(0).primitives.at(0).attributes.at("POSITION")));
+  ASSERT_EQ(position.maxValues.size(), 3u);
+  const double tall = position.maxValues[1] - position.minValues[1];
+  std::printf("[ glTF ] the mean head is %.3f m tall, %.3f m wide, %.3f m deep\n", tall,
+              position.maxValues[0] - position.minValues[0], position.maxValues[2] - position.minValues[2]);
+  EXPECT_GE(tall, 0.1);
+  EXPECT_LE(tall, 0.3);
+  EXPECT_NE(model.asset.extras.Get("scale").Get<std::string>().find("metres"), std::string::npos);
+  n3dmm::testing::expectValidGltf(path("head.glb"));
+
+  // OBJ has no unit: it keeps the model's millimetres; --scale asks for any factor in any format.
+  ASSERT_EQ(run("export --model " + kModel + " --principal 0,0 --out " + path("head.obj")).status, 0);
+  const Result scaled = run("export --model " + kModel + " --principal 0,0 --scale 1 --out " + path("mm.glb"));
+  ASSERT_EQ(scaled.status, 0) << scaled.output;
+  const std::vector<float> obj = n3dmm::readMesh(path("head.obj")).positions;
+  const tinygltf::Model millimetres = n3dmm::testing::loadGltf(path("mm.glb"));
+  EXPECT_EQ(n3dmm::testing::gltfFloats(millimetres, millimetres.meshes.at(0).primitives.at(0).attributes.at("POSITION")),
+            obj);
+  const Result walk = run("export-walk --model " + kModel + " --sweep 0 --steps 3 --out " + path("walk.glb"));
+  ASSERT_EQ(walk.status, 0) << walk.output;
+  const tinygltf::Model walkModel = n3dmm::testing::loadGltf(path("walk.glb"));
+  const tinygltf::Accessor& base = walkModel.accessors.at(
+      static_cast<size_t>(walkModel.meshes.at(0).primitives.at(0).attributes.at("POSITION")));
+  EXPECT_LE(base.maxValues[1] - base.minValues[1], 0.3) << "the walk is in metres too";
+  n3dmm::testing::expectValidGltf(path("walk.glb"));
+
+  const Result zero = run("export --model " + kModel + " --principal 0,0 --scale 0 --out " + path("zero.glb"));
+  EXPECT_NE(zero.status, 0);
+  EXPECT_NE(zero.output.find("--scale"), std::string::npos) << zero.output;
+  EXPECT_FALSE(fs::exists(path("zero.glb")));
 }
 
 TEST_F(ExportCliTest, BundledSampleWithErrorColoursWritesTheHeatmapAndTheRawErrors) {
@@ -225,13 +267,13 @@ TEST_F(ExportCliTest, ThirtyFrameWalkIsSmallFastAndValid) {
   EXPECT_EQ(model.meshes[0].extras.Get("targetNames").Get(29).Get<std::string>(), "alpha 1");
   ASSERT_EQ(model.animations.size(), 1u);
   EXPECT_EQ(model.asset.extras.Get("walk").Get<std::string>(), "interpolation from bundled:0 to bundled:5");
-  // The base mesh is the walk's first frame: bundled:0's reconstruction.
+  // The base mesh is the walk's first frame: bundled:0's reconstruction, in metres (the OBJ keeps millimetres).
   ASSERT_EQ(run("export --model " + kModel + " --sample bundled:0 --out " + path("first.obj")).status, 0);
   const std::vector<float> base =
       n3dmm::testing::gltfFloats(model, model.meshes[0].primitives[0].attributes.at("POSITION"));
   const std::vector<float> first = n3dmm::readMesh(path("first.obj")).positions;
   ASSERT_EQ(base.size(), first.size());
-  for (size_t i = 0; i < base.size(); ++i) ASSERT_NEAR(base[i], first[i], 1e-4f) << i;
+  for (size_t i = 0; i < base.size(); ++i) ASSERT_NEAR(base[i], first[i] * 0.001f, 1e-7f) << i;
   n3dmm::testing::expectValidGltf(path("walk.glb"));
 }
 

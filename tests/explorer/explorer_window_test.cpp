@@ -13,6 +13,7 @@
 
 #include "app/explorer/explorer_app.h"
 #include "model/data/synthetic_dataset.h"
+#include "tests/model/io/export_test_support.h"
 
 // The explorer test translation unit implementing stb_image, to read the window's PNGs back independently.
 #define STB_IMAGE_IMPLEMENTATION
@@ -294,6 +295,43 @@ TEST_F(ExplorerWindowGLTest, ScreenshotFromTheUiEqualsTheScriptedScreenshotWitho
   ASSERT_EQ(fromUi.width, scripted.width);
   ASSERT_EQ(fromUi.height, scripted.height);
   EXPECT_EQ(differingPixels(fromUi, scripted), 0u) << "the saved picture is not the view";
+}
+
+// Side by side shows two reconstructions' errors; the Export section asks whose heatmap to write, and the
+// file holds that view's errors (here the network's, not the PCA view's that the first view with errors is).
+TEST_F(ExplorerWindowGLTest, ExportFromTheUiWritesTheNetworksHeatmapInMetres) {
+  const std::filesystem::path folder =
+      std::filesystem::temp_directory_path() / ("n3dmm-ui-heatmap-export-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(folder);
+  std::filesystem::create_directories(folder);
+  const std::filesystem::path previous = std::filesystem::current_path();
+  std::filesystem::current_path(folder);
+  open(800, "side-by-side");
+  click("export/with-heatmap");
+  click("export/heatmap-of/pca");
+  click("export/heatmap-of/network");
+  click("export/mesh");
+  frame();
+  click("browser/confirm");
+  std::filesystem::current_path(previous);
+  const std::filesystem::path written = folder / "n3dmm-mesh.glb";
+  ASSERT_TRUE(std::filesystem::exists(written)) << app_->ui().pendingError();
+  EXPECT_EQ(app_->ui().notice(), "Wrote " + written.string());
+
+  const std::vector<MeshView>& views = app_->explorer().views();
+  ASSERT_EQ(views.size(), 3u);
+  ASSERT_EQ(views[2].title, "network");
+  const tinygltf::Model model = testing::loadGltf(written);
+  const tinygltf::Primitive& primitive = model.meshes.at(0).primitives.at(0);
+  const std::vector<float> errors = testing::gltfFloats(model, primitive.attributes.at("_ERROR"));
+  EXPECT_EQ(errors, views[2].errors);
+  EXPECT_NE(errors, views[1].errors) << "the PCA view's errors were written";
+  const std::vector<float> positions = testing::gltfFloats(model, primitive.attributes.at("POSITION"));
+  ASSERT_EQ(positions.size(), views[2].positions.size());
+  for (size_t i = 0; i < positions.size(); i += 97) {
+    EXPECT_FLOAT_EQ(positions[i], static_cast<float>(views[2].positions[i] * 0.001)) << "not in metres at " << i;
+  }
+  std::filesystem::remove_all(folder);
 }
 
 // The Train panel end to end: a run started by a click trains in the background while frames go on, the

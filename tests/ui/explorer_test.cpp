@@ -236,7 +236,7 @@ TEST_F(ExplorerTest, ExportsTheDecodedMeshTheHeatmapAndTheInterpolationWalk) {
   std::filesystem::remove_all(folder);
   std::filesystem::create_directories(folder);
   explorer_.setSliderValue(1, 1.5f);
-  explorer_.exportCurrentMesh(folder / "decoded.obj", false);
+  explorer_.exportCurrentMesh(folder / "decoded.obj", {});
   const Mesh decoded = readMesh(folder / "decoded.obj");
   const std::vector<float> expected = explorer_.model().decode(explorer_.code().data(), 1);
   ASSERT_EQ(decoded.positions.size(), expected.size());
@@ -244,11 +244,13 @@ TEST_F(ExplorerTest, ExportsTheDecodedMeshTheHeatmapAndTheInterpolationWalk) {
   EXPECT_EQ(decoded.triangles, explorer_.model().checkpoint().templateMesh.triangles);
 
   // In the shaded view there is no heatmap to export: a clear refusal and no file.
-  EXPECT_THROW(explorer_.exportCurrentMesh(folder / "heatmap.ply", true), std::runtime_error);
+  MeshExportChoice heatmap;
+  heatmap.withHeatmap = true;
+  EXPECT_THROW(explorer_.exportCurrentMesh(folder / "heatmap.ply", heatmap), std::runtime_error);
   EXPECT_FALSE(std::filesystem::exists(folder / "heatmap.ply"));
   explorer_.setViewMode(ViewMode::Heatmap);
   explorer_.selectSample({SampleSplit::Bundled, 2});
-  explorer_.exportCurrentMesh(folder / "heatmap.ply", true);
+  explorer_.exportCurrentMesh(folder / "heatmap.ply", heatmap);
   EXPECT_GT(std::filesystem::file_size(folder / "heatmap.ply"), 6402u * 16u);
 
   EXPECT_THROW(explorer_.exportInterpolationWalk(folder / "walk.glb", 10), std::runtime_error);  // no ends yet
@@ -257,7 +259,7 @@ TEST_F(ExplorerTest, ExportsTheDecodedMeshTheHeatmapAndTheInterpolationWalk) {
   explorer_.exportInterpolationWalk(folder / "walk.glb", 10);
   // Ten frames of 6402 positions and normals as deltas, plus the base mesh: well over 10 x 6402 x 24 bytes.
   EXPECT_GT(std::filesystem::file_size(folder / "walk.glb"), 10u * 6402u * 24u);
-  EXPECT_THROW(explorer_.exportCurrentMesh(folder / "mesh.stl", false), std::runtime_error);
+  EXPECT_THROW(explorer_.exportCurrentMesh(folder / "mesh.stl", {}), std::runtime_error);
   std::filesystem::remove_all(folder);
 }
 

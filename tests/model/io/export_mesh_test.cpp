@@ -127,6 +127,35 @@ TEST_F(ExportMeshTest, FormatFollowsTheExtensionCaseInsensitively) {
   }
 }
 
+TEST_F(ExportMeshTest, GltfIsInMetresFromTheDataUnitsAndObjAndPlyKeepThem) {
+  EXPECT_EQ(metresPerUnit("mm"), 0.001);
+  EXPECT_EQ(metresPerUnit("Millimetres"), 0.001);
+  EXPECT_EQ(metresPerUnit("cm"), 0.01);
+  EXPECT_EQ(metresPerUnit("meters"), 1.0);
+  EXPECT_EQ(metresPerUnit("inches"), 0.0254);
+  EXPECT_FALSE(metresPerUnit("units"));
+  EXPECT_FALSE(metresPerUnit(""));
+  EXPECT_FALSE(metresPerUnit("parsecs"));
+
+  EXPECT_EQ(exportScaleFor(ExportFormat::Glb, "mm", std::nullopt).factor, 0.001);
+  EXPECT_EQ(exportScaleFor(ExportFormat::Gltf, "cm", std::nullopt).factor, 0.01);
+  EXPECT_NE(exportScaleFor(ExportFormat::Glb, "mm", std::nullopt).description.find("metres"), std::string::npos);
+  const ExportScale unknown = exportScaleFor(ExportFormat::Glb, "units", std::nullopt);
+  EXPECT_EQ(unknown.factor, 1.0);
+  EXPECT_NE(unknown.description.find("unknown"), std::string::npos) << unknown.description;
+  EXPECT_EQ(exportScaleFor(ExportFormat::Obj, "mm", std::nullopt).factor, 1.0);
+  EXPECT_EQ(exportScaleFor(ExportFormat::Ply, "mm", std::nullopt).factor, 1.0);
+  // An explicit scale wins in every format; a scale that is not a positive number is refused.
+  EXPECT_EQ(exportScaleFor(ExportFormat::Glb, "mm", 1.0).factor, 1.0);
+  EXPECT_EQ(exportScaleFor(ExportFormat::Obj, "mm", 0.1).factor, 0.1);
+  EXPECT_THROW(exportScaleFor(ExportFormat::Obj, "mm", 0.0), std::invalid_argument);
+  EXPECT_THROW(exportScaleFor(ExportFormat::Obj, "mm", -2.0), std::invalid_argument);
+
+  std::vector<float> positions = {1000, -2000, 500};
+  scaleCoordinates(positions, 0.001);
+  EXPECT_EQ(positions, (std::vector<float>{1.0f, -2.0f, 0.5f}));
+}
+
 TEST_F(ExportMeshTest, HeatmapMeshHasUnitNormalsAndTheColourMapsColours) {
   const ExportMesh mesh = faceHeatmapMesh(ColourMap::Turbo);
   ASSERT_EQ(mesh.vertexCount(), 6402u);
@@ -191,6 +220,8 @@ TEST_F(ExportMeshTest, ObjWithoutColoursHasPlainVertexLines) {
   ASSERT_NE(first, std::string::npos);
   const std::string line = text.substr(first + 1, text.find('\n', first + 1) - first - 1);
   EXPECT_EQ(std::count(line.begin(), line.end(), ' '), 3) << line;
+  // Faces in one smoothing group, so that importers shade them smooth with the normals given.
+  EXPECT_NE(text.find("\ns 1\nf "), std::string::npos);
   const Mesh own = readMesh((writeObjExport(path("t.obj"), mesh), path("t.obj")));
   EXPECT_EQ(own.positions, mesh.positions);
 }
