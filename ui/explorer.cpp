@@ -137,6 +137,7 @@ void Explorer::updateModel(std::shared_ptr<MorphableModel> model, const std::str
   if (selected_ && sampleCount(selected_->split) > selected_->index) {
     const float* truth = samplePositions(*selected_);
     code_ = model_->encode(truth, 1);
+    selectedCode_ = code_;
     selectedNetwork_ = model_->decode(code_.data(), 1);
     selectedPca_ = reconstruct(truth, Reconstructor::Pca);
   } else {
@@ -156,6 +157,7 @@ void Explorer::resetForModel() {
   selected_.reset();
   selectedNetwork_.clear();
   selectedPca_.clear();
+  selectedCode_.clear();
   meanErrorNetwork_.clear();
   meanErrorPca_.clear();
   generated_ = MeshSet{};
@@ -433,6 +435,7 @@ void Explorer::selectSample(const SampleRef& sample) {
   std::vector<float> code = model_->encode(truth, 1);
   selectedNetwork_ = model_->decode(code.data(), 1);
   selectedPca_ = reconstruct(truth, Reconstructor::Pca);
+  selectedCode_ = code;
   selected_ = sample;
   setCode(code);
 }
@@ -441,6 +444,7 @@ void Explorer::clearSelection() {
   selected_.reset();
   selectedNetwork_.clear();
   selectedPca_.clear();
+  selectedCode_.clear();
   viewsDirty_ = true;
 }
 
@@ -664,6 +668,12 @@ void Explorer::rebuildViews() {
     return perVertexErrors(truth, positions.data(), vertexCount);
   };
 
+  // The sliders hold the selected mesh's code until an edit, interpolation, analogy or sample moves them:
+  // from then on the decoded code is no reconstruction of that mesh, and has no error against it.
+  const bool codeIsTheSelection = selected_ && code_ == selectedCode_;
+  const std::string codeTitle =
+      selected_ ? "current code (not the network's reconstruction of " + sampleLabel(*selected_) + ")"
+                : "decoded code";
   switch (viewMode_) {
     case ViewMode::Shaded:
       views_.push_back({"decoded code", std::move(decoded), {}, {}, std::nullopt});
@@ -671,11 +681,16 @@ void Explorer::rebuildViews() {
     case ViewMode::Heatmap: {
       const bool network = heatmap_.reconstructor == Reconstructor::Network;
       MeshView view;
-      view.title = network ? "network" : "PCA";
-      view.positions = network ? std::move(decoded) : selectedPca_;
-      if (view.positions.empty()) view.positions = model_->decode(code_.data(), 1);
-      view.errors = errorsOf(view.positions, heatmap_.reconstructor);
-      view.reconstructor = heatmap_.reconstructor;
+      if (network && !codeIsTheSelection && heatmap_.source == HeatmapSource::Selected) {
+        view.title = codeTitle;
+        view.positions = std::move(decoded);
+      } else {
+        view.title = network ? "network" : "PCA";
+        view.positions = network ? std::move(decoded) : selectedPca_;
+        if (view.positions.empty()) view.positions = model_->decode(code_.data(), 1);
+        view.errors = errorsOf(view.positions, heatmap_.reconstructor);
+        view.reconstructor = heatmap_.reconstructor;
+      }
       views_.push_back(std::move(view));
       break;
     }
@@ -687,11 +702,15 @@ void Explorer::rebuildViews() {
       MeshView pca{"PCA", selectedPca_, {}, {}, Reconstructor::Pca};
       if (pca.positions.empty()) pca.positions = groundTruth.positions;
       pca.errors = errorsOf(pca.positions, Reconstructor::Pca);
-      MeshView network{"network", std::move(decoded), {}, {}, Reconstructor::Network};
+      // The network's column is its reconstruction of the ground truth; a code moved away from it is shown
+      // beside, under its own title and without errors.
+      const bool edited = selected_ && !codeIsTheSelection && heatmap_.source == HeatmapSource::Selected;
+      MeshView network{"network", edited ? selectedNetwork_ : decoded, {}, {}, Reconstructor::Network};
       network.errors = errorsOf(network.positions, Reconstructor::Network);
       views_.push_back(std::move(groundTruth));
       views_.push_back(std::move(pca));
       views_.push_back(std::move(network));
+      if (edited) views_.push_back({codeTitle, std::move(decoded), {}, {}, std::nullopt});
       break;
     }
   }

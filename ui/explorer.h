@@ -228,6 +228,7 @@ class Explorer {
   std::vector<SemanticDirection> semantic_;
   std::optional<SampleRef> selected_;
   std::vector<float> selectedNetwork_, selectedPca_;  // reconstructions of the selected sample
+  std::vector<float> selectedCode_;                   // its code: the sliders hold it until they are edited
   std::vector<float> meanErrorNetwork_, meanErrorPca_;
   std::shared_ptr<MeshGenerator> generator_;  // when the file has a GAN
   MeshSet generated_;

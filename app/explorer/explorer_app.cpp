@@ -194,6 +194,8 @@ void ExplorerApp::uploadViews() {
   }
   const Mesh& topology = explorer_.model().checkpoint().templateMesh;
   const size_t vertexCount = topology.vertexCount();
+  // Another number of views is another layout (side by side -> single view): frame it anew.
+  if (meshes_.size() != views.size()) needsFraming_ = true;
   while (meshes_.size() < views.size()) meshes_.push_back(std::make_unique<GpuMesh>());
   meshes_.resize(views.size());
   for (size_t i = 0; i < views.size(); ++i) {

@@ -148,6 +148,43 @@ TEST_F(ExplorerTest, SelectingASampleLoadsItsCodeAndReconstructions) {
   EXPECT_THROW(explorer_.selectSample({SampleSplit::Test, 0}), std::runtime_error);  // no dataset open
 }
 
+// Once the sliders leave the selected mesh's code (an edit, an interpolation, an analogy, a sample), the
+// decoded code is no reconstruction of it: side by side keeps the network's reconstruction in its column
+// and shows the code beside it without errors; the heatmap view shows the code uncoloured.
+TEST_F(ExplorerTest, ACodeMovedAwayFromTheSelectionIsNotShownAsItsReconstruction) {
+  explorer_.setViewMode(ViewMode::SideBySide);
+  explorer_.selectSample({SampleSplit::Bundled, 2});
+  const std::vector<float> networkErrors = explorer_.views()[2].errors;
+  const std::vector<float> networkPositions = explorer_.views()[2].positions;
+  explorer_.interpolation().from = SampleRef{SampleSplit::Bundled, 0};
+  explorer_.interpolation().to = SampleRef{SampleSplit::Bundled, 5};
+  explorer_.setInterpolationAlpha(0.5f, true);
+  {
+    const std::vector<MeshView>& views = explorer_.views();
+    ASSERT_EQ(views.size(), 4u);
+    EXPECT_EQ(views[2].title, "network");
+    EXPECT_EQ(views[2].errors, networkErrors);
+    EXPECT_EQ(views[2].positions, networkPositions);
+    EXPECT_EQ(views[3].title, "current code (not the network's reconstruction of " +
+                                  explorer_.sampleLabel({SampleSplit::Bundled, 2}) + ")");
+    EXPECT_TRUE(views[3].errors.empty());
+    EXPECT_TRUE(views[3].colours.empty());
+    EXPECT_NE(views[3].positions, networkPositions);
+  }
+  explorer_.setViewMode(ViewMode::Heatmap);
+  ASSERT_EQ(explorer_.views().size(), 1u);
+  EXPECT_TRUE(explorer_.views()[0].errors.empty());
+  EXPECT_NE(explorer_.views()[0].title.find("not the network's reconstruction"), std::string::npos);
+
+  // Picking the mesh again brings its code back, and the network view its errors.
+  explorer_.selectSample({SampleSplit::Bundled, 2});
+  ASSERT_EQ(explorer_.views().size(), 1u);
+  EXPECT_EQ(explorer_.views()[0].title, "network");
+  EXPECT_EQ(explorer_.views()[0].errors, networkErrors);
+  explorer_.setViewMode(ViewMode::SideBySide);
+  EXPECT_EQ(explorer_.views().size(), 3u);
+}
+
 TEST_F(ExplorerTest, ChangingTheCodeChangesTheDecodedMesh) {
   const std::vector<float> before = explorer_.views().front().positions;
   const uint64_t version = explorer_.viewsVersion();
