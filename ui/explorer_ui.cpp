@@ -303,8 +303,11 @@ void ExplorerUi::drawOverlays(const std::vector<ScreenRect>& viewRects) {
   for (size_t i = 0; i < views.size() && i < viewRects.size(); ++i) {
     if (views.size() > 1 || !views[i].errors.empty()) {
       // Wrapped to the view's width so that neighbouring titles never run into each other.
-      draw->AddText(ImGui::GetFont(), ImGui::GetFontSize(), ImVec2(viewRects[i].x + 10, viewRects[i].y + 8), text,
-                    views[i].title.c_str(), nullptr, std::max(40.0f, viewRects[i].width - 20));
+      const ImVec2 at(viewRects[i].x + 10, viewRects[i].y + 8);
+      const float wrap = std::max(40.0f, viewRects[i].width - 20);
+      draw->AddText(ImGui::GetFont(), ImGui::GetFontSize(), at, text, views[i].title.c_str(), nullptr, wrap);
+      const ImVec2 size = ImGui::CalcTextSize(views[i].title.c_str(), nullptr, false, wrap);
+      items_.noteRect("view/title/" + std::to_string(i), ItemRect{at, ImVec2(at.x + size.x, at.y + size.y)});
     }
   }
   const bool anyErrors = std::any_of(views.begin(), views.end(), [](const MeshView& v) { return !v.errors.empty(); });
@@ -324,6 +327,7 @@ void ExplorerUi::drawOverlays(const std::vector<ScreenRect>& viewRects) {
     }
     draw->AddRect(ImVec2(x0, y0), ImVec2(x1, y1), text);
     const auto [low, high] = explorer_.heatmapRange();
+    float labelsLeft = x0;
     for (float tick : niceTicks(low, high)) {
       const float y = y1 - (tick - low) / (high - low) * height;
       draw->AddLine(ImVec2(x0 - 5, y), ImVec2(x0, y), text);
@@ -331,10 +335,13 @@ void ExplorerUi::drawOverlays(const std::vector<ScreenRect>& viewRects) {
       std::snprintf(label, sizeof label, "%.3g", tick);
       const ImVec2 size = ImGui::CalcTextSize(label);
       draw->AddText(ImVec2(x0 - 8 - size.x, y - 0.5f * size.y), text, label);
+      labelsLeft = std::min(labelsLeft, x0 - 8 - size.x);
     }
     const std::string unitText = explorer_.units();
     const ImVec2 unitSize = ImGui::CalcTextSize(unitText.c_str());
     draw->AddText(ImVec2(x1 - unitSize.x, y0 - unitSize.y - 6), text, unitText.c_str());
+    items_.noteRect("view/colour-bar",
+                    ItemRect{ImVec2(std::min(labelsLeft, x1 - unitSize.x), y0 - unitSize.y - 6), ImVec2(x1, y1 + 8)});
   }
   if (!notice_.empty()) {
     const ScreenRect scene = sceneArea();

@@ -20,6 +20,8 @@ class ItemLocator {
   void beginFrame() { items_.clear(); }
   // Records ImGui's last item (the widget just drawn) under key.
   void note(const std::string& key);
+  // Records something drawn outside ImGui's widgets (an overlay's text) under key.
+  void noteRect(const std::string& key, const ItemRect& rect) { items_[key] = rect; }
   std::optional<ItemRect> find(const std::string& key) const;
   const std::map<std::string, ItemRect>& items() const { return items_; }
 

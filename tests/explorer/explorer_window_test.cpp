@@ -52,10 +52,10 @@ size_t differingPixels(const Image& a, const Image& b) {
 
 class ExplorerWindowGLTest : public ::testing::Test {
  protected:
-  void open(int height = 800, const std::string& view = {}) {
+  void open(int height = 800, const std::string& view = {}, int width = 1280) {
     ExplorerOptions options;
     options.frames = 1;  // scripted: hidden window, settings left alone
-    options.width = 1280;
+    options.width = width;
     options.height = height;
     options.view = view;
     app_ = std::make_unique<ExplorerApp>(options);
@@ -332,6 +332,42 @@ TEST_F(ExplorerWindowGLTest, ExportFromTheUiWritesTheNetworksHeatmapInMetres) {
     EXPECT_FLOAT_EQ(positions[i], static_cast<float>(views[2].positions[i] * 0.001)) << "not in metres at " << i;
   }
   std::filesystem::remove_all(folder);
+}
+
+// At 1024 x 640 the scene is narrow: the view titles wrap inside their own views and stay clear of each
+// other and of the colour bar, with three views and with the fourth a moved code adds.
+TEST_F(ExplorerWindowGLTest, SideBySideLabelsDoNotOverlapInASmallWindow) {
+  open(640, "side-by-side", 1024);
+  for (int views : {3, 4}) {
+    if (views == 4) {
+      app_->explorer().setSliderValue(0, 2.0f);
+      frame();
+    }
+    frame();
+    ASSERT_EQ(app_->explorer().views().size(), static_cast<size_t>(views));
+    const auto rects = app_->viewports().size();
+    ASSERT_EQ(rects, static_cast<size_t>(views));
+    const std::optional<ItemRect> bar = app_->ui().items().find("view/colour-bar");
+    ASSERT_TRUE(bar) << "no colour bar drawn";
+    std::vector<ItemRect> titles;
+    for (int i = 0; i < views; ++i) {
+      const std::optional<ItemRect> title = app_->ui().items().find("view/title/" + std::to_string(i));
+      ASSERT_TRUE(title) << "view " << i << " has no title";
+      titles.push_back(*title);
+    }
+    const auto overlap = [](const ItemRect& a, const ItemRect& b) {
+      return a.min.x < b.max.x && b.min.x < a.max.x && a.min.y < b.max.y && b.min.y < a.max.y;
+    };
+    const float sceneRight = app_->ui().viewArea().x + app_->ui().viewArea().width;
+    for (int i = 0; i < views; ++i) {
+      EXPECT_FALSE(overlap(titles[static_cast<size_t>(i)], *bar)) << views << " views: title " << i << " under the bar";
+      EXPECT_LE(titles[static_cast<size_t>(i)].max.x, sceneRight + 0.5f) << views << " views: title " << i;
+      for (int j = i + 1; j < views; ++j) {
+        EXPECT_FALSE(overlap(titles[static_cast<size_t>(i)], titles[static_cast<size_t>(j)]))
+            << views << " views: titles " << i << " and " << j << " overlap";
+      }
+    }
+  }
 }
 
 // The Train panel end to end: a run started by a click trains in the background while frames go on, the
