@@ -9,3 +9,4 @@ add_library(n3dmm::ui ALIAS n3dmm_ui)
 target_include_directories(n3dmm_ui PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(n3dmm_ui SYSTEM PUBLIC /usr/include/imgui)
 target_link_libraries(n3dmm_ui PUBLIC n3dmm::model PkgConfig::IMGUI glm::glm PRIVATE n3dmm_warnings)
+target_compile_definitions(n3dmm_ui PRIVATE N3DMM_VERSION="${PROJECT_VERSION}")  # Help > About

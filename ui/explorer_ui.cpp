@@ -11,6 +11,24 @@ namespace {
 
 constexpr const char* kErrorPopup = "Error##explorer";
 constexpr const char* kClosePopup = "Training in progress##close";
+constexpr const char* kAboutPopup = "About n3dmm##about";
+constexpr int kHelpKey = 290;  // GLFW_KEY_F1: ImGui's GLFW backend indexes KeysDown by GLFW key codes
+
+// The controls the help window lists: what to do, and how.
+constexpr const char* kControls[][2] = {
+    {"Rotate the view", "drag with the left button"},
+    {"Pan", "drag with the right button, or Shift + left"},
+    {"Zoom", "mouse wheel"},
+    {"Centre the view on a point", "double-click the mesh"},
+    {"Vertex index and error", "hover the mesh"},
+    {"Frame the mesh", "F"},
+    {"Reset the camera", "R"},
+    {"Undo / redo a code change", "Ctrl+Z / Ctrl+Shift+Z or Ctrl+Y"},
+    {"Open a model", "File > Open model..., or drop a .n3dmm file on the window"},
+    {"Fine slider steps", "Ctrl+click a slider to type a value"},
+    {"This help", "F1"},
+    {"Quit", "Ctrl+Q"},
+};
 
 // Up to about five round tick values covering [low, high].
 std::vector<float> niceTicks(float low, float high) {
@@ -88,6 +106,8 @@ void ExplorerUi::build(float deltaSeconds) {
   handleBrowserResult();
   drawErrorModal();
   drawCloseModal();
+  drawHelpWindow();
+  drawAboutModal();
   explorer_.advanceInterpolation(deltaSeconds);
   noticeSecondsLeft_ -= deltaSeconds;
   if (noticeSecondsLeft_ <= 0) notice_.clear();
@@ -108,6 +128,7 @@ void ExplorerUi::handleShortcuts() {
   if (io.KeyCtrl && ((z && io.KeyShift) || y)) explorer_.redo();
   // Quitting goes the way closing the window does, which asks first while a training run goes on.
   if (io.KeyCtrl && ImGui::IsKeyPressed('Q', false)) requests_.quit = true;
+  if (ImGui::IsKeyPressed(kHelpKey, false)) helpShown_ = !helpShown_;
   if (io.WantCaptureKeyboard || io.KeyCtrl) return;
   if (ImGui::IsKeyPressed('F', false)) requests_.frameCamera = true;
   if (ImGui::IsKeyPressed('R', false)) requests_.resetCamera = true;
@@ -162,6 +183,11 @@ void ExplorerUi::drawMenuBar() {
     ImGui::Separator();
     if (ImGui::MenuItem("Frame the mesh", "F")) requests_.frameCamera = true;
     if (ImGui::MenuItem("Reset the camera", "R")) requests_.resetCamera = true;
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("Help")) {
+    if (ImGui::MenuItem("Mouse and keys", "F1", helpShown_)) helpShown_ = !helpShown_;
+    if (ImGui::MenuItem("About n3dmm")) aboutRequested_ = true;
     ImGui::EndMenu();
   }
   if (explorer_.hasModel()) {
@@ -293,6 +319,44 @@ void ExplorerUi::drawCloseModal() {
     confirmClose_ = false;
     ImGui::CloseCurrentPopup();
   }
+  ImGui::EndPopup();
+}
+
+void ExplorerUi::drawHelpWindow() {
+  if (!helpShown_) return;
+  const ScreenRect scene = sceneArea();
+  ImGui::SetNextWindowPos(ImVec2(scene.x + 0.5f * scene.width, scene.y + 0.5f * scene.height), ImGuiCond_Appearing,
+                          ImVec2(0.5f, 0.5f));
+  if (ImGui::Begin("Mouse and keys (F1)", &helpShown_, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoCollapse)) {
+    if (ImGui::BeginTable("controls", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV)) {
+      for (const auto& [what, how] : kControls) {
+        ImGui::TableNextRow();
+        ImGui::TableNextColumn();
+        ImGui::TextUnformatted(what);
+        ImGui::TableNextColumn();
+        ImGui::TextUnformatted(how);
+      }
+      ImGui::EndTable();
+    }
+    items_.note("help/table");
+  }
+  ImGui::End();
+}
+
+void ExplorerUi::drawAboutModal() {
+  if (aboutRequested_) {
+    ImGui::OpenPopup(kAboutPopup);
+    aboutRequested_ = false;
+  }
+  if (!ImGui::BeginPopupModal(kAboutPopup, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+  ImGui::Text("n3dmm %s", N3DMM_VERSION);
+  ImGui::PushTextWrapPos(460);
+  ImGui::TextUnformatted("An explorer for Neural 3D Morphable Models: spiral-convolution mesh autoencoders and mesh "
+                         "WGANs (Bouritsas et al., ICCV 2019), trained and decoded on the CPU in real time.");
+  ImGui::TextUnformatted("Built on LibTorch, Dear ImGui, GLFW, OpenMesh and tinygltf.");
+  ImGui::PopTextWrapPos();
+  if (ImGui::Button("Close")) ImGui::CloseCurrentPopup();
+  items_.note("about/close");
   ImGui::EndPopup();
 }
 

@@ -53,6 +53,7 @@ class ExplorerUi {
   UiRequests& requests() { return requests_; }
   DisplayStyle& display() { return display_; }
   const ItemLocator& items() const { return items_; }
+  bool helpShown() const { return helpShown_; }
 
  private:
   PanelContext context();
@@ -62,6 +63,8 @@ class ExplorerUi {
   void handleBrowserResult();
   void drawErrorModal();
   void drawCloseModal();
+  void drawHelpWindow();
+  void drawAboutModal();
 
   Explorer& explorer_;
   ExplorerSettings& settings_;
@@ -72,6 +75,8 @@ class ExplorerUi {
   PanelState panelState_;
   TrainingSession training_;
   bool confirmClose_ = false;     // the close question is to be shown
+  bool helpShown_ = false;        // F1 or Help > Mouse and keys
+  bool aboutRequested_ = false;
   bool quitWhenStopped_ = false;  // the user chose to stop, save and quit
   bool trainingWasActive_ = false;
   bool scrollToTraining_ = false;  // a run just started: bring the Train section to the top

@@ -62,14 +62,15 @@ class ExplorerWindowGLTest : public ::testing::Test {
     for (int i = 0; i < 3; ++i) app_->frame(1.0 / 60);
   }
   void frame() { app_->frame(1.0 / 60); }
-  // Presses and releases a key with Ctrl held, one frame each, the pointer resting over the scene.
-  void pressWithCtrl(int key) {
+  // Presses and releases a key (with Ctrl held, if asked), one frame each, the pointer resting over the scene.
+  void press(int key, bool ctrl = false) {
     const ScreenRect area = app_->ui().sceneArea();
     const float x = area.x + 0.5f * area.width, y = area.y + 0.5f * area.height;
-    app_->setInjectedInput(InjectedInput{x, y, false, false, 0, key, true});
+    app_->setInjectedInput(InjectedInput{x, y, false, false, 0, key, ctrl});
     frame();
     app_->setInjectedInput(InjectedInput{x, y, false, false, 0, 0, false});
   }
+  void pressWithCtrl(int key) { press(key, true); }
   ItemRect item(const std::string& key) {
     const auto found = app_->ui().items().find(key);
     if (!found) ADD_FAILURE() << "no widget '" << key << "' was drawn in the last frame";
@@ -368,6 +369,26 @@ TEST_F(ExplorerWindowGLTest, SideBySideLabelsDoNotOverlapInASmallWindow) {
       }
     }
   }
+}
+
+// F1 shows the mouse and keys over the scene and hides them again; the Help menu offers the same.
+TEST_F(ExplorerWindowGLTest, F1ShowsAndHidesTheMouseAndKeys) {
+  open();
+  frame();
+  const Image before = app_->screenshot();
+  EXPECT_FALSE(app_->ui().helpShown());
+  EXPECT_FALSE(app_->ui().items().find("help/table"));
+  press(290);  // GLFW_KEY_F1
+  frame();
+  EXPECT_TRUE(app_->ui().helpShown());
+  ASSERT_TRUE(app_->ui().items().find("help/table")) << "the help window drew no table";
+  const ItemRect table = *app_->ui().items().find("help/table");
+  EXPECT_GT(table.max.y - table.min.y, 100.0f) << "a dozen rows of controls";
+  EXPECT_GT(differingPixels(app_->screenshot(), before), 5000u) << "the help window is not on screen";
+  press(290);
+  frame();
+  EXPECT_FALSE(app_->ui().helpShown());
+  EXPECT_FALSE(app_->ui().items().find("help/table"));
 }
 
 // The Train panel end to end: a run started by a click trains in the background while frames go on, the
