@@ -20,6 +20,22 @@ constexpr size_t kBatch = 64;
 // Semantic directions need clearly more codes than unknowns (one per attribute plus the intercept).
 constexpr size_t kSemanticFitMeshes = 2000;
 
+// A dataset's description with each path cut to its last part: the folders are those of the machine the
+// model was trained on, which mean nothing here ("folder /home/a/faces (...)" -> "folder faces (...)").
+std::string withoutFolders(const std::string& text) {
+  std::string result;
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t end = std::min(text.find(' ', start), text.size());
+    std::string word = text.substr(start, end - start);
+    while (word.size() > 1 && word.back() == '/') word.pop_back();
+    if (const size_t slash = word.rfind('/'); slash != std::string::npos && word.size() > 1) word.erase(0, slash + 1);
+    result += (start ? " " : "") + word;
+    start = end + 1;
+  }
+  return result;
+}
+
 std::vector<float> perVertexErrors(const float* truth, const float* reconstruction, size_t vertexCount) {
   std::vector<float> errors(vertexCount);
   for (size_t v = 0; v < vertexCount; ++v) {
@@ -203,7 +219,7 @@ std::vector<std::pair<std::string, std::string>> Explorer::modelSummary() const 
   const std::string best = metadataValue(checkpoint.metadata, "best_epoch");
   if (!epochs.empty()) lines.emplace_back("trained", epochs + " epochs (best " + (best.empty() ? "-" : best) + ")");
   const std::string dataset = metadataValue(checkpoint.metadata, "dataset");
-  if (!dataset.empty()) lines.emplace_back("data", dataset);
+  if (!dataset.empty()) lines.emplace_back("data", withoutFolders(dataset));
   lines.emplace_back("test error",
                      "network " + millimetres(metadataValue(checkpoint.metadata, "test_error_network")) + ", PCA " +
                          millimetres(metadataValue(checkpoint.metadata, "test_error_pca")));

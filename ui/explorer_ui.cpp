@@ -401,11 +401,28 @@ void ExplorerUi::drawOverlays(const std::vector<ScreenRect>& viewRects) {
       draw->AddText(ImVec2(x0 - 8 - size.x, y - 0.5f * size.y), text, label);
       labelsLeft = std::min(labelsLeft, x0 - 8 - size.x);
     }
+    // A fixed range can end below the largest error shown: a triangle over the bar says so, with the value.
+    float largest = 0;
+    for (const MeshView& view : views) {
+      for (float e : view.errors) largest = std::max(largest, e);
+    }
+    const bool overRange = largest > high * (1.0f + 1e-6f);
+    if (overRange) {
+      draw->AddTriangleFilled(ImVec2(x0, y0 - 3), ImVec2(x1, y0 - 3), ImVec2(0.5f * (x0 + x1), y0 - 12),
+                              packed(colourAt(map, 1.0f)));
+      char over[48];
+      std::snprintf(over, sizeof over, "max %.3g", largest);
+      const ImVec2 size = ImGui::CalcTextSize(over);
+      draw->AddText(ImVec2(x0 - 8 - size.x, y0 - 12 - 0.5f * size.y), text, over);
+      labelsLeft = std::min(labelsLeft, x0 - 8 - size.x);
+      items_.noteRect("view/over-range", ItemRect{ImVec2(x0, y0 - 12), ImVec2(x1, y0 - 3)});
+    }
     const std::string unitText = explorer_.units();
     const ImVec2 unitSize = ImGui::CalcTextSize(unitText.c_str());
-    draw->AddText(ImVec2(x1 - unitSize.x, y0 - unitSize.y - 6), text, unitText.c_str());
+    const float unitTop = y0 - unitSize.y - (overRange ? 20 : 6);
+    draw->AddText(ImVec2(x1 - unitSize.x, unitTop), text, unitText.c_str());
     items_.noteRect("view/colour-bar",
-                    ItemRect{ImVec2(std::min(labelsLeft, x1 - unitSize.x), y0 - unitSize.y - 6), ImVec2(x1, y1 + 8)});
+                    ItemRect{ImVec2(std::min(labelsLeft, x1 - unitSize.x), unitTop), ImVec2(x1, y1 + 8)});
   }
   if (!notice_.empty()) {
     const ScreenRect scene = sceneArea();

@@ -2,6 +2,7 @@
 // and source, and the drawing style.
 #include <imgui.h>
 
+#include <algorithm>
 #include <string>
 
 #include "ui/panels.h"
@@ -68,6 +69,19 @@ void drawViewPanel(PanelContext& context) {
   }
   if (changed) explorer.heatmapChanged();
   if (heatmap.source == HeatmapSource::TestMean) ImGui::TextDisabled("over %s", explorer.testSetName().c_str());
+  // Each view's mean error, so that a reading of the two reconstructions needs no hovering.
+  for (const MeshView& view : explorer.views()) {
+    if (view.errors.empty()) continue;
+    double sum = 0;
+    float largest = 0;
+    for (float e : view.errors) {
+      sum += e;
+      largest = std::max(largest, e);
+    }
+    ImGui::Text("%s: mean error %.3f %s, largest %.3f", view.title.c_str(), sum / static_cast<double>(view.errors.size()),
+                explorer.units().c_str(), largest);
+    context.items.note("view/mean-error/" + view.title);
+  }
   if (const auto& hover = explorer.hover(); hover && hover->vertex >= 0) {
     if (hover->error >= 0) {
       ImGui::Text("vertex %d: error %.3f", hover->vertex, hover->error);

@@ -163,6 +163,30 @@ TEST_F(ExplorerWindowGLTest, HeatmapShowsTheColourMapAndItsBar) {
   EXPECT_GT(static_cast<double>(cool) / static_cast<double>(covered), 0.5);
 }
 
+// A fixed range below the largest error: a triangle in the map's top colour over the bar marks it; the
+// automatic range reaches the largest error and needs none. The View panel reads each view's mean error.
+TEST_F(ExplorerWindowGLTest, AFixedRangeBelowTheLargestErrorIsMarkedOverTheBar) {
+  open(800, "heatmap");
+  frame();
+  EXPECT_FALSE(app_->ui().items().find("view/over-range"));
+  reveal("view/mean-error/network");
+  EXPECT_TRUE(app_->ui().items().find("view/mean-error/network")) << "no mean error readout";
+  app_->explorer().heatmap().colourMap = ColourMap::Turbo;
+  app_->explorer().heatmap().automaticRange = false;
+  app_->explorer().heatmap().low = 0.0f;
+  app_->explorer().heatmap().high = 0.05f;
+  app_->explorer().heatmapChanged();
+  frame();
+  frame();
+  const std::optional<ItemRect> mark = app_->ui().items().find("view/over-range");
+  ASSERT_TRUE(mark) << "no over-range mark";
+  const Image image = app_->screenshot();
+  const float scale = static_cast<float>(image.width) / static_cast<float>(app_->windowSize().x);
+  const uint8_t* p = image.pixel(static_cast<int>(mark->centre().x * scale), static_cast<int>((mark->max.y - 3) * scale));
+  const auto top = colourAt(ColourMap::Turbo, 1.0f);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(p[c], top[c] * 255.0f, 24.0f) << "channel " << c;
+}
+
 TEST_F(ExplorerWindowGLTest, SideBySideShowsThreeMeshes) {
   open(800, "side-by-side");
   ASSERT_EQ(app_->viewports().size(), 3u);

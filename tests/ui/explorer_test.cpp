@@ -44,14 +44,20 @@ TEST_F(ExplorerTest, OpensAtTheMeanCodeAndDescribesTheModel) {
   ASSERT_TRUE(explorer_.hasModel());
   EXPECT_EQ(explorer_.latentSize(), 16);
   EXPECT_EQ(explorer_.code(), explorer_.gaussian().mean);
-  bool sawVertices = false;
+  bool sawVertices = false, sawData = false;
   for (const auto& [label, value] : explorer_.modelSummary()) {
     if (label == "vertices") {
       sawVertices = true;
       EXPECT_EQ(value, "6402");
     }
+    if (label == "data") {
+      // The folder of the machine the model was trained on ("out/default-data") shows as its name alone.
+      sawData = true;
+      EXPECT_EQ(value, "Neural3DMM folder default-data (train 5184, test 576, 6402 vertices)");
+    }
   }
   EXPECT_TRUE(sawVertices);
+  EXPECT_TRUE(sawData);
   EXPECT_GT(explorer_.sampleCount(SampleSplit::Bundled), 0u);
 }
 
