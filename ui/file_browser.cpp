@@ -46,6 +46,7 @@ void FileBrowser::enter(const std::filesystem::path& directory) {
   if (error) target = directory;
   folders_.clear();
   files_.clear();
+  selectedFolder_.clear();
   listingError_.clear();
   std::filesystem::directory_iterator it(target, std::filesystem::directory_options::skip_permission_denied, error);
   if (error) {
@@ -56,7 +57,7 @@ void FileBrowser::enter(const std::filesystem::path& directory) {
       std::error_code entryError;
       if (entry.is_directory(entryError)) {
         folders_.push_back(entry.path());
-      } else if (entry.is_regular_file(entryError) && shown(entry)) {
+      } else if (entry.is_regular_file(entryError) && (mode_ == Mode::ChooseFolder || shown(entry))) {
         files_.push_back(entry.path());
       }
     }
@@ -88,36 +89,53 @@ std::optional<std::filesystem::path> FileBrowser::draw(ItemLocator& items) {
   std::optional<std::filesystem::path> enterFolder;
   for (const auto& folder : folders_) {
     const std::string label = "[dir] " + folder.filename().string();
-    if (ImGui::Selectable(label.c_str(), false, ImGuiSelectableFlags_AllowDoubleClick) &&
-        ImGui::IsMouseDoubleClicked(0)) {
-      enterFolder = folder;
+    // One click picks a folder (for "Use this folder"), a double click opens it.
+    if (ImGui::Selectable(label.c_str(), folder == selectedFolder_, ImGuiSelectableFlags_AllowDoubleClick)) {
+      if (ImGui::IsMouseDoubleClicked(0)) {
+        enterFolder = folder;
+      } else if (mode_ == Mode::ChooseFolder) {
+        selectedFolder_ = folder == selectedFolder_ ? std::filesystem::path() : folder;
+      }
     }
     items.note("browser/dir/" + folder.filename().string());
   }
-  if (mode_ != Mode::ChooseFolder) {
-    for (const auto& file : files_) {
-      const std::string name = file.filename().string();
-      const bool selected = name == name_;
-      if (ImGui::Selectable(name.c_str(), selected, ImGuiSelectableFlags_AllowDoubleClick)) {
-        copyInto(name_, sizeof name_, name);
-        if (ImGui::IsMouseDoubleClicked(0)) chosen = file;
-      }
-      items.note("browser/file/" + name);
+  for (const auto& file : files_) {
+    const std::string name = file.filename().string();
+    if (mode_ == Mode::ChooseFolder) {
+      ImGui::TextDisabled("      %s", name.c_str());  // what the folder holds, not to be chosen
+    } else if (ImGui::Selectable(name.c_str(), name == name_, ImGuiSelectableFlags_AllowDoubleClick)) {
+      copyInto(name_, sizeof name_, name);
+      if (ImGui::IsMouseDoubleClicked(0)) chosen = file;
     }
+    items.note("browser/file/" + name);
   }
   ImGui::EndChild();
   if (enterFolder) enter(*enterFolder);
 
+  const std::filesystem::path folderChoice = selectedFolder_.empty() ? directory_ : selectedFolder_;
   if (mode_ != Mode::ChooseFolder) {
+    // A name, or a path typed whole (absolute, or relative to the folder shown).
     ImGui::SetNextItemWidth(-1);
-    ImGui::InputText("##name", name_, sizeof name_);
+    ImGui::InputTextWithHint("##name", "file name or path", name_, sizeof name_);
+    items.note("browser/name");
   } else {
-    ImGui::TextDisabled("Folder: %s", directory_.string().c_str());
+    ImGui::TextDisabled("Folder: %s", folderChoice.string().c_str());
   }
   const char* confirm = mode_ == Mode::SaveFile ? "Save" : mode_ == Mode::ChooseFolder ? "Use this folder" : "Open";
   const bool ready = mode_ == Mode::ChooseFolder || name_[0] != '\0';
   if (!ready) ImGui::BeginDisabled();
-  if (ImGui::Button(confirm)) chosen = mode_ == Mode::ChooseFolder ? directory_ : directory_ / name_;
+  if (ImGui::Button(confirm)) {
+    const std::filesystem::path typed = directory_ / name_;  // an absolute name replaces the folder
+    std::error_code error;
+    if (mode_ == Mode::ChooseFolder) {
+      chosen = folderChoice;
+    } else if (std::filesystem::is_directory(typed, error)) {
+      enter(typed);  // a folder typed as the name is opened, not chosen
+      name_[0] = '\0';
+    } else {
+      chosen = typed.lexically_normal();
+    }
+  }
   if (!ready) ImGui::EndDisabled();
   items.note("browser/confirm");
   ImGui::SameLine();

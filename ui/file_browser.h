@@ -31,6 +31,7 @@ class FileBrowser {
   std::filesystem::path directory_;
   std::vector<std::string> extensions_;
   std::vector<std::filesystem::path> folders_, files_;
+  std::filesystem::path selectedFolder_;  // ChooseFolder: a subfolder picked with one click
   std::string listingError_;
   char name_[512] = {};
   char location_[1024] = {};

@@ -415,6 +415,28 @@ TEST_F(ExplorerWindowGLTest, F1ShowsAndHidesTheMouseAndKeys) {
   EXPECT_FALSE(app_->ui().items().find("help/table"));
 }
 
+// Choosing a folder: one click on a subfolder picks it for "Use this folder" (it used to give the folder
+// shown, its parent), and the folder's files are listed for orientation.
+TEST_F(ExplorerWindowGLTest, ChoosingAFolderTakesTheOneClickedAndListsItsFiles) {
+  const std::filesystem::path folder =
+      std::filesystem::temp_directory_path() / ("n3dmm-ui-choose-folder-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(folder);
+  std::filesystem::create_directories(folder / "scans");
+  std::ofstream(folder / "notes.txt") << "not a dataset\n";
+  const std::filesystem::path previous = std::filesystem::current_path();
+  std::filesystem::current_path(folder);
+  open();
+  click("dataset/open");
+  frame();
+  EXPECT_TRUE(app_->ui().items().find("browser/file/notes.txt")) << "the folder's files are not listed";
+  click("browser/dir/scans");
+  click("browser/confirm");
+  std::filesystem::current_path(previous);
+  const std::string error = app_->ui().pendingError();
+  EXPECT_NE(error.find("Could not open the dataset " + (folder / "scans").string()), std::string::npos) << error;
+  std::filesystem::remove_all(folder);
+}
+
 // The Train panel end to end: a run started by a click trains in the background while frames go on, the
 // viewer follows its snapshots, and closing the window asks first, then stops, saves and lets it close.
 TEST_F(ExplorerWindowGLTest, CtrlQQuitsAsTheMenuSays) {
