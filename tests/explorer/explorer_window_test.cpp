@@ -113,7 +113,23 @@ class ExplorerWindowGLTest : public ::testing::Test {
     const ScreenRect area = app_->ui().sceneArea();
     return {static_cast<int>(area.x) + 2, image.width - 40, static_cast<int>(area.y) + 2, image.height - 2};
   }
+  // A fresh folder made the current directory, where the file dialogs start when no folder was used before;
+  // TearDown goes back and removes it.
+  std::filesystem::path enterScratchFolder(const std::string& name) {
+    scratch_ = std::filesystem::temp_directory_path() / ("n3dmm-ui-" + name + "-" + std::to_string(::getpid()));
+    std::filesystem::remove_all(scratch_);
+    std::filesystem::create_directories(scratch_);
+    previousDirectory_ = std::filesystem::current_path();
+    std::filesystem::current_path(scratch_);
+    return scratch_;
+  }
+  void TearDown() override {
+    if (scratch_.empty()) return;
+    std::filesystem::current_path(previousDirectory_);
+    std::filesystem::remove_all(scratch_);
+  }
   std::unique_ptr<ExplorerApp> app_;
+  std::filesystem::path scratch_, previousDirectory_;
 };
 
 TEST_F(ExplorerWindowGLTest, DefaultModelRendersAndCoversASensibleShareOfTheScene) {
@@ -283,12 +299,7 @@ TEST_F(ExplorerWindowGLTest, ChoosingTwoMeshesAndInterpolating) {
 // File > Screenshot... and the View panel's button save the view as the scripted screenshot shows it: not
 // the frame that still draws the Save dialog, and without the pointer's hover highlight.
 TEST_F(ExplorerWindowGLTest, ScreenshotFromTheUiEqualsTheScriptedScreenshotWithoutTheDialog) {
-  const std::filesystem::path folder =
-      std::filesystem::temp_directory_path() / ("n3dmm-ui-screenshot-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(folder);
-  std::filesystem::create_directories(folder);
-  const std::filesystem::path previous = std::filesystem::current_path();
-  std::filesystem::current_path(folder);  // where the dialog starts when no folder was used before
+  const std::filesystem::path folder = enterScratchFolder("screenshot");
   open();
   reveal("view/screenshot");
   pointer(ImVec2(-100, -100), false);  // no pointer in the window: the state the scripted screenshot shows
@@ -302,7 +313,6 @@ TEST_F(ExplorerWindowGLTest, ScreenshotFromTheUiEqualsTheScriptedScreenshotWitho
   const std::filesystem::path saved = folder / "n3dmm-screenshot.png";
   EXPECT_FALSE(std::filesystem::exists(saved)) << "taken in the frame that still drew the dialog";
   frame();
-  std::filesystem::current_path(previous);
   ASSERT_TRUE(std::filesystem::exists(saved)) << "the screenshot was not written in the frame after Save; notice: "
                                                << app_->ui().notice() << "; dialog still open: "
                                                << app_->ui().items().find("browser/confirm").has_value();
@@ -316,7 +326,6 @@ TEST_F(ExplorerWindowGLTest, ScreenshotFromTheUiEqualsTheScriptedScreenshotWitho
   fromUi.height = height;
   fromUi.pixels.assign(decoded, decoded + static_cast<size_t>(width) * static_cast<size_t>(height) * 4);
   stbi_image_free(decoded);
-  std::filesystem::remove_all(folder);
   ASSERT_EQ(fromUi.width, scripted.width);
   ASSERT_EQ(fromUi.height, scripted.height);
   EXPECT_EQ(differingPixels(fromUi, scripted), 0u) << "the saved picture is not the view";
@@ -325,12 +334,7 @@ TEST_F(ExplorerWindowGLTest, ScreenshotFromTheUiEqualsTheScriptedScreenshotWitho
 // Side by side shows two reconstructions' errors; the Export section asks whose heatmap to write, and the
 // file holds that view's errors (here the network's, not the PCA view's that the first view with errors is).
 TEST_F(ExplorerWindowGLTest, ExportFromTheUiWritesTheNetworksHeatmapInMetres) {
-  const std::filesystem::path folder =
-      std::filesystem::temp_directory_path() / ("n3dmm-ui-heatmap-export-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(folder);
-  std::filesystem::create_directories(folder);
-  const std::filesystem::path previous = std::filesystem::current_path();
-  std::filesystem::current_path(folder);
+  const std::filesystem::path folder = enterScratchFolder("heatmap-export");
   open(800, "side-by-side");
   click("export/with-heatmap");
   click("export/heatmap-of/pca");
@@ -338,7 +342,6 @@ TEST_F(ExplorerWindowGLTest, ExportFromTheUiWritesTheNetworksHeatmapInMetres) {
   click("export/mesh");
   frame();
   click("browser/confirm");
-  std::filesystem::current_path(previous);
   const std::filesystem::path written = folder / "n3dmm-mesh.glb";
   ASSERT_TRUE(std::filesystem::exists(written)) << app_->ui().pendingError();
   EXPECT_EQ(app_->ui().notice(), "Wrote " + written.string());
@@ -356,7 +359,6 @@ TEST_F(ExplorerWindowGLTest, ExportFromTheUiWritesTheNetworksHeatmapInMetres) {
   for (size_t i = 0; i < positions.size(); i += 97) {
     EXPECT_FLOAT_EQ(positions[i], static_cast<float>(views[2].positions[i] * 0.001)) << "not in metres at " << i;
   }
-  std::filesystem::remove_all(folder);
 }
 
 // At 1024 x 640 the scene is narrow: the view titles wrap inside their own views and stay clear of each
@@ -418,23 +420,17 @@ TEST_F(ExplorerWindowGLTest, F1ShowsAndHidesTheMouseAndKeys) {
 // Choosing a folder: one click on a subfolder picks it for "Use this folder" (it used to give the folder
 // shown, its parent), and the folder's files are listed for orientation.
 TEST_F(ExplorerWindowGLTest, ChoosingAFolderTakesTheOneClickedAndListsItsFiles) {
-  const std::filesystem::path folder =
-      std::filesystem::temp_directory_path() / ("n3dmm-ui-choose-folder-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(folder);
+  const std::filesystem::path folder = enterScratchFolder("choose-folder");
   std::filesystem::create_directories(folder / "scans");
   std::ofstream(folder / "notes.txt") << "not a dataset\n";
-  const std::filesystem::path previous = std::filesystem::current_path();
-  std::filesystem::current_path(folder);
   open();
   click("dataset/open");
   frame();
   EXPECT_TRUE(app_->ui().items().find("browser/file/notes.txt")) << "the folder's files are not listed";
   click("browser/dir/scans");
   click("browser/confirm");
-  std::filesystem::current_path(previous);
   const std::string error = app_->ui().pendingError();
   EXPECT_NE(error.find("Could not open the dataset " + (folder / "scans").string()), std::string::npos) << error;
-  std::filesystem::remove_all(folder);
 }
 
 // The Train panel end to end: a run started by a click trains in the background while frames go on, the
