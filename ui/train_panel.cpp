@@ -58,8 +58,12 @@ void drawCurves(const char* id, const std::vector<Series>& series, bool logScale
   if (high - low < 1e-6f) high = low + 1e-6f;
   const float width = ImGui::GetContentRegionAvail().x;
   const ImVec2 origin = ImGui::GetCursorPos();
+  const ImVec2 frame = ImGui::GetCursorScreenPos();
+  double firstX = DBL_MAX, lastX = -DBL_MAX;
   for (size_t s = 0; s < series.size(); ++s) {
     if (values[s].empty()) continue;
+    firstX = std::min(firstX, series[s].points->front().x);
+    lastX = std::max(lastX, series[s].points->back().x);
     ImGui::SetCursorPos(origin);
     ImGui::PushStyleColor(ImGuiCol_PlotLines, series[s].colour);
     if (s > 0) ImGui::PushStyleColor(ImGuiCol_FrameBg, IM_COL32(0, 0, 0, 0));
@@ -68,6 +72,24 @@ void drawCurves(const char* id, const std::vector<Series>& series, bool logScale
                      ImVec2(width, height));
     ImGui::PopID();
     ImGui::PopStyleColor(s > 0 ? 2 : 1);
+  }
+  // The y axis's ends inside the frame, and a marker where a series has one point (PlotLines draws none).
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  const ImU32 tick = ImGui::GetColorU32(ImGuiCol_TextDisabled);
+  const float inset = ImGui::GetStyle().FramePadding.y;
+  const auto label = [&](float value) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.3g", logScale ? std::pow(10.0, static_cast<double>(value)) : value);
+    return std::string(text);
+  };
+  draw->AddText(ImVec2(frame.x + 4, frame.y + inset), tick, label(high).c_str());
+  const std::string lowText = label(low);
+  draw->AddText(ImVec2(frame.x + 4, frame.y + height - inset - ImGui::GetTextLineHeight()), tick, lowText.c_str());
+  for (size_t s = 0; s < series.size(); ++s) {
+    if (values[s].size() != 1) continue;
+    const float y = frame.y + inset + (1.0f - (values[s][0] - low) / (high - low)) * (height - 2 * inset);
+    draw->AddCircleFilled(ImVec2(frame.x + 0.5f * width, std::clamp(y, frame.y + 4, frame.y + height - 4)), 4.0f,
+                          series[s].colour);
   }
   std::string legend;
   for (size_t s = 0; s < series.size(); ++s) {
@@ -80,7 +102,7 @@ void drawCurves(const char* id, const std::vector<Series>& series, bool logScale
     }
     legend += entry;
   }
-  ImGui::TextDisabled("%s%s", legend.c_str(), logScale ? "   (log scale)" : "");
+  ImGui::TextDisabled("%s%s   (epoch %.4g .. %.4g)", legend.c_str(), logScale ? "   (log scale)" : "", firstX, lastX);
 }
 
 void drawForm(PanelContext& context, TrainingSession& session) {
