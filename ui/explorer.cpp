@@ -736,6 +736,7 @@ void Explorer::rebuildViews() {
   for (const MeshView& view : views_) {
     for (float e : view.errors) largest = std::max(largest, e);
   }
+  largestError_ = largest;
   range_ = heatmap_.automaticRange ? std::make_pair(0.0f, largest > 0 ? largest : 1.0f)
                                    : std::make_pair(heatmap_.low, std::max(heatmap_.high, heatmap_.low + 1e-6f));
   for (MeshView& view : views_) {

@@ -184,6 +184,7 @@ class Explorer {
   const std::vector<MeshView>& views();
   uint64_t viewsVersion() const { return viewsVersion_; }
   std::pair<float, float> heatmapRange() const { return range_; }  // of the last views()
+  float largestErrorShown() const { return largestError_; }         // over the last views(), data units
   bool viewsShowHeatmap() const;
   double lastDecodeMilliseconds() const { return lastDecodeMs_; }
   // Mean per-vertex error over the test meshes (the dataset's when open, else the model file's).
@@ -244,6 +245,7 @@ class Explorer {
   bool viewsDirty_ = true;
   uint64_t viewsVersion_ = 0;
   std::pair<float, float> range_{0.0f, 1.0f};
+  float largestError_ = 0.0f;
   double lastDecodeMs_ = 0;
   std::optional<HoverInfo> hover_;
 };

@@ -402,10 +402,7 @@ void ExplorerUi::drawOverlays(const std::vector<ScreenRect>& viewRects) {
       labelsLeft = std::min(labelsLeft, x0 - 8 - size.x);
     }
     // A fixed range can end below the largest error shown: a triangle over the bar says so, with the value.
-    float largest = 0;
-    for (const MeshView& view : views) {
-      for (float e : view.errors) largest = std::max(largest, e);
-    }
+    const float largest = explorer_.largestErrorShown();
     const bool overRange = largest > high * (1.0f + 1e-6f);
     if (overRange) {
       draw->AddTriangleFilled(ImVec2(x0, y0 - 3), ImVec2(x1, y0 - 3), ImVec2(0.5f * (x0 + x1), y0 - 12),
