@@ -281,6 +281,22 @@ float Explorer::sliderValue(int index) const {
   return slidersFromCode(code_)[static_cast<size_t>(index)];
 }
 
+Explorer::CodeDistance Explorer::codeDistance() const {
+  CodeDistance distance;
+  if (!hasModel()) return distance;
+  const std::vector<float> principal = gaussian_.principalSigmasFromCode(code_);
+  double squares = 0;
+  for (size_t k = 0; k < principal.size(); ++k) {
+    squares += static_cast<double>(principal[k]) * principal[k];
+    if (std::fabs(principal[k]) > std::fabs(distance.furthestSigma)) {
+      distance.furthestPrincipal = static_cast<int>(k);
+      distance.furthestSigma = principal[k];
+    }
+  }
+  distance.mahalanobis = static_cast<float>(std::sqrt(squares));
+  return distance;
+}
+
 void Explorer::setSliderValue(int index, float sigmas) {
   if (index < 0 || index >= latentSize() || !std::isfinite(sigmas)) return;
   std::vector<float> sliders = slidersFromCode(code_);
@@ -364,21 +380,12 @@ void Explorer::refitSemanticDirections() {
 
 float Explorer::semanticValue(size_t index) const {
   if (index >= semantic_.size()) return 0.0f;
-  // The attribute read off the code along its direction: mean at the mean code, one unit per direction step.
-  const SemanticDirection& direction = semantic_[index];
-  double dot = 0, norm = 0;
-  for (size_t i = 0; i < code_.size(); ++i) {
-    dot += (code_[i] - gaussian_.mean[i]) * direction.direction[i];
-    norm += direction.direction[i] * direction.direction[i];
-  }
-  return direction.mean + static_cast<float>(norm > 0 ? dot / norm : 0.0);
+  return readAttribute(code_, semantic_[index]);
 }
 
 void Explorer::setSemanticValue(size_t index, float value) {
   if (index >= semantic_.size() || !std::isfinite(value)) return;
-  const float step = value - semanticValue(index);
-  const std::vector<float>& direction = semantic_[index].direction;
-  for (size_t i = 0; i < code_.size(); ++i) code_[i] += step * direction[i];
+  code_ = withAttribute(code_, semantic_[index], value);
   codeChanged();
 }
 

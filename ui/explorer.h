@@ -137,6 +137,15 @@ class Explorer {
   void redo();
   bool canUndo() const { return history_.canUndo(); }
   bool canRedo() const { return history_.canRedo(); }
+  // Where the code sits in the training codes' Gaussian: its Mahalanobis distance from the mean and the
+  // principal coordinate furthest out (sigma units, signed). Sliders along the axes can combine into a code
+  // far outside the training distribution that no single slider shows.
+  struct CodeDistance {
+    float mahalanobis = 0;
+    int furthestPrincipal = 0;
+    float furthestSigma = 0;
+  };
+  CodeDistance codeDistance() const;
   // The code as text, and back (throws std::runtime_error naming the problem; the code stays).
   std::string codeText() const { return formatCode(code_); }
   void setCodeText(const std::string& text);
@@ -144,7 +153,7 @@ class Explorer {
   // Semantic sliders: the model file's directions, or ones fitted on the opened dataset's training codes.
   const std::vector<SemanticDirection>& semanticDirections() const { return semantic_; }
   float semanticValue(size_t index) const;  // the attribute the current code shows, natural units
-  void setSemanticValue(size_t index, float value);  // moves the code along the direction
+  void setSemanticValue(size_t index, float value);  // moves the code until it reads value
 
   // Meshes to pick: the model file's test meshes, and the dataset's splits when one is open.
   size_t sampleCount(SampleSplit split) const;

@@ -4,12 +4,33 @@
 #include <imgui.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 
 #include "ui/panels.h"
 
 namespace n3dmm {
+
+namespace {
+
+// Beyond this many sigma on a principal direction the code lies outside nearly every training code.
+constexpr float kOutsideTrainingSigmas = 3.0f;
+
+void drawCodeDistance(PanelContext& context) {
+  const Explorer::CodeDistance distance = context.explorer.codeDistance();
+  ImGui::Text("%.2f sigma from the training mean (Mahalanobis; about %.1f is typical)", distance.mahalanobis,
+              std::sqrt(static_cast<float>(context.explorer.latentSize())));
+  context.items.note("latent/distance");
+  if (std::fabs(distance.furthestSigma) > kOutsideTrainingSigmas) {
+    ImGui::TextColored(ImVec4(1.0f, 0.7f, 0.2f, 1.0f),
+                       "Outside the training codes: principal direction pc %d is at %+.1f sigma",
+                       distance.furthestPrincipal, distance.furthestSigma);
+    context.items.note("latent/outside-training");
+  }
+}
+
+}  // namespace
 
 void drawLatentPanel(PanelContext& context) {
   Explorer& explorer = context.explorer;
@@ -71,6 +92,7 @@ void drawLatentPanel(PanelContext& context) {
     if (ImGui::IsItemDeactivatedAfterEdit()) explorer.commitEdit();
     ImGui::PopID();
   }
+  drawCodeDistance(context);
 }
 
 void drawSemanticPanel(PanelContext& context) {
@@ -92,8 +114,8 @@ void drawSemanticPanel(PanelContext& context) {
     float value = explorer.semanticValue(i);
     ImGui::PushID(static_cast<int>(i));
     ImGui::SetNextItemWidth(-150);
-    if (ImGui::SliderFloat(direction.name.c_str(), &value, direction.low - 0.25f * span,
-                           direction.high + 0.25f * span, "%.2f")) {
+    if (ImGui::SliderFloat(direction.name.c_str(), &value, direction.low - kAttributeSliderMargin * span,
+                           direction.high + kAttributeSliderMargin * span, "%.2f")) {
       explorer.setSemanticValue(i, value);
     }
     context.items.note("semantic/" + direction.name);

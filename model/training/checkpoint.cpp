@@ -26,6 +26,8 @@ constexpr char kSemanticNames[] = "autoencoder/semantic/names";
 constexpr char kSemanticDirections[] = "autoencoder/semantic/directions";
 // Per direction: the attribute's mean, low, high, then the direction's r2.
 constexpr char kSemanticStatistics[] = "autoencoder/semantic/statistics";
+constexpr char kSemanticReadout[] =
+    "autoencoder/semantic/readout";  // [count, d + 1]: readout, then intercept
 constexpr char kPcaMean[] = "pca/mean";
 constexpr char kPcaComponents[] = "pca/components";
 constexpr char kPcaVariances[] = "pca/variances";
@@ -221,6 +223,17 @@ void checkSemanticDirections(const std::string& source, const std::vector<Semant
       if (!std::isfinite(direction.direction[i]))
         fail(source, kSemanticDirections, which + ", value " + std::to_string(i) + " is not finite");
     }
+    if (direction.readout.size() != static_cast<size_t>(latentSize)) {
+      fail(source, kSemanticReadout,
+           which + " has " + std::to_string(direction.readout.size()) + " values, expected " +
+               std::to_string(latentSize));
+    }
+    for (size_t i = 0; i < direction.readout.size(); ++i) {
+      if (!std::isfinite(direction.readout[i]))
+        fail(source, kSemanticReadout, which + ", value " + std::to_string(i) + " is not finite");
+    }
+    if (!std::isfinite(direction.readoutIntercept))
+      fail(source, kSemanticReadout, which + ": the intercept is not finite");
     if (!std::isfinite(direction.mean) || !std::isfinite(direction.low) || !std::isfinite(direction.high) ||
         !(direction.low <= direction.mean && direction.mean <= direction.high)) {
       fail(source, kSemanticStatistics,
@@ -527,17 +540,21 @@ ArchiveWriter encodeCheckpoint(const Checkpoint& checkpoint, const std::string& 
     writer.addTensor(partSection(kAutoencoder, "latent/covariance"), part.latentStatistics.covariance);
     if (!part.semanticDirections.empty()) {
       std::vector<std::string> names;
-      std::vector<float> directions, statistics;
+      std::vector<float> directions, statistics, readouts;
       for (const SemanticDirection& direction : part.semanticDirections) {
         names.push_back(direction.name);
         directions.insert(directions.end(), direction.direction.begin(), direction.direction.end());
         statistics.insert(statistics.end(), {direction.mean, direction.low, direction.high, direction.r2});
+        readouts.insert(readouts.end(), direction.readout.begin(), direction.readout.end());
+        readouts.push_back(direction.readoutIntercept);
       }
       const size_t count = part.semanticDirections.size();
       writer.addText(kSemanticNames, joinedStrings(names));
       writer.addFloats(kSemanticDirections, {count, static_cast<uint64_t>(part.architecture.latentSize)},
                        directions);
       writer.addFloats(kSemanticStatistics, {count, 4}, statistics);
+      writer.addFloats(kSemanticReadout, {count, static_cast<uint64_t>(part.architecture.latentSize) + 1},
+                       readouts);
     }
   }
   if (checkpoint.generator) {
@@ -745,6 +762,24 @@ Checkpoint decodeCheckpoint(const ArchiveReader& archive) {
         direction.r2 = statistics[4 * k + 3];
         part.semanticDirections.push_back(std::move(direction));
       }
+      // Optional too: files written before readouts were stored read one unit per step along the direction.
+      if (archive.has(kSemanticReadout)) {
+        // Sized by the latent code, as the validation after decoding expects of every direction.
+        const auto latent = static_cast<size_t>(std::max(0, part.architecture.latentSize));
+        const std::vector<float> readouts = archive.floats(kSemanticReadout, Shape{count, latent + 1});
+        for (size_t k = 0; k < count; ++k) {
+          const auto begin = readouts.begin() + static_cast<std::ptrdiff_t>(k * (latent + 1));
+          part.semanticDirections[k].readout.assign(begin, begin + static_cast<std::ptrdiff_t>(latent));
+          part.semanticDirections[k].readoutIntercept = readouts[k * (latent + 1) + latent];
+        }
+      } else {
+        // Directions of another size than the mean code are left without one; validation names the problem.
+        const torch::Tensor meanCode = part.latentStatistics.mean.to(torch::kFloat32).contiguous().view(-1);
+        if (meanCode.numel() == static_cast<int64_t>(width)) {
+          const std::vector<float> mean(meanCode.data_ptr<float>(), meanCode.data_ptr<float>() + width);
+          for (SemanticDirection& direction : part.semanticDirections) deriveReadout(direction, mean);
+        }
+      }
     }
     checkpoint.autoencoder = std::move(part);
   }
@@ -803,7 +838,8 @@ void setMetadata(std::vector<std::pair<std::string, std::string>>& metadata, con
   metadata.emplace_back(key, value);
 }
 
-std::string metadataValue(const std::vector<std::pair<std::string, std::string>>& metadata, const std::string& key) {
+std::string metadataValue(const std::vector<std::pair<std::string, std::string>>& metadata,
+                          const std::string& key) {
   for (const auto& [name, value] : metadata) {
     if (name == key) return value;
   }

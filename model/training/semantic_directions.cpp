@@ -99,6 +99,8 @@ std::vector<SemanticDirection> fitSemanticDirections(const float* codes, size_t 
     direction.mean = static_cast<float>(mean);
     direction.low = static_cast<float>(low);
     direction.high = static_cast<float>(high);
+    direction.readout.assign(d, 0.0f);  // until the codes are known to determine anything
+    direction.readoutIntercept = direction.mean;
     directions.push_back(std::move(direction));
     columns.push_back(j);
     attributeMean.push_back(mean);
@@ -133,7 +135,8 @@ std::vector<SemanticDirection> fitSemanticDirections(const float* codes, size_t 
     SemanticDirection& direction = directions[a];
     // Coefficients per standard deviation of the attribute, turned into per unit of it.
     direction.direction.resize(d);
-    for (size_t i = 0; i < d; ++i) direction.direction[i] = static_cast<float>(rightHand[a * d + i] / attributeStd[a]);
+    for (size_t i = 0; i < d; ++i)
+      direction.direction[i] = static_cast<float>(rightHand[a * d + i] / attributeStd[a]);
   }
 
   // Quality: how much of each attribute the codes determine, the r2 of its least-squares prediction from
@@ -162,24 +165,68 @@ std::vector<SemanticDirection> fitSemanticDirections(const float* codes, size_t 
   std::vector<double> weights = codeCross;
   solveSymmetricPositive(codeGram, d, weights, k);
   for (size_t a = 0; a < k; ++a) {
-    double explained = 0;
-    for (size_t i = 0; i < d; ++i) explained += weights[i * k + a] * codeCross[i * k + a];
+    SemanticDirection& direction = directions[a];
+    double explained = 0, atMeanCode = 0;
+    for (size_t i = 0; i < d; ++i) {
+      explained += weights[i * k + a] * codeCross[i * k + a];
+      atMeanCode += weights[i * k + a] * codeMean[i];
+      direction.readout[i] = static_cast<float>(weights[i * k + a]);
+    }
+    direction.readoutIntercept = static_cast<float>(attributeMean[a] - atMeanCode);
     const double r2 = explained / (attributeStd[a] * attributeStd[a]);
-    directions[a].r2 = static_cast<float>(std::clamp(r2, 0.0, 1.0));
+    direction.r2 = static_cast<float>(std::clamp(r2, 0.0, 1.0));
   }
   return directions;
 }
 
-std::vector<float> moveAlong(const std::vector<float>& code, const SemanticDirection& direction,
-                             float amount) {
-  if (code.size() != direction.direction.size()) {
-    throw std::runtime_error("moveAlong: a code of " + std::to_string(code.size()) +
+namespace {
+
+void checkSize(const char* operation, const std::vector<float>& values, const std::vector<float>& expected,
+               const SemanticDirection& direction) {
+  if (values.size() != expected.size()) {
+    throw std::runtime_error(std::string(operation) + ": a code of " + std::to_string(values.size()) +
                              " values and direction '" + direction.name + "' of " +
-                             std::to_string(direction.direction.size()));
+                             std::to_string(expected.size()));
   }
-  std::vector<float> moved(code.size());
-  for (size_t i = 0; i < code.size(); ++i) moved[i] = code[i] + amount * direction.direction[i];
+}
+
+double dot(const std::vector<float>& a, const std::vector<float>& b) {
+  double sum = 0;
+  for (size_t i = 0; i < a.size(); ++i) sum += static_cast<double>(a[i]) * b[i];
+  return sum;
+}
+
+}  // namespace
+
+float readAttribute(const std::vector<float>& code, const SemanticDirection& direction) {
+  checkSize("readAttribute", code, direction.readout, direction);
+  return direction.readoutIntercept + static_cast<float>(dot(code, direction.readout));
+}
+
+std::vector<float> withAttribute(const std::vector<float>& code, const SemanticDirection& direction,
+                                 float value) {
+  checkSize("withAttribute", code, direction.readout, direction);
+  checkSize("withAttribute", code, direction.direction, direction);
+  const double change = static_cast<double>(value) - readAttribute(code, direction);
+  const double gain = dot(direction.readout, direction.direction);
+  const bool alongDirection = gain >= kMinimumReadoutGain;
+  const std::vector<float>& way = alongDirection ? direction.direction : direction.readout;
+  const double wayGain = alongDirection ? gain : dot(direction.readout, direction.readout);
+  std::vector<float> moved = code;
+  if (!(wayGain > 0)) return moved;  // a readout of zero: no code reads anything else
+  for (size_t i = 0; i < moved.size(); ++i) moved[i] += static_cast<float>(change / wayGain * way[i]);
   return moved;
+}
+
+void deriveReadout(SemanticDirection& direction, const std::vector<float>& meanCode) {
+  checkSize("deriveReadout", meanCode, direction.direction, direction);
+  const double norm = dot(direction.direction, direction.direction);
+  direction.readout.assign(direction.direction.size(), 0.0f);
+  if (norm > 0) {
+    for (size_t i = 0; i < direction.readout.size(); ++i)
+      direction.readout[i] = static_cast<float>(direction.direction[i] / norm);
+  }
+  direction.readoutIntercept = direction.mean - static_cast<float>(dot(meanCode, direction.readout));
 }
 
 }  // namespace n3dmm

@@ -257,6 +257,21 @@ TEST_F(ExplorerWindowGLTest, DraggingALatentSliderMovesTheCodeAndTheFace) {
   EXPECT_GT(differingPixels(before, app_->screenshot()), 500u);
 }
 
+TEST_F(ExplorerWindowGLTest, ACodeOutsideTheTrainingCodesIsFlaggedUnderTheSliders) {
+  open();
+  reveal("latent/distance");
+  EXPECT_FALSE(app_->ui().items().find("latent/outside-training")) << "the mean code is flagged";
+  app_->explorer().setSliderBasis(SliderBasis::Principal);
+  app_->explorer().setSliderValue(5, 4.0f);
+  frame();
+  reveal("latent/outside-training");
+  EXPECT_TRUE(app_->ui().items().find("latent/outside-training")) << "4 sigma along pc 5 is not flagged";
+  reveal("latent/reset");
+  click("latent/reset");
+  reveal("latent/distance");
+  EXPECT_FALSE(app_->ui().items().find("latent/outside-training")) << "the flag stays after reset";
+}
+
 TEST_F(ExplorerWindowGLTest, PressingResetReturnsToTheMean) {
   open();
   app_->explorer().setSliderValue(2, 2.0f);

@@ -116,6 +116,65 @@ TEST_F(ExplorerTest, UndoAndRedoStepThroughFinishedEdits) {
   EXPECT_FALSE(explorer_.canRedo());
 }
 
+TEST_F(ExplorerTest, AttributeSlidersReadTheSelectedHeadAndMoveTheCodeToTheValueSet) {
+  const std::vector<SemanticDirection>& directions = explorer_.semanticDirections();
+  ASSERT_EQ(directions.size(), 35u);
+  const auto indexOf = [&](const std::string& name) {
+    for (size_t i = 0; i < directions.size(); ++i) {
+      if (directions[i].name == name) return i;
+    }
+    ADD_FAILURE() << name;
+    return size_t{0};
+  };
+  const size_t jaw = indexOf("jaw_open_deg"), gaze = indexOf("gaze_yaw_deg"), nose = indexOf("nose_bridge_mm");
+  // Each bundled test head reads close to its recorded jaw opening (the codes determine it, r2 0.99).
+  for (size_t i = 0; i < explorer_.sampleCount(SampleSplit::Bundled); ++i) {
+    const SampleRef sample{SampleSplit::Bundled, i};
+    explorer_.selectSample(sample);
+    float recorded = NAN;
+    for (const auto& [name, value] : explorer_.sampleAttributes(sample)) {
+      if (name == "jaw_open_deg") recorded = value;
+    }
+    EXPECT_NEAR(explorer_.semanticValue(jaw), recorded, 2.0f) << explorer_.sampleLabel(sample);
+  }
+  // Opening the jaw to its largest training value: the slider reads what it was set to, and attributes the
+  // jaw does not drive stay near where they were.
+  explorer_.resetToMean();
+  const float gazeBefore = explorer_.semanticValue(gaze), noseBefore = explorer_.semanticValue(nose);
+  explorer_.setSemanticValue(jaw, directions[jaw].high);
+  EXPECT_NEAR(explorer_.semanticValue(jaw), directions[jaw].high, 1e-3f);
+  EXPECT_NEAR(explorer_.semanticValue(gaze), gazeBefore, 0.05f * (directions[gaze].high - directions[gaze].low));
+  EXPECT_NEAR(explorer_.semanticValue(nose), noseBefore, 0.1f * (directions[nose].high - directions[nose].low));
+}
+
+TEST_F(ExplorerTest, AxisSlidersThatTogetherLeaveTheTrainingCodesAreReported) {
+  // At the mean the code is at the centre; each slider alone within +-3 sigma.
+  EXPECT_NEAR(explorer_.codeDistance().mahalanobis, 0.0f, 1e-4f);
+  // The two most correlated axes pushed against their correlation, 2.5 sigma each: no axis slider is beyond
+  // 3 sigma, yet a principal direction is.
+  const LatentGaussian& g = explorer_.gaussian();
+  const int d = explorer_.latentSize();
+  int first = 0, second = 1;
+  float strongest = 0;
+  for (int i = 0; i < d; ++i) {
+    for (int j = i + 1; j < d; ++j) {
+      const float correlation = g.covariance[i * d + j] / (g.axisStd[i] * g.axisStd[j]);
+      if (std::fabs(correlation) > std::fabs(strongest)) {
+        strongest = correlation;
+        first = i;
+        second = j;
+      }
+    }
+  }
+  explorer_.setSliderValue(first, 2.5f);
+  explorer_.setSliderValue(second, strongest > 0 ? -2.5f : 2.5f);
+  const Explorer::CodeDistance distance = explorer_.codeDistance();
+  EXPECT_GT(std::fabs(distance.furthestSigma), 3.0f);
+  EXPECT_GE(distance.mahalanobis, std::fabs(distance.furthestSigma) - 1e-3f);
+  explorer_.setSliderBasis(SliderBasis::Principal);
+  EXPECT_NEAR(explorer_.sliderValue(distance.furthestPrincipal), distance.furthestSigma, 1e-3f);
+}
+
 TEST_F(ExplorerTest, CodeTextRoundTripsAndBadTextKeepsTheCode) {
   explorer_.setSliderValue(4, 1.25f);
   const std::vector<float> code = explorer_.code();

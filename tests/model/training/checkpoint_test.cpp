@@ -19,8 +19,8 @@
 #include "model/core/atomic_file.h"
 #include "model/core/random.h"
 #include "model/geometry/hierarchy_spirals.h"
-#include "tests/model/geometry/test_meshes.h"
 #include "tests/model/core/cpu_time.h"
+#include "tests/model/geometry/test_meshes.h"
 
 namespace n3dmm {
 namespace {
@@ -173,10 +173,15 @@ Checkpoint makeCheckpoint(const Recipe& recipe, uint64_t seed = 5) {
     part.latentStatistics.mean = randomTensor(random, {d});
     part.latentStatistics.covariance = randomTensor(random, {d, d}, torch::kDouble);
     if (recipe.semanticDirections) {
-      for (const char* name : {"jaw_open_deg", "nose length (mm) \xe2\x80\x94 Gr" "\xc3\xb6\xc3\x9f" "e"}) {
+      for (const char* name : {"jaw_open_deg",
+                               "nose length (mm) \xe2\x80\x94 Gr"
+                               "\xc3\xb6\xc3\x9f"
+                               "e"}) {
         SemanticDirection direction;
         direction.name = name;
         for (int64_t i = 0; i < d; ++i) direction.direction.push_back(static_cast<float>(random.normal()));
+        for (int64_t i = 0; i < d; ++i) direction.readout.push_back(static_cast<float>(random.normal()));
+        direction.readoutIntercept = static_cast<float>(random.normal());
         direction.low = -static_cast<float>(random.uniform());
         direction.high = static_cast<float>(random.uniform(1, 25));
         direction.mean = static_cast<float>(random.uniform(direction.low, direction.high));
@@ -345,6 +350,10 @@ void expectSameCheckpoint(const Checkpoint& a, const Checkpoint& b) {
     for (size_t k = 0; k < x.size(); ++k) {
       EXPECT_EQ(x[k].name, y[k].name);
       EXPECT_TRUE(sameBits(x[k].direction, y[k].direction)) << x[k].name;
+      EXPECT_TRUE(sameBits(x[k].readout, y[k].readout)) << x[k].name;
+      EXPECT_TRUE(
+          sameBits(std::vector<float>{x[k].readoutIntercept}, std::vector<float>{y[k].readoutIntercept}))
+          << x[k].name;
       EXPECT_TRUE(sameBits(std::vector<float>{x[k].mean, x[k].low, x[k].high, x[k].r2},
                            std::vector<float>{y[k].mean, y[k].low, y[k].high, y[k].r2}))
           << x[k].name;
@@ -643,8 +652,9 @@ TEST(Checkpoint, SemanticDirectionsAreOptionalAndCheckedOnLoad) {
   ASSERT_TRUE(bundled.autoencoder.has_value());
   const std::vector<SemanticDirection>& fitted = bundled.autoencoder->semanticDirections;
   EXPECT_EQ(fitted.size(), 35u);
-  const auto jaw = std::find_if(fitted.begin(), fitted.end(),
-                                [](const SemanticDirection& direction) { return direction.name == "jaw_open_deg"; });
+  const auto jaw = std::find_if(fitted.begin(), fitted.end(), [](const SemanticDirection& direction) {
+    return direction.name == "jaw_open_deg";
+  });
   ASSERT_NE(jaw, fitted.end());
   EXPECT_GT(jaw->r2, 0.9f);
 
@@ -678,6 +688,31 @@ TEST(Checkpoint, SemanticDirectionsAreOptionalAndCheckedOnLoad) {
                 "expected shape (3, *), found (2, 8)");
   EXPECT_EQ(loadError(edited(file, statistics, [](const ArchiveReader&, ArchiveWriter&) {})),
             "edited.n3dmm: missing section 'autoencoder/semantic/statistics'");
+
+  const std::string readout = "autoencoder/semantic/readout";
+  expectRefused(withFloats(file, readout, {2, 8}, 0.0f), readout, "expected shape (2, 9), found (2, 8)");
+  expectRefused(withFloats(file, readout, {2, 9}, std::numeric_limits<float>::quiet_NaN()), readout,
+                "direction 0, value 0 is not finite");
+  expectRefused(edited(file, readout,
+                       [&](const ArchiveReader& in, ArchiveWriter& out) {
+                         std::vector<float> values = in.floats(readout);
+                         values.at(8) = std::numeric_limits<float>::infinity();
+                         out.addFloats(readout, in.shape(readout), values);
+                       }),
+                readout, "direction 0: the intercept is not finite");
+  // Files from before readouts were stored read each attribute one unit per step along its direction, its
+  // mean at the mean code.
+  const Checkpoint older = decodeCheckpoint(
+      ArchiveReader::fromBytes(edited(file, readout, [](const ArchiveReader&, ArchiveWriter&) {}), "older"));
+  const torch::Tensor meanTensor = older.autoencoder->latentStatistics.mean.to(torch::kFloat32).contiguous();
+  const std::vector<float> meanCode(meanTensor.data_ptr<float>(), meanTensor.data_ptr<float>() + 8);
+  for (const SemanticDirection& direction : older.autoencoder->semanticDirections) {
+    SCOPED_TRACE(direction.name);
+    EXPECT_NEAR(readAttribute(meanCode, direction), direction.mean, 1e-4);
+    std::vector<float> stepped = meanCode;
+    for (size_t i = 0; i < stepped.size(); ++i) stepped[i] += 2.0f * direction.direction[i];
+    EXPECT_NEAR(readAttribute(stepped, direction), direction.mean + 2.0f, 1e-4);
+  }
 }
 
 TEST(Checkpoint, InconsistentCheckpointsAreNotSavedAndTheOldFileStays) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +18,7 @@
 #include "model/geometry/hierarchy_spirals.h"
 #include "model/nn/pca.h"
 #include "model/training/checkpoint.h"
+#include "model/training/morphable_model.h"
 #include "tests/model/geometry/test_meshes.h"
 
 namespace n3dmm {
@@ -96,11 +98,49 @@ TEST(SemanticDirections, RecoverTheDirectionsOfLinearCodes) {
     EXPECT_GT(directions[j].r2, 0.99f);
     EXPECT_LE(directions[j].r2, 1.0f);
   }
-  // Moving a code by one unit of an attribute adds exactly its direction.
-  const std::vector<float> code(8, 1.0f);
-  const std::vector<float> moved = moveAlong(code, directions[0], 10.0f);
-  for (size_t i = 0; i < 8; ++i) EXPECT_FLOAT_EQ(moved[i], 1.0f + 10.0f * directions[0].direction[i]);
-  EXPECT_THROW(moveAlong(std::vector<float>(7), directions[0], 1.0f), std::runtime_error);
+  // Every training code reads back its own attributes, to the codes' noise.
+  for (size_t s = 0; s < data.count; ++s) {
+    const std::vector<float> code(data.codes.begin() + static_cast<std::ptrdiff_t>(s * 8),
+                                  data.codes.begin() + static_cast<std::ptrdiff_t>((s + 1) * 8));
+    for (size_t j = 0; j < 3; ++j) {
+      const float span = directions[j].high - directions[j].low;
+      ASSERT_NEAR(readAttribute(code, directions[j]), data.attributes[s * 3 + j], 3e-2 * span)
+          << "code " << s << ", " << data.names[j];
+    }
+  }
+  // Setting one attribute moves the code until it reads that value, and leaves the others where they were.
+  const std::vector<float> code(data.codes.begin(), data.codes.begin() + 8);
+  const std::vector<float> moved = withAttribute(code, directions[0], 20.0f);
+  EXPECT_NEAR(readAttribute(moved, directions[0]), 20.0f, 1e-3);
+  for (size_t j = 1; j < 3; ++j) {
+    const float span = directions[j].high - directions[j].low;
+    EXPECT_NEAR(readAttribute(moved, directions[j]), readAttribute(code, directions[j]), 1e-2 * span)
+        << data.names[j];
+  }
+  EXPECT_THROW(withAttribute(std::vector<float>(7), directions[0], 1.0f), std::runtime_error);
+  EXPECT_THROW(readAttribute(std::vector<float>(9), directions[0]), std::runtime_error);
+}
+
+TEST(SemanticDirections, AWeaklyDeterminedAttributeStillReadsTheValueItIsSetTo) {
+  // Codes of pure noise: the attribute's direction and its readout barely agree (gain far below 1), and the
+  // code moves along the readout instead, by a finite step.
+  Random random(21);
+  const size_t count = 400;
+  std::vector<float> codes, attribute;
+  for (size_t s = 0; s < count; ++s) {
+    for (int i = 0; i < 6; ++i) codes.push_back(static_cast<float>(random.normal()));
+    attribute.push_back(static_cast<float>(random.uniform(0, 10)));
+  }
+  const std::vector<SemanticDirection> directions =
+      fitSemanticDirections(codes.data(), count, 6, attribute.data(), {"unrelated"});
+  ASSERT_EQ(directions.size(), 1u);
+  double gain = 0;
+  for (int i = 0; i < 6; ++i) gain += directions[0].readout[i] * directions[0].direction[i];
+  EXPECT_LT(gain, kMinimumReadoutGain);
+  const std::vector<float> start(6, 0.0f);
+  const std::vector<float> moved = withAttribute(start, directions[0], 9.0f);
+  EXPECT_NEAR(readAttribute(moved, directions[0]), 9.0f, 1e-3);
+  for (float value : moved) EXPECT_TRUE(std::isfinite(value));
 }
 
 TEST(SemanticDirections, AttributesThatExplainNothingScoreLowAndNoiseFreeOnesScoreOne) {
@@ -271,7 +311,7 @@ TEST(SemanticDirections, JawDirectionFittedOnSyntheticHeadsOpensTheJaw) {
 
   // From the mean face (code zero), +10 degrees along the direction.
   const std::vector<float> rest(static_cast<size_t>(latentSize), 0.0f);
-  const std::vector<float> open = moveAlong(rest, *jaw, 10.0f);
+  const std::vector<float> open = withAttribute(rest, *jaw, readAttribute(rest, *jaw) + 10.0f);
   const torch::Tensor decoded =
       pca.decode(torch::stack({torch::tensor(rest), torch::tensor(open)})).contiguous();
   const float* before = decoded[0].data_ptr<float>();
@@ -301,6 +341,53 @@ TEST(SemanticDirections, JawDirectionFittedOnSyntheticHeadsOpensTheJaw) {
   EXPECT_LT(chin.y, -0.6 * trueDrop);
   EXPECT_GT(chin.y, -1.5 * trueDrop);
   EXPECT_LT(length(forehead), 0.2 * trueDrop);
+}
+
+TEST(SemanticDirections, EveryTestHeadOfTheDefaultDataReadsBackInsideItsRecordedRange) {
+  // The bundled model's directions were fitted on the default data's training codes; its 576 test heads
+  // (every 10th frame) are generated here from the same seed, encoded, and read back as the attribute sliders
+  // show them.
+  const auto start = std::chrono::steady_clock::now();
+  const Checkpoint bundled =
+      loadCheckpoint(std::string(N3DMM_SOURCE_DIR) + "/resources/default-face-model.n3dmm");
+  const std::vector<SemanticDirection>& directions = bundled.autoencoder->semanticDirections;
+  ASSERT_FALSE(directions.empty());
+  const Dataset dataset = generateSyntheticDataset(SyntheticDatasetOptions());
+  ASSERT_EQ(dataset.test.count, 576u);
+  MorphableModel model(bundled);
+  const std::vector<float> codes = model.encode(dataset.test.positions.data(), dataset.test.count);
+  const auto d = static_cast<size_t>(model.latentSize());
+  const size_t names = dataset.attributeNames.size();
+  for (const SemanticDirection& direction : directions) {
+    SCOPED_TRACE(direction.name);
+    const auto column = static_cast<size_t>(
+        std::find(dataset.attributeNames.begin(), dataset.attributeNames.end(), direction.name) -
+        dataset.attributeNames.begin());
+    ASSERT_LT(column, names);
+    const float span = direction.high - direction.low;
+    double absoluteError = 0, worstOutside = 0;
+    for (size_t s = 0; s < dataset.test.count; ++s) {
+      const std::vector<float> code(codes.begin() + static_cast<std::ptrdiff_t>(s * d),
+                                    codes.begin() + static_cast<std::ptrdiff_t>((s + 1) * d));
+      const float readout = readAttribute(code, direction);
+      const float recorded = dataset.test.attributes[s * names + column];
+      absoluteError += std::fabs(readout - recorded);
+      worstOutside =
+          std::max<double>(worstOutside, std::max(direction.low - readout, readout - direction.high));
+    }
+    const double meanError = absoluteError / static_cast<double>(dataset.test.count);
+    // Inside the slider's reach, which is the training range and a margin for prediction at its edges; and
+    // close to the recorded value, the closer the better the codes determine the attribute.
+    EXPECT_LE(worstOutside, kAttributeSliderMargin * span);
+    EXPECT_LT(meanError, (direction.r2 >= 0.9f ? 0.08 : 0.3) * span);
+    std::printf(
+        "[ readout ] %-24s r2 %.3f  range %8.3f .. %8.3f  mean |error| %7.3f (%5.1f%% of range), "
+        "furthest outside %6.1f%% of range\n",
+        direction.name.c_str(), direction.r2, direction.low, direction.high, meanError,
+        100 * meanError / span, 100 * worstOutside / span);
+  }
+  std::printf("[ readout ] %.1f s\n",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 }
 
 }  // namespace
