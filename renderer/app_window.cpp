@@ -8,6 +8,7 @@
 #include <imgui.h>
 
 #include <stdexcept>
+#include <utility>
 
 #include "renderer/glfw_session.h"
 
@@ -67,15 +68,35 @@ AppWindow::AppWindow(int width, int height, const std::string& title, bool visib
   ImGui::CreateContext();
   ImGuiIO& io = ImGui::GetIO();
   io.IniFilename = nullptr;  // the app decides where the layout lives
-  const float scale = contentScale();
+  glfwSetWindowContentScaleCallback(window_, [](GLFWwindow* window, float, float) {
+    static_cast<AppWindow*>(glfwGetWindowUserPointer(window))->contentScaleChanged_ = true;
+  });
+  ImGui_ImplGlfw_InitForOpenGL(window_, true);
+  ImGui_ImplOpenGL3_Init("#version 330 core");
+  setUiScale(contentScale());
+}
+
+void AppWindow::setUiScale(float scale) {
+  if (!(scale > 0.0f) || scale == uiScale_) return;
+  ImGuiIO& io = ImGui::GetIO();
+  io.Fonts->Clear();
   ImFontConfig font;
   font.SizePixels = 13.0f * scale;
   io.Fonts->AddFontDefault(&font);
-  ImGui::StyleColorsLight();
-  ImGui::GetStyle().ScaleAllSizes(scale);
-  ImGui::GetStyle().WindowRounding = 0.0f;
-  ImGui_ImplGlfw_InitForOpenGL(window_, true);
-  ImGui_ImplOpenGL3_Init("#version 330 core");
+  makeCurrent();
+  ImGui_ImplOpenGL3_DestroyFontsTexture();
+  ImGui_ImplOpenGL3_CreateFontsTexture();
+  // From the unscaled style each time, so that changing the scale twice does not compound.
+  ImGuiStyle style;
+  ImGui::StyleColorsLight(&style);
+  style.ScaleAllSizes(scale);
+  style.WindowRounding = 0.0f;
+  ImGui::GetStyle() = style;
+  uiScale_ = scale;
+}
+
+bool AppWindow::takeContentScaleChange() {
+  return std::exchange(contentScaleChanged_, false);
 }
 
 AppWindow::~AppWindow() {

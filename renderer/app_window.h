@@ -39,6 +39,12 @@ class AppWindow {
   glm::ivec2 framebufferSize() const;  // pixels
   glm::ivec2 windowSize() const;       // screen coordinates (ImGui's units)
   float contentScale() const;          // the monitor's DPI scale, 1 on a plain display
+  // Text and widget sizes: the font rasterised at 13 px times scale and ImGui's style scaled to match.
+  // Call between frames (it rebuilds the font texture). Starts at contentScale().
+  void setUiScale(float scale);
+  float uiScale() const { return uiScale_; }
+  // True once after the window moved to a monitor of another DPI scale (or the scale changed).
+  bool takeContentScaleChange();
   std::vector<std::string> takeDroppedFiles();
   GLFWwindow* handle() const { return window_; }
   bool softwareRenderer() const { return software_; }
@@ -47,6 +53,8 @@ class AppWindow {
   GLFWwindow* window_ = nullptr;
   std::vector<std::string> dropped_;
   bool software_ = false;
+  float uiScale_ = 0.0f;
+  bool contentScaleChanged_ = false;
 };
 
 }  // namespace n3dmm

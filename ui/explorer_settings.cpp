@@ -1,9 +1,13 @@
 #include "ui/explorer_settings.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <optional>
 #include <sstream>
+#include <stdexcept>
+#include <utility>
 
 #include "model/core/atomic_file.h"
 
@@ -25,7 +29,62 @@ bool parseInt(const std::string& text, int low, int high, int& out) {
   return true;
 }
 
+bool parseFloat(const std::string& text, float& out) {
+  char* end = nullptr;
+  const float value = std::strtof(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !std::isfinite(value)) return false;
+  out = value;
+  return true;
+}
+
+constexpr char kCameraViewSeparator = '|';
+
+// "name | yaw | pitch | distance | field of view | x | y | z"
+std::optional<CameraView> parseCameraView(const std::string& text) {
+  std::vector<std::string> fields;
+  std::istringstream in(text);
+  for (std::string field; std::getline(in, field, kCameraViewSeparator);) fields.push_back(trimmed(field));
+  if (fields.size() != 8 || fields[0].empty()) return std::nullopt;
+  CameraView view;
+  view.name = fields[0];
+  float* numbers[] = {&view.yaw, &view.pitch, &view.distance, &view.fieldOfView,
+                      &view.target[0], &view.target[1], &view.target[2]};
+  for (size_t i = 0; i < 7; ++i) {
+    if (!parseFloat(fields[i + 1], *numbers[i])) return std::nullopt;
+  }
+  if (!(view.distance > 0) || !(view.fieldOfView > 0)) return std::nullopt;
+  return view;
+}
+
 }  // namespace
+
+const CameraView& ExplorerSettings::saveCameraView(CameraView view) {
+  view.name = trimmed(view.name);
+  if (view.name.empty()) throw std::invalid_argument("a camera view needs a name");
+  if (view.name.find(kCameraViewSeparator) != std::string::npos) {
+    throw std::invalid_argument("camera view '" + view.name + "': a name cannot contain '|'");
+  }
+  for (CameraView& existing : cameraViews) {
+    if (existing.name == view.name) {
+      existing = view;
+      return existing;
+    }
+  }
+  return cameraViews.emplace_back(std::move(view));
+}
+
+const CameraView* ExplorerSettings::cameraView(const std::string& name) const {
+  for (const CameraView& view : cameraViews) {
+    if (view.name == name) return &view;
+  }
+  return nullptr;
+}
+
+void ExplorerSettings::removeCameraView(const std::string& name) {
+  cameraViews.erase(std::remove_if(cameraViews.begin(), cameraViews.end(),
+                                   [&](const CameraView& view) { return view.name == name; }),
+                    cameraViews.end());
+}
 
 void ExplorerSettings::addRecentModel(const std::filesystem::path& path) {
   std::error_code error;
@@ -69,6 +128,12 @@ ExplorerSettings ExplorerSettings::load(const std::filesystem::path& file) {
       settings.recentModels.push_back(value);
     } else if (key == "last_directory") {
       settings.lastDirectory = value;
+    } else if (float scale = 0; key == "ui_scale" && parseFloat(value, scale) && scale >= 0 && scale <= 4) {
+      settings.uiScale = scale;
+    } else if (key == "camera_view") {
+      if (const std::optional<CameraView> view = parseCameraView(value); view && !settings.cameraView(view->name)) {
+        settings.cameraViews.push_back(*view);
+      }
     }
   }
   return settings;
@@ -88,7 +153,17 @@ void ExplorerSettings::save(const std::filesystem::path& file) const {
       << "panel_width = " << static_cast<int>(panelWidth) << "\n"
       << "colour_map = " << colourMap << "\n"
       << "last_directory = " << lastDirectory << "\n";
+  out << "ui_scale = " << uiScale << "\n";
   for (const std::string& recent : recentModels) out << "recent_model = " << recent << "\n";
+  out.precision(9);  // floats back bit for bit
+  for (const CameraView& view : cameraViews) {
+    out << "camera_view = " << view.name;
+    for (float value : {view.yaw, view.pitch, view.distance, view.fieldOfView, view.target[0], view.target[1],
+                        view.target[2]}) {
+      out << " " << kCameraViewSeparator << " " << value;
+    }
+    out << "\n";
+  }
   const std::string text = out.str();
   writeFileAtomically(file, [&](std::ostream& stream) { stream << text; });
 }

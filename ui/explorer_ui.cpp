@@ -176,13 +176,27 @@ void ExplorerUi::drawMenuBar() {
     }
     ImGui::EndMenu();
   }
-  if (ImGui::BeginMenu("View")) {
+  const bool viewMenu = ImGui::BeginMenu("View");
+  items_.note("menu/view");
+  if (viewMenu) {
     for (ViewMode mode : {ViewMode::Shaded, ViewMode::Heatmap, ViewMode::SideBySide}) {
       if (ImGui::MenuItem(viewModeName(mode), nullptr, explorer_.viewMode() == mode)) explorer_.setViewMode(mode);
     }
     ImGui::Separator();
     if (ImGui::MenuItem("Frame the mesh", "F")) requests_.frameCamera = true;
     if (ImGui::MenuItem("Reset the camera", "R")) requests_.resetCamera = true;
+    const bool scaleMenu = ImGui::BeginMenu("Interface scale");
+    items_.note("menu/view/scale");
+    if (scaleMenu) {
+      if (ImGui::MenuItem("Follow the monitor", nullptr, settings_.uiScale == 0.0f)) requests_.uiScale = 0.0f;
+      items_.note("menu/view/scale/monitor");
+      for (float scale : {1.0f, 1.25f, 1.5f, 1.75f, 2.0f, 2.5f, 3.0f}) {
+        const std::string percent = std::to_string(static_cast<int>(scale * 100.0f + 0.5f));
+        if (ImGui::MenuItem((percent + " %").c_str(), nullptr, settings_.uiScale == scale)) requests_.uiScale = scale;
+        items_.note("menu/view/scale/" + percent);
+      }
+      ImGui::EndMenu();
+    }
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("Help")) {

@@ -25,6 +25,9 @@ struct UiRequests {
   bool frameCamera = false;
   bool resetCamera = false;
   bool quit = false;
+  std::optional<std::string> saveCameraView;    // the current camera, under this name
+  std::optional<std::string> recallCameraView;  // a saved view's name
+  std::optional<float> uiScale;                 // 0: follow the monitor
 };
 
 // Choices the panels remember between frames that are not the explorer's state.
@@ -37,6 +40,7 @@ struct PanelState {
   float exportScale = 1.0f;
   int walkSteps = 30;
   bool lossLogScale = false;
+  char cameraViewName[64] = "front";
 };
 
 // The file browser's purposes whose results the explorer UI acts on.

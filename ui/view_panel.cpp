@@ -1,13 +1,46 @@
 // View section: what the viewport shows (shaded, heatmap, side by side), the heatmap's colour map, range
-// and source, and the drawing style.
+// and source, the drawing style and named camera views.
 #include <imgui.h>
 
 #include <algorithm>
+#include <optional>
 #include <string>
 
 #include "ui/panels.h"
 
 namespace n3dmm {
+
+namespace {
+
+// Named camera positions, kept in the settings between runs: save the current one, go back to one.
+void drawCameraViews(PanelContext& context) {
+  const bool open = ImGui::TreeNode("Camera views");
+  context.items.note("view/camera");
+  if (!open) return;
+  ImGui::SetNextItemWidth(160);
+  ImGui::InputText("##name", context.state.cameraViewName, sizeof context.state.cameraViewName);
+  context.items.note("view/camera/name");
+  ImGui::SameLine();
+  if (ImGui::Button("Save this view")) context.requests.saveCameraView = std::string(context.state.cameraViewName);
+  context.items.note("view/camera/save");
+  if (context.settings.cameraViews.empty()) ImGui::TextDisabled("no saved views yet");
+  std::optional<std::string> removed;
+  for (const CameraView& view : context.settings.cameraViews) {
+    ImGui::PushID(view.name.c_str());
+    if (ImGui::Button("Go")) context.requests.recallCameraView = view.name;
+    context.items.note("view/camera/go/" + view.name);
+    ImGui::SameLine();
+    if (ImGui::Button("Delete")) removed = view.name;
+    context.items.note("view/camera/delete/" + view.name);
+    ImGui::SameLine();
+    ImGui::Text("%s", view.name.c_str());
+    ImGui::PopID();
+  }
+  if (removed) context.settings.removeCameraView(*removed);
+  ImGui::TreePop();
+}
+
+}  // namespace
 
 void drawViewPanel(PanelContext& context) {
   Explorer& explorer = context.explorer;
@@ -25,12 +58,14 @@ void drawViewPanel(PanelContext& context) {
   if (ImGui::Button("Frame (F)")) context.requests.frameCamera = true;
   ImGui::SameLine();
   if (ImGui::Button("Reset camera (R)")) context.requests.resetCamera = true;
+  context.items.note("view/reset-camera");
   ImGui::SameLine();
   if (ImGui::Button("Screenshot...")) {
     context.browser.open(FileBrowser::Mode::SaveFile, "Save a screenshot (.png)", context.settings.lastDirectory,
                          {"png"}, "n3dmm-screenshot.png");
   }
   context.items.note("view/screenshot");
+  drawCameraViews(context);
 
   HeatmapSettings& heatmap = explorer.heatmap();
   bool changed = false;

@@ -64,6 +64,13 @@ ExplorerApp::ExplorerApp(const ExplorerOptions& options) : options_(options) {
   renderer_ = std::make_unique<SceneRenderer>();
   if (!options.colourMap.empty()) settings_.colourMap = colourMapName(parseColourMap(options.colourMap));
   ui_ = std::make_unique<ExplorerUi>(explorer_, settings_);
+  applyUiScale(options.uiScale > 0 ? options.uiScale : settings_.uiScale);
+  if (!options.cameraView.empty()) {
+    if (!settings_.cameraView(options.cameraView)) {
+      throw std::runtime_error("--camera-view: no saved camera view named '" + options.cameraView + "'");
+    }
+    pendingCameraView_ = options.cameraView;
+  }
 
   // Scripted runs fail loudly; interactive ones keep the window and show what went wrong.
   auto attempt = [&](const auto& step) {
@@ -156,6 +163,9 @@ void ExplorerApp::frame(double deltaSeconds) {
     camera_.setPitch(0.0f);
     frameCameraOnViews();
   }
+  if (pendingCameraView_) recallCameraView(*std::exchange(pendingCameraView_, std::nullopt));
+  if (ui_->requests().saveCameraView) saveCameraView(*ui_->requests().saveCameraView);
+  if (ui_->requests().recallCameraView) recallCameraView(*ui_->requests().recallCameraView);
   handleCamera();
   updateHover();
   ui_->drawOverlays(viewRects_);
@@ -181,7 +191,44 @@ void ExplorerApp::frame(double deltaSeconds) {
     }
   }
   if (ui_->requests().screenshot) pendingScreenshot_ = ui_->requests().screenshot;
+  if (ui_->requests().uiScale) {
+    settings_.uiScale = *ui_->requests().uiScale;
+    applyUiScale(settings_.uiScale);
+  } else if (window_->takeContentScaleChange() && settings_.uiScale == 0.0f) {
+    applyUiScale(0.0f);
+  }
   statistics_.frameMs.push_back(millisecondsSince(start));
+}
+
+void ExplorerApp::applyUiScale(float requested) {
+  const float previous = window_->uiScale();
+  window_->setUiScale(requested > 0.0f ? requested : window_->contentScale());
+  settings_.panelWidth *= window_->uiScale() / previous;
+}
+
+void ExplorerApp::saveCameraView(const std::string& name) {
+  CameraView view;
+  view.name = name;
+  view.yaw = camera_.yaw();
+  view.pitch = camera_.pitch();
+  view.distance = camera_.distance();
+  view.fieldOfView = camera_.fieldOfView();
+  for (int i = 0; i < 3; ++i) view.target[i] = camera_.target()[i];
+  try {
+    ui_->showNotice("Saved the camera view '" + settings_.saveCameraView(view).name + "'");
+  } catch (const std::invalid_argument& error) {
+    ui_->showError(std::string("Could not save the camera view:\n") + error.what());
+  }
+}
+
+void ExplorerApp::recallCameraView(const std::string& name) {
+  const CameraView* view = settings_.cameraView(name);
+  if (!view) throw std::runtime_error("no saved camera view named '" + name + "'");
+  camera_.setYaw(view->yaw);
+  camera_.setPitch(view->pitch);
+  camera_.setDistance(view->distance);
+  camera_.setFieldOfView(view->fieldOfView);
+  camera_.setTarget(glm::vec3(view->target[0], view->target[1], view->target[2]));
 }
 
 void ExplorerApp::uploadViews() {

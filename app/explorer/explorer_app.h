@@ -82,6 +82,10 @@ class ExplorerApp {
   void drawViews();
   void frameCameraOnViews();
   std::optional<std::array<float, 6>> rayAt(float x, float y, size_t& view) const;
+  // Between frames: the interface at the scale asked for (0: the monitor's), the side panel widened to match.
+  void applyUiScale(float requested);
+  void saveCameraView(const std::string& name);
+  void recallCameraView(const std::string& name);  // throws std::runtime_error for an unknown name
 
   ExplorerOptions options_;
   ExplorerSettings settings_;
@@ -103,6 +107,7 @@ class ExplorerApp {
   bool needsFraming_ = true;
   // A screenshot the UI asked for, taken in the next frame: the one that asked still draws its dialog.
   std::optional<std::filesystem::path> pendingScreenshot_;
+  std::optional<std::string> pendingCameraView_;  // applied once the first frame has framed the mesh
   FrameStatistics statistics_;
 };
 

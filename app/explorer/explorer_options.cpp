@@ -32,6 +32,8 @@ const char* explorerUsage() {
          "  --sample S           show a mesh and load its code: test:12, train:3 (with --dataset) or bundled:0\n"
          "  --z \"z1,z2,...\"      start from this latent code\n"
          "  --colour-map NAME    viridis, turbo, magma, inferno or coolwarm\n"
+         "  --camera-view NAME   start from a camera view saved in the View section\n"
+         "  --ui-scale S         text and widget scale, 0.5 to 4 (default: the monitor's, or View > Interface scale)\n"
          "  --width W --height H window size in screen coordinates\n"
          "  --msaa N             multisampling (0 to 16; default 4, none on a software rasteriser)\n"
          "Scripted runs (no interaction; they leave the saved settings alone):\n"
@@ -70,6 +72,15 @@ ExplorerOptions parseExplorerOptions(int argc, const char* const* argv) {
       options.code = value();
     } else if (word == "--colour-map" || word == "--color-map") {
       options.colourMap = value();
+    } else if (word == "--camera-view") {
+      options.cameraView = value();
+    } else if (word == "--ui-scale") {
+      const std::string text = value();
+      char* end = nullptr;
+      options.uiScale = std::strtof(text.c_str(), &end);
+      if (text.empty() || *end != '\0' || !(options.uiScale >= 0.5f && options.uiScale <= 4.0f)) {
+        throw std::runtime_error("--ui-scale: expected a number from 0.5 to 4, got '" + text + "'");
+      }
     } else if (word == "--screenshot") {
       options.screenshot = value();
     } else if (word == "--frames") {

@@ -13,6 +13,8 @@ struct ExplorerOptions {
   std::string sample;  // test:12, train:3, bundled:0
   std::string code;    // "z1, z2, ..."
   std::string colourMap;
+  std::string cameraView;  // a saved camera view's name
+  float uiScale = 0;       // > 0: text and widget scale for this run (the saved setting stays)
   std::string screenshot;
   int frames = 0;       // > 0: scripted, exit after that many frames
   int benchFrames = 0;  // > 0: scripted benchmark, a latent change every frame

@@ -35,12 +35,15 @@ TEST(ExplorerOptionsTest, BadValuesAreRefusedNamingTheOptionAndTheExpectation) {
   EXPECT_EQ(refusal({"--bench-frames", "10", "--bench-idle", "5"}),
             "--bench-frames and --bench-idle: one benchmark at a time");
   EXPECT_EQ(refusal({"--bench-training", "default"}), "--bench-training needs --bench-frames or --bench-idle");
+  EXPECT_EQ(refusal({"--ui-scale", "8"}), "--ui-scale: expected a number from 0.5 to 4, got '8'");
+  EXPECT_EQ(refusal({"--ui-scale", "1.5x"}), "--ui-scale: expected a number from 0.5 to 4, got '1.5x'");
 }
 
 TEST(ExplorerOptionsTest, GoodValuesAreKept) {
   const std::vector<const char*> arguments = {"n3dmm-explorer", "m.n3dmm", "--view", "side-by-side", "--sample",
                                               "bundled:2", "--bench-idle", "30", "--bench-training", "default",
-                                              "--width", "1280", "--msaa", "0"};
+                                              "--width", "1280", "--msaa", "0", "--ui-scale", "1.75",
+                                              "--camera-view", "left profile"};
   const ExplorerOptions options = parseExplorerOptions(static_cast<int>(arguments.size()), arguments.data());
   EXPECT_EQ(options.model, "m.n3dmm");
   EXPECT_EQ(options.view, "side-by-side");
@@ -49,6 +52,8 @@ TEST(ExplorerOptionsTest, GoodValuesAreKept) {
   EXPECT_EQ(options.benchTraining, "default");
   EXPECT_EQ(options.width, 1280);
   EXPECT_EQ(options.msaa, 0);
+  EXPECT_EQ(options.uiScale, 1.75f);
+  EXPECT_EQ(options.cameraView, "left profile");
   EXPECT_TRUE(options.scripted());
 }
 

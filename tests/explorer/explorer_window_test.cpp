@@ -272,6 +272,63 @@ TEST_F(ExplorerWindowGLTest, ACodeOutsideTheTrainingCodesIsFlaggedUnderTheSlider
   EXPECT_FALSE(app_->ui().items().find("latent/outside-training")) << "the flag stays after reset";
 }
 
+TEST_F(ExplorerWindowGLTest, ASavedCameraViewBringsBackTheSameImage) {
+  open();
+  click("view/camera");
+  app_->camera().rotate(0.6f, 0.25f);
+  app_->camera().zoom(1.3f);
+  frame();
+  click("view/camera/save");
+  ASSERT_NE(app_->ui().notice().find("Saved the camera view 'front'"), std::string::npos) << app_->ui().notice();
+  frame();
+  // The 3D scene above the notice line: the side panel's hover highlights differ from click to click.
+  const auto sceneOnly = [&](Image image) {
+    const std::array<int, 4> area = scene(image);
+    Image cropped;
+    cropped.width = area[1] - area[0];
+    cropped.height = area[3] - area[2] - 80;
+    for (int y = area[2]; y < area[2] + cropped.height; ++y) {
+      const uint8_t* row = image.pixel(area[0], y);
+      cropped.pixels.insert(cropped.pixels.end(), row, row + 4 * cropped.width);
+    }
+    return cropped;
+  };
+  const Image saved = sceneOnly(app_->screenshot());
+  const OrbitCamera savedCamera = app_->camera();
+  click("view/reset-camera");
+  EXPECT_GT(differingPixels(saved, sceneOnly(app_->screenshot())), 2000u) << "the reset camera shows the same image";
+  click("view/camera/go/front");
+  frame();
+  EXPECT_EQ(app_->camera().yaw(), savedCamera.yaw());
+  EXPECT_EQ(app_->camera().pitch(), savedCamera.pitch());
+  EXPECT_EQ(app_->camera().distance(), savedCamera.distance());
+  EXPECT_EQ(app_->camera().target(), savedCamera.target());
+  EXPECT_EQ(differingPixels(saved, sceneOnly(app_->screenshot())), 0u);
+  click("view/camera/delete/front");
+  frame();
+  EXPECT_FALSE(app_->ui().items().find("view/camera/go/front"));
+}
+
+TEST_F(ExplorerWindowGLTest, TheInterfaceScaleFromTheViewMenuScalesTextAndWidgets) {
+  open();
+  reveal("latent/reset");
+  const float before = item("latent/reset").max.y - item("latent/reset").min.y;
+  const auto clickAt = [&](const std::string& key) {
+    const ImVec2 at = item(key).centre();
+    pointer(at, false);
+    pointer(at, true);
+    pointer(at, false);
+  };
+  clickAt("menu/view");
+  pointer(item("menu/view/scale").centre(), false);  // the submenu opens on hover
+  frame();
+  clickAt("menu/view/scale/200");
+  frame();
+  reveal("latent/reset");
+  const float after = item("latent/reset").max.y - item("latent/reset").min.y;
+  EXPECT_NEAR(after / before, 2.0f, 0.15f) << before << " -> " << after;
+}
+
 TEST_F(ExplorerWindowGLTest, PressingResetReturnsToTheMean) {
   open();
   app_->explorer().setSliderValue(2, 2.0f);

@@ -37,6 +37,65 @@ TEST(ExplorerSettingsTest, RoundTripsAndKeepsRecentFilesUniqueNewestFirst) {
   std::filesystem::remove_all(directory);
 }
 
+TEST(ExplorerSettingsTest, CameraViewsAndTheInterfaceScaleRoundTripExactly) {
+  const std::filesystem::path directory = scratch("views");
+  std::filesystem::remove_all(directory);
+  ExplorerSettings settings;
+  settings.uiScale = 1.5f;
+  CameraView profile;
+  profile.name = "  left profile ";
+  profile.yaw = 1.5707963f;
+  profile.pitch = -0.1234567f;
+  profile.distance = 412.75f;
+  profile.fieldOfView = 0.5235988f;
+  profile.target[1] = 31.25f;
+  settings.saveCameraView(profile);
+  CameraView front;
+  front.name = "front";
+  settings.saveCameraView(front);
+  profile.name = "left profile";
+  profile.distance = 300.0f;
+  settings.saveCameraView(profile);  // same name (after trimming): replaced in place
+  ASSERT_EQ(settings.cameraViews.size(), 2u);
+  EXPECT_EQ(settings.cameraViews[0].name, "left profile");
+  EXPECT_EQ(settings.cameraViews[0].distance, 300.0f);
+  EXPECT_THROW(settings.saveCameraView(CameraView{}), std::invalid_argument);
+  CameraView piped;
+  piped.name = "a|b";
+  EXPECT_THROW(settings.saveCameraView(piped), std::invalid_argument);
+
+  settings.save(directory / "settings.txt");
+  const ExplorerSettings loaded = ExplorerSettings::load(directory / "settings.txt");
+  EXPECT_EQ(loaded.uiScale, 1.5f);
+  ASSERT_EQ(loaded.cameraViews.size(), 2u);
+  const CameraView* back = loaded.cameraView("left profile");
+  ASSERT_NE(back, nullptr);
+  EXPECT_EQ(back->yaw, profile.yaw);
+  EXPECT_EQ(back->pitch, profile.pitch);
+  EXPECT_EQ(back->distance, 300.0f);
+  EXPECT_EQ(back->fieldOfView, profile.fieldOfView);
+  EXPECT_EQ(back->target[1], 31.25f);
+  EXPECT_NE(loaded.cameraView("front"), nullptr);
+  EXPECT_EQ(loaded.cameraView("back"), nullptr);
+
+  // Broken lines are skipped, the rest still loads.
+  {
+    std::ofstream out(directory / "settings.txt", std::ios::app);
+    out << "camera_view = half | 1 | 2\n"
+        << "camera_view = negative | 0 | 0 | -5 | 0.5 | 0 | 0 | 0\n"
+        << "camera_view = nan | 0 | nan | 5 | 0.5 | 0 | 0 | 0\n"
+        << "ui_scale = 40\n";
+  }
+  const ExplorerSettings again = ExplorerSettings::load(directory / "settings.txt");
+  EXPECT_EQ(again.cameraViews.size(), 2u);
+  EXPECT_EQ(again.uiScale, 1.5f);
+  ExplorerSettings edited = again;
+  edited.removeCameraView("front");
+  ASSERT_EQ(edited.cameraViews.size(), 1u);
+  EXPECT_EQ(edited.cameraViews[0].name, "left profile");
+  std::filesystem::remove_all(directory);
+}
+
 TEST(ExplorerSettingsTest, MissingOrGarbledFilesGiveDefaults) {
   const ExplorerSettings missing = ExplorerSettings::load(scratch("missing") / "none.txt");
   EXPECT_EQ(missing.windowWidth, 1280);
