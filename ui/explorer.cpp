@@ -588,6 +588,15 @@ void Explorer::exportCurrentMesh(const std::filesystem::path& path, const MeshEx
                                  heatmap_.colourMap);
   }
   scaleCoordinates(mesh.positions, scale.factor);
+  if (choice.turntableSeconds > 0) {
+    const ExportFormat format = exportFormatForPath(path);
+    if (format != ExportFormat::Glb && format != ExportFormat::Gltf) {
+      throw std::runtime_error(path.string() + ": a turntable animation needs glTF (.glb or .gltf)");
+    }
+    info.properties.emplace_back("turntable_seconds", std::to_string(choice.turntableSeconds));
+    writeTurntableGltf(path, mesh, choice.turntableSeconds, info);
+    return;
+  }
   exportMesh(path, mesh, info);
 }
 

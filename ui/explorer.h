@@ -67,6 +67,7 @@ struct MeshExportChoice {
   bool withHeatmap = false;
   Reconstructor heatmapOf = Reconstructor::Network;
   std::optional<double> scale;  // none: the format's convention (glTF in metres; exportScaleFor)
+  float turntableSeconds = 0;    // > 0, glTF only: the mesh turns once about the vertical axis this often
 };
 
 struct InterpolationState {

@@ -266,12 +266,15 @@ void ExplorerUi::handleBrowserResult() {
     training_.form().datasetFolder = chosen->string();
   } else if (purpose.rfind("Save a screenshot", 0) == 0) {
     requests_.screenshot = *chosen;
+  } else if (purpose == kTurntablePurpose) {
+    requests_.turntable = TurntableRequest{*chosen, panelState_.turntableFrames};
   } else if (purpose == kExportMeshPurpose || purpose == kExportWalkPurpose) {
     try {
       const std::optional<double> scale =
           panelState_.exportScaleAutomatic ? std::nullopt : std::optional<double>(panelState_.exportScale);
       if (purpose == kExportMeshPurpose) {
-        explorer_.exportCurrentMesh(*chosen, {panelState_.exportWithHeatmap, panelState_.exportHeatmapOf, scale});
+        explorer_.exportCurrentMesh(*chosen, {panelState_.exportWithHeatmap, panelState_.exportHeatmapOf, scale,
+                                              panelState_.exportTurntable ? panelState_.turntableSeconds : 0.0f});
       } else {
         explorer_.exportInterpolationWalk(*chosen, panelState_.walkSteps, 0.1f, scale);
       }

@@ -1,5 +1,5 @@
 // Export section: the current mesh (with or without the heatmap's colours and raw errors) as OBJ, PLY or
-// glTF, and the current interpolation as a glTF morph-target animation. The files are written by the same
+// glTF (optionally turning on a turntable), and the current interpolation as a glTF morph-target animation. The files are written by the same
 // functions as `n3dmm export` and `n3dmm export-walk`, once the file browser returns a path.
 #include <imgui.h>
 
@@ -55,6 +55,15 @@ void drawExportPanel(PanelContext& context) {
     ImGui::InputFloat("x coordinates", &state.exportScale, 0.0f, 0.0f, "%g");
     context.items.note("export/scale");
     if (!(state.exportScale > 0)) state.exportScale = 1.0f;
+  }
+  ImGui::Checkbox("turntable animation (glTF)", &state.exportTurntable);
+  context.items.note("export/turntable");
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("The mesh turns once about the vertical axis, looping");
+  if (state.exportTurntable) {
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(110);
+    ImGui::InputFloat("s per turn", &state.turntableSeconds, 0.0f, 0.0f, "%g");
+    state.turntableSeconds = std::clamp(state.turntableSeconds, 0.1f, 3600.0f);
   }
   if (ImGui::Button("Export mesh...")) openExportMeshBrowser(context);
   context.items.note("export/mesh");

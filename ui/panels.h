@@ -19,6 +19,12 @@ struct DisplayStyle {
   bool wireframe = false;
 };
 
+// PNG frames of the 3D view, the camera going once round the mesh about the vertical axis.
+struct TurntableRequest {
+  std::filesystem::path folder;
+  int frames = 36;
+};
+
 // Things a panel asks for that happen outside ImGui; the app handles them after the frame's UI.
 struct UiRequests {
   std::optional<std::filesystem::path> screenshot;
@@ -28,6 +34,7 @@ struct UiRequests {
   std::optional<std::string> saveCameraView;    // the current camera, under this name
   std::optional<std::string> recallCameraView;  // a saved view's name
   std::optional<float> uiScale;                 // 0: follow the monitor
+  std::optional<TurntableRequest> turntable;
 };
 
 // Choices the panels remember between frames that are not the explorer's state.
@@ -38,15 +45,19 @@ struct PanelState {
   Reconstructor exportHeatmapOf = Reconstructor::Network;
   bool exportScaleAutomatic = true;  // glTF in metres, OBJ and PLY in the model's units
   float exportScale = 1.0f;
+  bool exportTurntable = false;  // glTF: the mesh on a turntable animation
+  float turntableSeconds = 8.0f;
   int walkSteps = 30;
   bool lossLogScale = false;
   char cameraViewName[64] = "front";
+  int turntableFrames = 36;
 };
 
 // The file browser's purposes whose results the explorer UI acts on.
 inline constexpr char kExportMeshPurpose[] = "Export the mesh (.obj, .ply, .glb or .gltf)";
 inline constexpr char kExportWalkPurpose[] = "Export the interpolation walk (.glb or .gltf)";
 inline constexpr char kTrainDatasetPurpose[] = "Choose the training data folder";
+inline constexpr char kTurntablePurpose[] = "Choose a folder for the turntable frames";
 
 struct PanelContext {
   Explorer& explorer;

@@ -65,6 +65,17 @@ void drawViewPanel(PanelContext& context) {
                          {"png"}, "n3dmm-screenshot.png");
   }
   context.items.note("view/screenshot");
+  if (ImGui::Button("Turntable...")) {
+    context.browser.open(FileBrowser::Mode::ChooseFolder, kTurntablePurpose, context.settings.lastDirectory, {});
+  }
+  context.items.note("view/turntable");
+  if (ImGui::IsItemHovered()) {
+    ImGui::SetTooltip("PNG frames of the 3D view with the camera going once round the mesh");
+  }
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(100);
+  ImGui::InputInt("frames", &context.state.turntableFrames, 12);
+  context.state.turntableFrames = std::clamp(context.state.turntableFrames, 2, 3600);
   drawCameraViews(context);
 
   HeatmapSettings& heatmap = explorer.heatmap();

@@ -48,6 +48,8 @@ const std::vector<OptionSpec> kExportOptions = joinedOptions(
         {"ground-truth", "", "with --sample: write the sample itself instead of its reconstruction", ""},
         {"scale", "S|auto", "multiply the coordinates by S; auto: glTF in metres from the model's units (mm: x 0.001), "
                             "OBJ and PLY in the model's units", "auto"},
+        {"turntable", "SECONDS",
+         "glTF only: the mesh turns once about the vertical axis every SECONDS, looping (a rotation animation)", ""},
     },
     datasetOptionSpecs(), {});
 
@@ -306,7 +308,18 @@ int runExport(const std::vector<std::string>& words) {
                                           scaleOption(arguments));
   scaleCoordinates(mesh.positions, scale.factor);
   info.properties.emplace_back("scale", scale.description);
-  exportMesh(out, mesh, info);
+  if (arguments.has("turntable")) {
+    const ExportFormat format = exportFormatForPath(out);
+    if (format != ExportFormat::Glb && format != ExportFormat::Gltf) {
+      throw UsageError("n3dmm export: --turntable: an animation needs glTF (.glb or .gltf), not " + out.string());
+    }
+    const auto seconds = static_cast<float>(arguments.number("turntable", 0.1, 3600.0));
+    info.properties.emplace_back("turntable_seconds", numberText(seconds));
+    writeTurntableGltf(out, mesh, seconds, info);
+    summary += "; one turn every " + numberText(seconds) + " s";
+  } else {
+    exportMesh(out, mesh, info);
+  }
   std::printf("wrote %s (%zu vertices, %zu triangles, %s; scale %s)\n", out.c_str(), mesh.vertexCount(),
               mesh.triangles.size(), summary.c_str(), scale.description.c_str());
   if (exportFormatForPath(out) == ExportFormat::Gltf) std::printf("wrote %s\n", gltfBufferPath(out).c_str());

@@ -8,12 +8,14 @@
 #include <cfloat>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <numeric>
 #include <stdexcept>
 #include <thread>
 #include <utility>
 
+#include <glm/gtc/constants.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "model/core/installed_files.h"
@@ -191,6 +193,14 @@ void ExplorerApp::frame(double deltaSeconds) {
     }
   }
   if (ui_->requests().screenshot) pendingScreenshot_ = ui_->requests().screenshot;
+  if (const std::optional<TurntableRequest>& turntable = ui_->requests().turntable) {
+    try {
+      const std::vector<std::filesystem::path> written = writeTurntable(turntable->folder, turntable->frames);
+      ui_->showNotice("Wrote " + std::to_string(written.size()) + " turntable frames to " + turntable->folder.string());
+    } catch (const std::exception& error) {
+      ui_->showError(std::string("Could not write the turntable:\n") + error.what());
+    }
+  }
   if (ui_->requests().uiScale) {
     settings_.uiScale = *ui_->requests().uiScale;
     applyUiScale(settings_.uiScale);
@@ -382,6 +392,49 @@ Image ExplorerApp::screenshot() {
   });
 }
 
+Image ExplorerApp::sceneImage() {
+  const glm::ivec2 size = window_->framebufferSize();
+  OffscreenTarget target(size.x, size.y);
+  const Image whole = target.render([&] { drawViews(); });
+  // The viewport counts rows from the bottom (GL); the image from the top.
+  const int x0 = std::clamp(sceneViewport_.x, 0, whole.width);
+  const int width = std::clamp(sceneViewport_.width, 0, whole.width - x0);
+  const int top = std::clamp(whole.height - sceneViewport_.y - sceneViewport_.height, 0, whole.height);
+  const int height = std::clamp(sceneViewport_.height, 0, whole.height - top);
+  Image scene;
+  scene.width = width;
+  scene.height = height;
+  scene.pixels.reserve(static_cast<size_t>(width) * static_cast<size_t>(height) * 4);
+  for (int y = top; y < top + height; ++y) {
+    const uint8_t* row = whole.pixel(x0, y);
+    scene.pixels.insert(scene.pixels.end(), row, row + 4 * static_cast<size_t>(width));
+  }
+  return scene;
+}
+
+std::vector<std::filesystem::path> ExplorerApp::writeTurntable(const std::filesystem::path& folder, int frames) {
+  if (frames < 2) throw std::runtime_error("a turntable needs at least 2 frames, got " + std::to_string(frames));
+  std::error_code error;
+  std::filesystem::create_directories(folder, error);
+  if (error) throw std::runtime_error(folder.string() + ": cannot create the folder: " + error.message());
+  const OrbitCamera start = camera_;
+  std::vector<std::filesystem::path> written;
+  try {
+    for (int k = 0; k < frames; ++k) {
+      camera_.setYaw(start.yaw() + 2.0f * glm::pi<float>() * static_cast<float>(k) / static_cast<float>(frames));
+      char name[32];
+      std::snprintf(name, sizeof name, "turntable-%03d.png", k);
+      written.push_back(folder / name);
+      savePng(written.back(), sceneImage());
+    }
+  } catch (...) {
+    camera_ = start;
+    throw;
+  }
+  camera_ = start;
+  return written;
+}
+
 std::filesystem::path ExplorerApp::startBenchTraining() {
   TrainingSession& session = ui_->training();
   TrainingForm& form = session.form();
@@ -483,6 +536,10 @@ int ExplorerApp::run() {
   if (!options_.screenshot.empty()) {
     savePng(options_.screenshot, screenshot());
     std::cout << "wrote " << options_.screenshot << "\n";
+  }
+  if (!options_.turntable.empty()) {
+    const std::vector<std::filesystem::path> written = writeTurntable(options_.turntable, options_.turntableFrames);
+    std::cout << "wrote " << written.size() << " turntable frames to " << options_.turntable << "\n";
   }
   if (options_.benchFrames > 0) {
     // The first frames build fonts and shaders; leave them out.

@@ -54,6 +54,12 @@ class ExplorerApp {
   void frame(double deltaSeconds);
   // The last frame (3D views and interface) rendered offscreen at the framebuffer's size.
   Image screenshot();
+  // The 3D views alone (no interface), the scene area of the framebuffer.
+  Image sceneImage();
+  // Writes frames PNGs folder/turntable-000.png, ... of the scene with the camera turned about the vertical
+  // axis through its target by 360 / frames degrees each, from where it is; the camera is left as it was.
+  // Creates the folder. Throws std::runtime_error naming the file that could not be written.
+  std::vector<std::filesystem::path> writeTurntable(const std::filesystem::path& folder, int frames);
 
   Explorer& explorer() { return explorer_; }
   ExplorerUi& ui() { return *ui_; }

@@ -39,6 +39,8 @@ const char* explorerUsage() {
          "Scripted runs (no interaction; they leave the saved settings alone):\n"
          "  --frames N           render N frames and exit 0\n"
          "  --screenshot FILE    write the last frame to a PNG (3 frames unless --frames says otherwise)\n"
+         "  --turntable DIR      write PNG frames of the 3D view with the camera going once round the mesh\n"
+         "  --turntable-frames N frames in the turntable (default 36)\n"
          "  --bench-frames N     change the code every frame for N frames; print frame and decode times\n"
          "  --bench-idle S       run the window's own frame loop for S seconds without input (it redraws only\n"
          "                       when something changes); print the frames drawn\n"
@@ -83,6 +85,10 @@ ExplorerOptions parseExplorerOptions(int argc, const char* const* argv) {
       }
     } else if (word == "--screenshot") {
       options.screenshot = value();
+    } else if (word == "--turntable") {
+      options.turntable = value();
+    } else if (word == "--turntable-frames") {
+      options.turntableFrames = parseCount(word, value(), 2, 3600);
     } else if (word == "--frames") {
       options.frames = parseCount(word, value(), 1, 1000000);
     } else if (word == "--bench-frames") {

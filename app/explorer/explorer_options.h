@@ -16,6 +16,8 @@ struct ExplorerOptions {
   std::string cameraView;  // a saved camera view's name
   float uiScale = 0;       // > 0: text and widget scale for this run (the saved setting stays)
   std::string screenshot;
+  std::string turntable;    // a folder: write PNG frames of the camera going round, then exit
+  int turntableFrames = 36;
   int frames = 0;       // > 0: scripted, exit after that many frames
   int benchFrames = 0;  // > 0: scripted benchmark, a latent change every frame
   double benchIdleSeconds = 0;  // > 0: scripted, the interactive loop without input for that long
@@ -25,7 +27,9 @@ struct ExplorerOptions {
   bool help = false;
   bool version = false;
 
-  bool scripted() const { return frames > 0 || benchFrames > 0 || benchIdleSeconds > 0 || !screenshot.empty(); }
+  bool scripted() const {
+    return frames > 0 || benchFrames > 0 || benchIdleSeconds > 0 || !screenshot.empty() || !turntable.empty();
+  }
 };
 
 // Throws std::runtime_error naming the bad argument.

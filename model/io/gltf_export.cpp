@@ -266,13 +266,15 @@ std::filesystem::path gltfBufferPath(const std::filesystem::path& gltfPath) {
   return bin;
 }
 
-void writeGltfExport(const std::filesystem::path& path, const ExportMesh& mesh, const ExportInfo& info) {
+namespace {
+
+// The static mesh, its node and scene, for writeGltfExport and writeTurntableGltf.
+void buildStaticMesh(GltfBuilder& builder, const std::filesystem::path& path, const ExportMesh& mesh,
+                     const ExportInfo& info) {
   exportFormatForPath(path);
   validateExportMesh(mesh, path);
   const size_t vertexCount = mesh.vertexCount();
   const std::vector<float> normals = exportNormals(mesh);
-
-  GltfBuilder builder;
   tinygltf::Model& model = builder.model();
   setAsset(model, info);
   tinygltf::Primitive primitive;
@@ -298,6 +300,64 @@ void writeGltfExport(const std::filesystem::path& path, const ExportMesh& mesh, 
   gltfMesh.primitives.push_back(std::move(primitive));
   model.meshes.push_back(std::move(gltfMesh));
   addNodeAndScene(model, info.name);
+}
+
+}  // namespace
+
+void writeGltfExport(const std::filesystem::path& path, const ExportMesh& mesh, const ExportInfo& info) {
+  GltfBuilder builder;
+  buildStaticMesh(builder, path, mesh, info);
+  writeModel(path, builder.model());
+}
+
+void writeTurntableGltf(const std::filesystem::path& path, const ExportMesh& mesh, float secondsPerTurn,
+                        const ExportInfo& info) {
+  if (!(secondsPerTurn > 0) || !std::isfinite(secondsPerTurn)) {
+    fail(path, "turntable", "expected a positive, finite time per turn, found " + std::to_string(secondsPerTurn));
+  }
+  GltfBuilder builder;
+  buildStaticMesh(builder, path, mesh, info);
+  tinygltf::Model& model = builder.model();
+  double low[3], high[3];
+  for (int axis = 0; axis < 3; ++axis) low[axis] = high[axis] = mesh.positions[static_cast<size_t>(axis)];
+  for (size_t v = 0; v < mesh.vertexCount(); ++v) {
+    for (int axis = 0; axis < 3; ++axis) {
+      low[axis] = std::min<double>(low[axis], mesh.positions[3 * v + static_cast<size_t>(axis)]);
+      high[axis] = std::max<double>(high[axis], mesh.positions[3 * v + static_cast<size_t>(axis)]);
+    }
+  }
+  const std::vector<double> centre = {0.5 * (low[0] + high[0]), 0.5 * (low[1] + high[1]), 0.5 * (low[2] + high[2])};
+  model.nodes[0].translation = {-centre[0], -centre[1], -centre[2]};
+  tinygltf::Node turntable;
+  turntable.name = info.name + " turntable";
+  turntable.translation = centre;
+  turntable.children = {0};
+  model.nodes.push_back(std::move(turntable));
+  const int turntableNode = static_cast<int>(model.nodes.size()) - 1;
+  model.scenes[0].nodes = {turntableNode};
+
+  // A key every quarter turn: LINEAR is a slerp, which takes the short way, so a half turn would be ambiguous.
+  constexpr size_t kKeys = 5;
+  std::vector<float> times(kKeys), rotations;
+  for (size_t k = 0; k < kKeys; ++k) {
+    const double fraction = static_cast<double>(k) / static_cast<double>(kKeys - 1);
+    times[k] = static_cast<float>(fraction * static_cast<double>(secondsPerTurn));
+    const double half = fraction * std::acos(-1.0);  // half the angle, for the quaternion (x, y, z, w)
+    rotations.insert(rotations.end(), {0.0f, static_cast<float>(std::sin(half)), 0.0f, static_cast<float>(std::cos(half))});
+  }
+  tinygltf::AnimationSampler sampler;
+  sampler.input = builder.addFloats(times.data(), kKeys, TINYGLTF_TYPE_SCALAR, 1, true, 0);
+  sampler.output = builder.addFloats(rotations.data(), kKeys, TINYGLTF_TYPE_VEC4, 4, false, 0);
+  sampler.interpolation = "LINEAR";
+  tinygltf::AnimationChannel channel;
+  channel.sampler = 0;
+  channel.target_node = turntableNode;
+  channel.target_path = "rotation";
+  tinygltf::Animation animation;
+  animation.name = info.name + " turntable";
+  animation.samplers.push_back(std::move(sampler));
+  animation.channels.push_back(std::move(channel));
+  model.animations.push_back(std::move(animation));
   writeModel(path, model);
 }
 

@@ -1,7 +1,7 @@
 #pragma once
 // glTF 2.0 export through tinygltf: a static mesh (POSITION with min/max, NORMAL, optional linear
-// COLOR_0 and _ERROR, indices, one node in one scene), and latent walks baked into one file as morph
-// targets with an animation on their weights. Binary .glb, or .gltf with its buffer in a .bin beside it.
+// COLOR_0 and _ERROR, indices, one node in one scene), the same mesh on a turntable (a rotation animation),
+// and latent walks baked into one file as morph targets with an animation on their weights. Binary .glb, or .gltf with its buffer in a .bin beside it.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -18,6 +18,13 @@ std::filesystem::path gltfBufferPath(const std::filesystem::path& gltfPath);
 // attribute, ignored by viewers). asset.generator is info.generator, asset.extras the properties and the
 // model metadata. Atomic, also for the pair: on failure neither a partial .gltf nor a partial .bin is left.
 void writeGltfExport(const std::filesystem::path& path, const ExportMesh& mesh, const ExportInfo& info = {});
+
+// The static mesh of writeGltfExport turning once about the vertical (+y) axis through its bounding box's
+// centre every secondsPerTurn (> 0, finite), looping: a parent node at the centre carries a rotation
+// animation (quaternions every quarter turn, LINEAR), the mesh's node moves the centre to its origin, so the
+// positions are written unchanged. Atomic like writeGltfExport.
+void writeTurntableGltf(const std::filesystem::path& path, const ExportMesh& mesh, float secondsPerTurn,
+                        const ExportInfo& info = {});
 
 enum class WalkInterpolation { Step, Linear };
 

@@ -110,6 +110,22 @@ TEST_F(ExportCliTest, GltfOfTheBundledHeadIsHeadSizedInMetresAndScaleOverridesIt
   EXPECT_LE(base.maxValues[1] - base.minValues[1], 0.3) << "the walk is in metres too";
   n3dmm::testing::expectValidGltf(path("walk.glb"));
 
+  // On a turntable: the same positions under a rotating node, and no turntable for a format without animation.
+  const Result turning = run("export --model " + kModel + " --principal 0,0 --turntable 6 --out " + path("turn.glb"));
+  ASSERT_EQ(turning.status, 0) << turning.output;
+  EXPECT_NE(turning.output.find("one turn every 6 s"), std::string::npos) << turning.output;
+  const tinygltf::Model turntable = n3dmm::testing::loadGltf(path("turn.glb"));
+  EXPECT_EQ(n3dmm::testing::gltfFloats(turntable, turntable.meshes.at(0).primitives.at(0).attributes.at("POSITION")),
+            n3dmm::testing::gltfFloats(model, model.meshes.at(0).primitives.at(0).attributes.at("POSITION")));
+  ASSERT_EQ(turntable.animations.size(), 1u);
+  EXPECT_EQ(turntable.animations[0].channels.at(0).target_path, "rotation");
+  n3dmm::testing::expectValidGltf(path("turn.glb"));
+  const Result objTurntable =
+      run("export --model " + kModel + " --principal 0,0 --turntable 6 --out " + path("turn.obj"));
+  EXPECT_EQ(objTurntable.status, 2);
+  EXPECT_NE(objTurntable.output.find("--turntable: an animation needs glTF"), std::string::npos) << objTurntable.output;
+  EXPECT_FALSE(fs::exists(path("turn.obj")));
+
   const Result zero = run("export --model " + kModel + " --principal 0,0 --scale 0 --out " + path("zero.glb"));
   EXPECT_NE(zero.status, 0);
   EXPECT_NE(zero.output.find("--scale"), std::string::npos) << zero.output;

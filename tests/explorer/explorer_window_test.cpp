@@ -491,6 +491,51 @@ TEST_F(ExplorerWindowGLTest, F1ShowsAndHidesTheMouseAndKeys) {
 
 // Choosing a folder: one click on a subfolder picks it for "Use this folder" (it used to give the folder
 // shown, its parent), and the folder's files are listed for orientation.
+Image loadPng(const std::filesystem::path& path) {
+  int width = 0, height = 0, channels = 0;
+  stbi_uc* decoded = stbi_load(path.c_str(), &width, &height, &channels, 4);
+  Image image;
+  if (!decoded) {
+    ADD_FAILURE() << path << ": " << stbi_failure_reason();
+    return image;
+  }
+  image.width = width;
+  image.height = height;
+  image.pixels.assign(decoded, decoded + static_cast<size_t>(width) * static_cast<size_t>(height) * 4);
+  stbi_image_free(decoded);
+  return image;
+}
+
+TEST_F(ExplorerWindowGLTest, ATurntableFromTheViewSectionWritesTheSceneGoingOnceRound) {
+  const std::filesystem::path folder = enterScratchFolder("turntable");
+  open();
+  const Image start = app_->sceneImage();
+  const float yaw = app_->camera().yaw();
+  click("view/turntable");
+  frame();
+  click("browser/confirm");  // the folder the dialog opened in
+  EXPECT_NE(app_->ui().notice().find("Wrote 36 turntable frames to " + folder.string()), std::string::npos)
+      << app_->ui().notice() << app_->ui().pendingError();
+  EXPECT_EQ(app_->camera().yaw(), yaw) << "the camera is left where it was";
+  size_t written = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) written += entry.path().extension() == ".png";
+  EXPECT_EQ(written, 36u);
+  // Frame 0 is the scene as it was, without the interface; every frame after it has turned further.
+  const Image first = loadPng(folder / "turntable-000.png");
+  ASSERT_EQ(first.width, start.width);
+  ASSERT_EQ(first.height, start.height);
+  EXPECT_EQ(differingPixels(first, start), 0u);
+  Image previous = first;
+  for (int k = 1; k < 36; k += 5) {
+    char name[32];
+    std::snprintf(name, sizeof name, "turntable-%03d.png", k);
+    const Image turned = loadPng(folder / name);
+    EXPECT_GT(differingPixels(previous, turned), 5000u) << name;
+    previous = turned;
+  }
+  EXPECT_EQ(differingPixels(app_->sceneImage(), start), 0u) << "the view after the turntable is not the one before";
+}
+
 TEST_F(ExplorerWindowGLTest, ChoosingAFolderTakesTheOneClickedAndListsItsFiles) {
   const std::filesystem::path folder = enterScratchFolder("choose-folder");
   std::filesystem::create_directories(folder / "scans");

@@ -362,6 +362,13 @@ TEST_F(ExplorerTest, ExportsTheDecodedMeshTheHeatmapAndTheInterpolationWalk) {
   // Ten frames of 6402 positions and normals as deltas, plus the base mesh: well over 10 x 6402 x 24 bytes.
   EXPECT_GT(std::filesystem::file_size(folder / "walk.glb"), 10u * 6402u * 24u);
   EXPECT_THROW(explorer_.exportCurrentMesh(folder / "mesh.stl", {}), std::runtime_error);
+  // The decoded mesh on a turntable: glTF only.
+  MeshExportChoice turntable;
+  turntable.turntableSeconds = 5.0f;
+  explorer_.exportCurrentMesh(folder / "turntable.glb", turntable);
+  EXPECT_GT(std::filesystem::file_size(folder / "turntable.glb"), 6402u * 24u);
+  EXPECT_THROW(explorer_.exportCurrentMesh(folder / "turntable.ply", turntable), std::runtime_error);
+  EXPECT_FALSE(std::filesystem::exists(folder / "turntable.ply"));
   std::filesystem::remove_all(folder);
 }
 

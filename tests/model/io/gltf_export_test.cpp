@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -281,6 +282,68 @@ TEST_F(GltfExportTest, InvalidWalksAreRefused) {
   } catch (const std::runtime_error& error) {
     EXPECT_NE(std::string(error.what()).find(".glb or .gltf"), std::string::npos) << error.what();
   }
+}
+
+// The rotation a quaternion (x, y, z, w) applies to a point.
+std::array<double, 3> rotated(const std::vector<float>& q, const std::array<double, 3>& p) {
+  const double x = q[0], y = q[1], z = q[2], w = q[3];
+  // v' = v + 2 w (u x v) + 2 u x (u x v), u = (x, y, z)
+  const std::array<double, 3> uv = {y * p[2] - z * p[1], z * p[0] - x * p[2], x * p[1] - y * p[0]};
+  const std::array<double, 3> uuv = {y * uv[2] - z * uv[1], z * uv[0] - x * uv[2], x * uv[1] - y * uv[0]};
+  return {p[0] + 2 * (w * uv[0] + uuv[0]), p[1] + 2 * (w * uv[1] + uuv[1]), p[2] + 2 * (w * uv[2] + uuv[2])};
+}
+
+TEST_F(GltfExportTest, TurntableTurnsTheMeshOnceAboutTheVerticalAxisThroughItsCentre) {
+  const ExportMesh mesh = sampleHeatmapMesh();
+  writeTurntableGltf(path("turn.glb"), mesh, 8.0f, sampleInfo());
+  const tinygltf::Model model = testing::loadGltf(path("turn.glb"));
+  // The geometry is written as it is; the nodes do the turning.
+  const tinygltf::Primitive& primitive = model.meshes.at(0).primitives.at(0);
+  EXPECT_EQ(testing::gltfFloats(model, primitive.attributes.at("POSITION")), mesh.positions);
+  ASSERT_EQ(model.nodes.size(), 2u);
+  ASSERT_EQ(model.scenes.at(0).nodes, std::vector<int>{1});
+  EXPECT_EQ(model.nodes[1].children, std::vector<int>{0});
+  EXPECT_EQ(model.nodes[0].mesh, 0);
+  const BoundingBox box = boundingBox(mesh.positions.data(), mesh.vertexCount());
+  const std::vector<double>& centre = model.nodes[1].translation;
+  ASSERT_EQ(centre.size(), 3u);
+  for (int axis = 0; axis < 3; ++axis) {
+    EXPECT_NEAR(centre[axis], 0.5 * (box.min[axis] + box.max[axis]), 1e-4);
+    EXPECT_EQ(model.nodes[0].translation.at(axis), -centre[axis]);
+  }
+
+  ASSERT_EQ(model.animations.size(), 1u);
+  const tinygltf::Animation& animation = model.animations[0];
+  ASSERT_EQ(animation.channels.size(), 1u);
+  EXPECT_EQ(animation.channels[0].target_node, 1);
+  EXPECT_EQ(animation.channels[0].target_path, "rotation");
+  const tinygltf::AnimationSampler& sampler = animation.samplers.at(0);
+  EXPECT_EQ(sampler.interpolation, "LINEAR");
+  const std::vector<float> times = testing::gltfFloats(model, sampler.input);
+  const std::vector<float> rotations = testing::gltfFloats(model, sampler.output);
+  ASSERT_EQ(rotations.size(), 4 * times.size());
+  EXPECT_EQ(times.front(), 0.0f);
+  EXPECT_EQ(times.back(), 8.0f);
+  // Where a vertex 1 unit in front of the centre (+z) goes at each key: round the y axis, a quarter turn per
+  // quarter of the time, back where it started after one turn.
+  for (size_t k = 0; k < times.size(); ++k) {
+    const std::vector<float> q(rotations.begin() + static_cast<std::ptrdiff_t>(4 * k),
+                               rotations.begin() + static_cast<std::ptrdiff_t>(4 * k + 4));
+    const double angle = 2.0 * std::acos(-1.0) * times[k] / 8.0;
+    const std::array<double, 3> front = rotated(q, {0.0, 0.0, 1.0});
+    EXPECT_NEAR(front[0], std::sin(angle), 1e-6) << "key " << k;
+    EXPECT_NEAR(front[1], 0.0, 1e-6) << "key " << k;
+    EXPECT_NEAR(front[2], std::cos(angle), 1e-6) << "key " << k;
+    if (k > 0) {
+      // Neighbouring keys a quarter turn apart, so a slerp between them cannot take the other way round.
+      const double dot = q[0] * rotations[4 * k - 4] + q[1] * rotations[4 * k - 3] + q[2] * rotations[4 * k - 2] +
+                         q[3] * rotations[4 * k - 1];
+      EXPECT_NEAR(dot, std::cos(std::acos(-1.0) / 4.0), 1e-6);
+    }
+  }
+  EXPECT_THROW(writeTurntableGltf(path("still.glb"), mesh, 0.0f), std::runtime_error);
+  EXPECT_FALSE(fs::exists(path("still.glb")));
+  testing::expectValidGltf(path("turn.glb"));
 }
 
 // The Khronos validator: 0 errors and 0 warnings on each kind of file the exporters write.
