@@ -230,7 +230,12 @@ std::vector<std::pair<std::string, std::string>> Explorer::modelSummary() const 
 
 void Explorer::openDataset(const DatasetSource& source) {
   if (!model_) throw std::runtime_error("open a model before a dataset");
-  Dataset dataset = loadDataset(source);
+  adoptDataset(loadDataset(source),
+               source.directory.empty() ? source.trainNpy.parent_path().string() : source.directory.string());
+}
+
+void Explorer::adoptDataset(Dataset dataset, const std::string& name) {
+  if (!model_) throw std::runtime_error("open a model before a dataset");
   const Mesh& topology = model_->checkpoint().templateMesh;
   if (dataset.vertexCount() != topology.vertexCount()) {
     throw std::runtime_error("dataset " + dataset.description + ": expected " +
@@ -242,7 +247,7 @@ void Explorer::openDataset(const DatasetSource& source) {
                              ": its template's faces differ from the model's (not the same topology)");
   }
   dataset_ = std::move(dataset);
-  datasetName_ = source.directory.empty() ? source.trainNpy.parent_path().string() : source.directory.string();
+  datasetName_ = name;
   if (selected_ && selected_->split != SampleSplit::Bundled) clearSelection();
   meanErrorNetwork_.clear();
   meanErrorPca_.clear();

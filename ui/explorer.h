@@ -115,6 +115,8 @@ class Explorer {
 
   // Opens a dataset of the model's topology (same vertex count and faces); throws and keeps the current one.
   void openDataset(const DatasetSource& source);
+  // The same for a dataset read elsewhere (DatasetLoader's thread); name is what the Dataset section shows.
+  void adoptDataset(Dataset dataset, const std::string& name);
   bool hasDataset() const { return dataset_.has_value(); }
   const Dataset* dataset() const { return dataset_ ? &*dataset_ : nullptr; }
   const std::string& datasetName() const { return datasetName_; }

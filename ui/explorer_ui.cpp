@@ -104,6 +104,7 @@ void ExplorerUi::build(float deltaSeconds) {
   drawMenuBar();
   drawSidePanel();
   handleBrowserResult();
+  followDatasetLoading();
   drawErrorModal();
   drawCloseModal();
   drawHelpWindow();
@@ -255,13 +256,13 @@ void ExplorerUi::handleBrowserResult() {
   if (purpose.rfind("Open a model", 0) == 0) {
     openModel(*chosen);
   } else if (purpose.rfind("Choose a dataset", 0) == 0) {
-    try {
-      DatasetSource source;
-      source.directory = *chosen;
-      explorer_.openDataset(source);
-    } catch (const std::exception& error) {
-      error_ = "Could not open the dataset " + chosen->string() + ":\n" + error.what();
+    if (datasetLoader_.busy()) {
+      error_ = "Still opening the dataset " + datasetLoader_.source().directory.string() + "; wait or cancel it first";
+      return;
     }
+    DatasetSource source;
+    source.directory = *chosen;
+    datasetLoader_.start(source);
   } else if (purpose == kTrainDatasetPurpose) {
     training_.form().datasetFolder = chosen->string();
   } else if (purpose.rfind("Save a screenshot", 0) == 0) {
@@ -301,7 +302,42 @@ void ExplorerUi::drawErrorModal() {
 
 double ExplorerUi::idlePause() const {
   if (explorer_.interpolation().playing) return 0;
-  return training_.active() ? 0.1 : 0.5;
+  return training_.active() || datasetLoader_.busy() ? 0.1 : 0.5;
+}
+
+void ExplorerUi::followDatasetLoading() {
+  if (!datasetLoader_.busy()) return;
+  const std::string folder = datasetLoader_.source().directory.string();
+  try {
+    if (std::optional<Dataset> dataset = datasetLoader_.take()) {
+      explorer_.adoptDataset(std::move(*dataset), folder);
+      showNotice("Opened the dataset " + folder);
+    } else if (!datasetLoader_.busy()) {
+      showNotice("Stopped opening the dataset " + folder);
+    }
+  } catch (const std::exception& error) {
+    error_ = "Could not open the dataset " + folder + ":\n" + error.what();
+  }
+  if (!datasetLoader_.busy()) return;
+  // A small window over the scene: the rest of the interface stays usable meanwhile.
+  const ScreenRect scene = sceneArea();
+  ImGui::SetNextWindowPos(ImVec2(scene.x + 0.5f * scene.width, scene.y + 0.5f * scene.height), ImGuiCond_Always,
+                          ImVec2(0.5f, 0.5f));
+  const ImGuiWindowFlags flags = ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_AlwaysAutoResize |
+                                 ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings;
+  if (ImGui::Begin("Opening a dataset", nullptr, flags)) {
+    ImGui::Text("Reading %s", folder.c_str());
+    const std::string reading = datasetLoader_.reading();
+    const double fraction = datasetLoader_.fraction();
+    const std::string label = std::to_string(static_cast<int>(100.0 * fraction)) + " %" +
+                              (reading.empty() ? std::string() : "  " + reading);
+    ImGui::ProgressBar(static_cast<float>(fraction), ImVec2(360.0f * ImGui::GetFontSize() / 13.0f, 0.0f),
+                       label.c_str());
+    items_.note("dataset/loading");
+    if (ImGui::Button("Cancel")) datasetLoader_.cancel();
+    items_.note("dataset/loading/cancel");
+  }
+  ImGui::End();
 }
 
 bool ExplorerUi::mayClose() {

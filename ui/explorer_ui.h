@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "ui/dataset_loader.h"
 #include "ui/explorer.h"
 #include "ui/explorer_settings.h"
 #include "ui/file_browser.h"
@@ -46,6 +47,7 @@ class ExplorerUi {
   // or keep training) and the quit request follows once the run has saved.
   bool mayClose();
   TrainingSession& training() { return training_; }
+  DatasetLoader& datasetLoader() { return datasetLoader_; }
   // How long the window may sleep waiting for input before the next frame: 0 while something moves by
   // itself (interpolation playing), a tenth of a second while a training run reports progress, else half.
   double idlePause() const;
@@ -65,6 +67,8 @@ class ExplorerUi {
   void drawCloseModal();
   void drawHelpWindow();
   void drawAboutModal();
+  // A dataset being read in the background: adopted once read, its error shown, else its progress.
+  void followDatasetLoading();
 
   Explorer& explorer_;
   ExplorerSettings& settings_;
@@ -73,6 +77,7 @@ class ExplorerUi {
   DisplayStyle display_;
   UiRequests requests_;
   PanelState panelState_;
+  DatasetLoader datasetLoader_;
   TrainingSession training_;
   bool confirmClose_ = false;     // the close question is to be shown
   bool helpShown_ = false;        // F1 or Help > Mouse and keys

@@ -61,8 +61,9 @@ fs::path findTemplate(const fs::path& directory) {
 }
 
 // Reads a (N, V, 3) positions array into a split labelled "<splitName>/i".
-MeshSet readPositionsNpy(const fs::path& path, size_t vertexCount, const std::string& splitName) {
-  NpyArray array = readNpy(path);
+MeshSet readPositionsNpy(const fs::path& path, size_t vertexCount, const std::string& splitName,
+                         const NpyReadProgress& progress = {}) {
+  NpyArray array = readNpy(path, progress);
   const std::vector<size_t>& shape = array.shape;
   if (shape.size() != 3 || shape[1] != vertexCount || shape[2] != 3) {
     std::string message = path.string() + ": expected shape (N, " + std::to_string(vertexCount) +
@@ -129,13 +130,25 @@ std::vector<std::string> readAttributeNames(const fs::path& path) {
 
 // Layout (a) and (c): the template and two (N, V, 3) arrays, attributes when all three files exist.
 Dataset loadNpyDataset(const fs::path& templatePath, const fs::path& trainNpy, const fs::path& testNpy,
-                       const fs::path& attributeDirectory) {
+                       const fs::path& attributeDirectory, const DatasetProgress& progress) {
   Dataset dataset;
   dataset.templateMesh = readMesh(templatePath);
   const size_t vertexCount = dataset.vertexCount();
   if (vertexCount == 0) throw std::runtime_error(templatePath.string() + ": the template has no vertices");
-  dataset.train = readPositionsNpy(trainNpy, vertexCount, "train");
-  dataset.test = readPositionsNpy(testNpy, vertexCount, "test");
+  // The two position arrays are nearly all of the bytes: the share done is theirs.
+  std::error_code error;
+  const double trainBytes = static_cast<double>(fs::file_size(trainNpy, error));
+  const double testBytes = error ? 0.0 : static_cast<double>(fs::file_size(testNpy, error));
+  const double totalBytes = std::max(1.0, trainBytes + testBytes);
+  const auto reporter = [&](const fs::path& file, double before) -> NpyReadProgress {
+    if (!progress) return {};
+    return [&progress, file, before, totalBytes](uint64_t done, uint64_t) {
+      progress(std::min(1.0, (before + static_cast<double>(done)) / totalBytes), file.filename().string());
+    };
+  };
+  dataset.train = readPositionsNpy(trainNpy, vertexCount, "train", reporter(trainNpy, 0.0));
+  dataset.test = readPositionsNpy(testNpy, vertexCount, "test", reporter(testNpy, trainBytes));
+  if (progress) progress(1.0, testNpy.filename().string());  // the headers' bytes are not counted as read
 
   if (!attributeDirectory.empty()) {
     const fs::path names = attributeDirectory / "attributes.txt";
@@ -218,7 +231,7 @@ std::string labelOf(const std::string& relative) {
 
 // Layout (b): meshes below the directory, split by train/ and test/ or by testEvery.
 Dataset loadMeshTree(const fs::path& directory, const std::vector<TreeEntry>& entries,
-                     const fs::path& templatePath, int testEvery) {
+                     const fs::path& templatePath, int testEvery, const DatasetProgress& progress) {
   Dataset dataset;
   const fs::path templateFile = templatePath.empty() ? entries.front().path : templatePath;
   dataset.templateMesh = readMesh(templateFile);
@@ -247,6 +260,7 @@ Dataset loadMeshTree(const fs::path& directory, const std::vector<TreeEntry>& en
       continue;
     }
     appendTreeMesh(entry.path, labelOf(entry.relative), dataset.templateMesh, *set);
+    if (progress) progress(static_cast<double>(i + 1) / static_cast<double>(entries.size()), entry.relative);
   }
   const std::string rule = splitFolders ? "meshes under train/ and test/"
                                         : std::to_string(entries.size()) +
@@ -284,7 +298,7 @@ std::string countsText(const Dataset& dataset) {
 
 }  // namespace
 
-Dataset loadDataset(const DatasetSource& source) {
+Dataset loadDataset(const DatasetSource& source, const DatasetProgress& progress) {
   const bool explicitFiles =
       !source.trainNpy.empty() || !source.testNpy.empty() || !source.templatePath.empty();
   if (explicitFiles) {
@@ -297,7 +311,7 @@ Dataset loadDataset(const DatasetSource& source) {
       throw std::runtime_error(
           "dataset source: explicit files need all of train .npy, test .npy and template mesh");
     }
-    Dataset dataset = loadNpyDataset(source.templatePath, source.trainNpy, source.testNpy, {});
+    Dataset dataset = loadNpyDataset(source.templatePath, source.trainNpy, source.testNpy, {}, progress);
     dataset.description = "npy files " + source.trainNpy.string() + ", " + source.testNpy.string() +
                           " (template " + source.templatePath.string() + ")" + countsText(dataset);
     return dataset;
@@ -323,7 +337,7 @@ Dataset loadDataset(const DatasetSource& source) {
                                ": the Neural3DMM layout needs template.obj, template.ply " +
                                "or template.off beside train.npy and test.npy");
     }
-    Dataset dataset = loadNpyDataset(templatePath, trainNpy, testNpy, directory);
+    Dataset dataset = loadNpyDataset(templatePath, trainNpy, testNpy, directory, progress);
     dataset.description = "Neural3DMM folder " + directory.string() + countsText(dataset);
     return dataset;
   }
@@ -335,7 +349,7 @@ Dataset loadDataset(const DatasetSource& source) {
         "template.obj/.ply/.off (Neural3DMM layout) and for .obj/.ply/.off meshes in the " +
         "folder tree (COMA layout)");
   }
-  return loadMeshTree(directory, entries, templatePath, source.testEvery);
+  return loadMeshTree(directory, entries, templatePath, source.testEvery, progress);
 }
 
 void splitValidation(Dataset& dataset, double fraction, uint64_t seed) {

@@ -2,6 +2,7 @@
 // Fixed-topology datasets: every sample is the template's vertices moved, faces shared.
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -61,7 +62,10 @@ struct DatasetSource {
 // Loads and validates: vertex counts against the template, faces of every mesh against the
 // template's (the first differing face is named), finite coordinates, non-empty train and test.
 // Throws std::runtime_error naming the file and the expectation.
-Dataset loadDataset(const DatasetSource& source);
+// progress, when given, hears the share of the loading done (0 to 1, by bytes of the position arrays or
+// by mesh files) and what is being read; it may throw to stop the loading (the exception passes through).
+using DatasetProgress = std::function<void(double fraction, const std::string& reading)>;
+Dataset loadDataset(const DatasetSource& source, const DatasetProgress& progress = {});
 
 // Moves round(fraction * N) train meshes, chosen by Random(seed), with their labels and attributes
 // to the end of validation: at least one when N >= 2 and fraction > 0, never the last one. Both

@@ -190,7 +190,7 @@ uint32_t littleEndian(const unsigned char* bytes, size_t count) {
 
 }  // namespace
 
-NpyArray readNpy(const std::filesystem::path& path) {
+NpyArray readNpy(const std::filesystem::path& path, const NpyReadProgress& progress) {
   const std::string name = path.string();
   std::error_code error;
   if (!std::filesystem::is_regular_file(path, error)) {
@@ -274,7 +274,15 @@ NpyArray readNpy(const std::filesystem::path& path) {
   array.shape = header.shape;
   array.values.resize(static_cast<size_t>(count));
   if (itemSize == 4) {
-    stream.read(reinterpret_cast<char*>(array.values.data()), static_cast<std::streamsize>(expectedBytes));
+    // In blocks, so that a listener hears how far a large file has got.
+    constexpr uintmax_t kBlockBytes = uintmax_t{8} << 20;
+    auto* bytes = reinterpret_cast<char*>(array.values.data());
+    for (uintmax_t done = 0; done < expectedBytes && stream;) {
+      const uintmax_t todo = std::min(kBlockBytes, expectedBytes - done);
+      stream.read(bytes + done, static_cast<std::streamsize>(todo));
+      done += todo;
+      if (progress && stream) progress(done, expectedBytes);
+    }
   } else {
     // Converted in blocks so that a large float64 file needs only a small extra buffer.
     std::vector<double> block(std::min<size_t>(static_cast<size_t>(count), size_t{1} << 16));
@@ -285,6 +293,7 @@ NpyArray readNpy(const std::filesystem::path& path) {
                      array.values.begin() + static_cast<std::ptrdiff_t>(done),
                      [](double value) { return static_cast<float>(value); });
       done += todo;
+      if (progress && stream) progress(done * sizeof(double), expectedBytes);
     }
   }
   if (!stream) throw std::runtime_error(name + ": read error in the npy data");

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <memory>
 
 #include "app/explorer/explorer_app.h"
@@ -546,8 +547,55 @@ TEST_F(ExplorerWindowGLTest, ChoosingAFolderTakesTheOneClickedAndListsItsFiles) 
   EXPECT_TRUE(app_->ui().items().find("browser/file/notes.txt")) << "the folder's files are not listed";
   click("browser/dir/scans");
   click("browser/confirm");
+  app_->ui().datasetLoader().waitUntilEnded();
+  frame();
   const std::string error = app_->ui().pendingError();
   EXPECT_NE(error.find("Could not open the dataset " + (folder / "scans").string()), std::string::npos) << error;
+}
+
+// Opening a dataset reads it in the background: the window draws its progress and can cancel it. The test
+// holds the load half way through (its own load function), so nothing depends on how fast the disk is.
+TEST_F(ExplorerWindowGLTest, ADatasetOpensInTheBackgroundWithItsProgressAndCanBeCancelled) {
+  const std::filesystem::path folder = enterScratchFolder("open-dataset");
+  const Dataset heads = generateSyntheticDataset(SyntheticDatasetOptions().withSubjects(1).withFrames(10));
+  writeNeural3dmmDataset(folder / "heads", heads.templateMesh, heads.attributeNames, heads.train, heads.test);
+  open();
+  std::promise<void> reachedHalf, released;
+  const std::shared_future<void> release = released.get_future().share();
+  app_->ui().datasetLoader().setLoadFunction([&](const DatasetSource& source, const DatasetProgress& progress) {
+    progress(0.5, "train.npy");
+    reachedHalf.set_value();
+    release.wait();
+    progress(0.75, "test.npy");  // where a cancelled load stops
+    return loadDataset(source, progress);
+  });
+  const auto chooseHeads = [&] {
+    click("dataset/open");
+    frame();
+    click("browser/dir/heads");
+    click("browser/confirm");
+  };
+  chooseHeads();
+  reachedHalf.get_future().wait();
+  frame();
+  ASSERT_TRUE(app_->ui().items().find("dataset/loading")) << "no progress while the dataset is read";
+  EXPECT_TRUE(app_->ui().datasetLoader().busy());
+  click("dataset/loading/cancel");
+  released.set_value();
+  app_->ui().datasetLoader().waitUntilEnded();
+  frame();
+  EXPECT_FALSE(app_->explorer().hasDataset());
+  EXPECT_NE(app_->ui().notice().find("Stopped opening the dataset"), std::string::npos) << app_->ui().notice();
+  EXPECT_FALSE(app_->ui().items().find("dataset/loading"));
+
+  app_->ui().datasetLoader().setLoadFunction(loadDataset);
+  chooseHeads();
+  app_->ui().datasetLoader().waitUntilEnded();
+  frame();
+  ASSERT_TRUE(app_->explorer().hasDataset()) << app_->ui().pendingError();
+  EXPECT_EQ(app_->explorer().sampleCount(SampleSplit::Test), heads.test.count);
+  EXPECT_NE(app_->ui().notice().find("Opened the dataset " + (folder / "heads").string()), std::string::npos)
+      << app_->ui().notice();
 }
 
 // The Train panel end to end: a run started by a click trains in the background while frames go on, the
