@@ -713,7 +713,7 @@ void Explorer::rebuildViews() {
                 : "decoded code";
   switch (viewMode_) {
     case ViewMode::Shaded:
-      views_.push_back({"decoded code", std::move(decoded), {}, {}, std::nullopt});
+      views_.push_back({"decoded code", std::move(decoded), {}, {}, std::nullopt, 0, 0});
       break;
     case ViewMode::Heatmap: {
       const bool network = heatmap_.reconstructor == Reconstructor::Network;
@@ -736,26 +736,33 @@ void Explorer::rebuildViews() {
       groundTruth.title = selected_ ? "ground truth: " + sampleLabel(*selected_) : "ground truth (none selected)";
       groundTruth.positions =
           truth ? std::vector<float>(truth, truth + vertexCount * 3) : model_->checkpoint().normalisation.mean;
-      MeshView pca{"PCA", selectedPca_, {}, {}, Reconstructor::Pca};
+      MeshView pca{"PCA", selectedPca_, {}, {}, Reconstructor::Pca, 0, 0};
       if (pca.positions.empty()) pca.positions = groundTruth.positions;
       pca.errors = errorsOf(pca.positions, Reconstructor::Pca);
       // The network's column is its reconstruction of the ground truth; a code moved away from it is shown
       // beside, under its own title and without errors.
       const bool edited = selected_ && !codeIsTheSelection && heatmap_.source == HeatmapSource::Selected;
-      MeshView network{"network", edited ? selectedNetwork_ : decoded, {}, {}, Reconstructor::Network};
+      MeshView network{"network", edited ? selectedNetwork_ : decoded, {}, {}, Reconstructor::Network, 0, 0};
       network.errors = errorsOf(network.positions, Reconstructor::Network);
       views_.push_back(std::move(groundTruth));
       views_.push_back(std::move(pca));
       views_.push_back(std::move(network));
-      if (edited) views_.push_back({codeTitle, std::move(decoded), {}, {}, std::nullopt});
+      if (edited) views_.push_back({codeTitle, std::move(decoded), {}, {}, std::nullopt, 0, 0});
       break;
     }
   }
 
   // One range for every view so that colours compare.
   float largest = 0.0f;
-  for (const MeshView& view : views_) {
-    for (float e : view.errors) largest = std::max(largest, e);
+  for (MeshView& view : views_) {
+    if (view.errors.empty()) continue;
+    double sum = 0;
+    for (float e : view.errors) {
+      sum += e;
+      view.largestError = std::max(view.largestError, e);
+    }
+    view.meanError = static_cast<float>(sum / static_cast<double>(view.errors.size()));
+    largest = std::max(largest, view.largestError);
   }
   largestError_ = largest;
   range_ = heatmap_.automaticRange ? std::make_pair(0.0f, largest > 0 ? largest : 1.0f)

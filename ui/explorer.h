@@ -58,6 +58,7 @@ struct MeshView {
   std::vector<float> colours;    // V * 3 sRGB, empty: the surface colour
   std::vector<float> errors;     // V, data units, empty when the view has none
   std::optional<Reconstructor> reconstructor;  // what made the view's mesh; none for ground truth and codes
+  float meanError = 0, largestError = 0;       // over errors, data units; 0 without errors
 };
 
 // How the Export section writes the current mesh.

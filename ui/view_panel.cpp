@@ -118,14 +118,8 @@ void drawViewPanel(PanelContext& context) {
   // Each view's mean error, so that a reading of the two reconstructions needs no hovering.
   for (const MeshView& view : explorer.views()) {
     if (view.errors.empty()) continue;
-    double sum = 0;
-    float largest = 0;
-    for (float e : view.errors) {
-      sum += e;
-      largest = std::max(largest, e);
-    }
-    ImGui::Text("%s: mean error %.3f %s, largest %.3f", view.title.c_str(), sum / static_cast<double>(view.errors.size()),
-                explorer.units().c_str(), largest);
+    ImGui::Text("%s: mean error %.3f %s, largest %.3f", view.title.c_str(), view.meanError, explorer.units().c_str(),
+                view.largestError);
     context.items.note("view/mean-error/" + view.title);
   }
   if (const auto& hover = explorer.hover(); hover && hover->vertex >= 0) {

@@ -210,6 +210,11 @@ TEST_F(ExplorerTest, SelectingASampleLoadsItsCodeAndReconstructions) {
     for (float e : view.errors) largest = std::max(largest, e);
   }
   EXPECT_FLOAT_EQ(explorer_.heatmapRange().second, largest);
+  // Each view carries its own mean and largest error, for the readouts under the view settings.
+  EXPECT_NEAR(views[2].meanError, network, 1e-5);
+  EXPECT_NEAR(views[1].meanError, pca, 1e-5);
+  EXPECT_EQ(std::max(views[1].largestError, views[2].largestError), largest);
+  EXPECT_EQ(views[0].meanError, 0.0f);
   EXPECT_THROW(explorer_.selectSample({SampleSplit::Test, 0}), std::runtime_error);  // no dataset open
 }
 
