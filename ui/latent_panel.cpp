@@ -19,13 +19,14 @@ constexpr float kOutsideTrainingSigmas = 3.0f;
 
 void drawCodeDistance(PanelContext& context) {
   const Explorer::CodeDistance distance = context.explorer.codeDistance();
-  ImGui::Text("%.2f sigma from the training mean (Mahalanobis; about %.1f is typical)", distance.mahalanobis,
-              std::sqrt(static_cast<float>(context.explorer.latentSize())));
+  ImGui::TextWrapped("%.2f sigma from the training mean (Mahalanobis; about %.1f is typical)", distance.mahalanobis,
+                     std::sqrt(static_cast<float>(context.explorer.latentSize())));
   context.items.note("latent/distance");
   if (std::fabs(distance.furthestSigma) > kOutsideTrainingSigmas) {
-    ImGui::TextColored(ImVec4(1.0f, 0.7f, 0.2f, 1.0f),
-                       "Outside the training codes: principal direction pc %d is at %+.1f sigma",
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(0.85f, 0.45f, 0.0f, 1.0f));
+    ImGui::TextWrapped("Outside the training codes: principal direction pc %d is at %+.1f sigma",
                        distance.furthestPrincipal, distance.furthestSigma);
+    ImGui::PopStyleColor();
     context.items.note("latent/outside-training");
   }
 }
