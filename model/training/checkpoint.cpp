@@ -214,23 +214,16 @@ void checkSemanticDirections(const std::string& source, const std::vector<Semant
     if (hasNul(direction.name)) fail(source, kSemanticNames, which + " contains a NUL character");
     if (!names.insert(direction.name).second)
       fail(source, kSemanticNames, "duplicate name '" + direction.name + "'");
-    if (direction.direction.size() != static_cast<size_t>(latentSize)) {
-      fail(source, kSemanticDirections,
-           which + " has " + std::to_string(direction.direction.size()) + " values, expected " +
-               std::to_string(latentSize));
-    }
-    for (size_t i = 0; i < direction.direction.size(); ++i) {
-      if (!std::isfinite(direction.direction[i]))
-        fail(source, kSemanticDirections, which + ", value " + std::to_string(i) + " is not finite");
-    }
-    if (direction.readout.size() != static_cast<size_t>(latentSize)) {
-      fail(source, kSemanticReadout,
-           which + " has " + std::to_string(direction.readout.size()) + " values, expected " +
-               std::to_string(latentSize));
-    }
-    for (size_t i = 0; i < direction.readout.size(); ++i) {
-      if (!std::isfinite(direction.readout[i]))
-        fail(source, kSemanticReadout, which + ", value " + std::to_string(i) + " is not finite");
+    // One value per latent dimension, each finite: the direction, and the readout beside it.
+    for (const auto& [section, values] : {std::pair{kSemanticDirections, &direction.direction},
+                                          std::pair{kSemanticReadout, &direction.readout}}) {
+      if (values->size() != static_cast<size_t>(latentSize)) {
+        fail(source, section,
+             which + " has " + std::to_string(values->size()) + " values, expected " + std::to_string(latentSize));
+      }
+      for (size_t i = 0; i < values->size(); ++i) {
+        if (!std::isfinite((*values)[i])) fail(source, section, which + ", value " + std::to_string(i) + " is not finite");
+      }
     }
     if (!std::isfinite(direction.readoutIntercept))
       fail(source, kSemanticReadout, which + ": the intercept is not finite");
