@@ -222,7 +222,8 @@ void checkSemanticDirections(const std::string& source, const std::vector<Semant
              which + " has " + std::to_string(values->size()) + " values, expected " + std::to_string(latentSize));
       }
       for (size_t i = 0; i < values->size(); ++i) {
-        if (!std::isfinite((*values)[i])) fail(source, section, which + ", value " + std::to_string(i) + " is not finite");
+        if (!std::isfinite((*values)[i]))
+          fail(source, section, which + ", value " + std::to_string(i) + " is not finite");
       }
     }
     if (!std::isfinite(direction.readoutIntercept))
