@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "model/core/duration_text.h"
 #include "model/training/convergence.h"
 #include "model/training/gan_trainer.h"
 #include "ui/panels.h"
@@ -18,18 +19,6 @@ namespace n3dmm {
 namespace {
 
 constexpr const char* kPresets[] = {"simple", "large", "dilated", "coma"};
-
-std::string duration(double seconds) {
-  if (!(seconds > 0) || !std::isfinite(seconds)) return "-";
-  const auto total = static_cast<long>(std::lround(seconds));
-  char text[32];
-  if (total >= 3600) {
-    std::snprintf(text, sizeof text, "%ld h %02ld min", total / 3600, (total / 60) % 60);
-  } else {
-    std::snprintf(text, sizeof text, "%ld:%02ld", total / 60, total % 60);
-  }
-  return text;
-}
 
 struct Series {
   const char* name;
@@ -245,7 +234,7 @@ void drawStatus(PanelContext& context, TrainingSession& session) {
   context.items.note("train/progress");
   if (latest && !isFinal(state)) {
     ImGui::TextDisabled("%.0f meshes/s, ETA %s, %d thread%s", latest->progress.meshesPerSecond,
-                        duration(latest->progress.etaSeconds).c_str(), session.trainerThreads(),
+                        durationText(latest->progress.etaSeconds).c_str(), session.trainerThreads(),
                         session.trainerThreads() == 1 ? "" : "s");
   }
   if (!session.message().empty()) {

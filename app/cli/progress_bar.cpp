@@ -4,21 +4,9 @@
 
 #include <string>
 
+#include "model/core/duration_text.h"
+
 namespace n3dmm::cli {
-namespace {
-
-std::string duration(double seconds) {
-  const long total = static_cast<long>(seconds + 0.5);
-  char text[32];
-  if (total >= 3600) {
-    std::snprintf(text, sizeof text, "%ldh%02ldm", total / 3600, (total / 60) % 60);
-  } else {
-    std::snprintf(text, sizeof text, "%ldm%02lds", total / 60, total % 60);
-  }
-  return text;
-}
-
-}  // namespace
 
 ProgressBar::ProgressBar(std::FILE* stream) : stream_(stream), terminal_(::isatty(::fileno(stream)) != 0) {}
 
@@ -28,7 +16,8 @@ void ProgressBar::update(const TrainingProgress& p) {
   if (!terminal_) {
     if (!p.epochFinished) return;
     std::fprintf(stream_, "epoch %d/%s%d  loss %.5f  validation %s  %.0f meshes/s  eta %s\n", p.epoch + 1,
-                 p.epochsEstimated ? ">=" : "", p.epochs, p.trainLoss, validation, p.meshesPerSecond, duration(p.etaSeconds).c_str());
+                 p.epochsEstimated ? ">=" : "", p.epochs, p.trainLoss, validation, p.meshesPerSecond,
+                 durationText(p.etaSeconds).c_str());
     std::fflush(stream_);
     return;
   }
@@ -36,13 +25,16 @@ void ProgressBar::update(const TrainingProgress& p) {
   if (!p.epochFinished && now - lastDraw_ < std::chrono::milliseconds(100)) return;
   lastDraw_ = now;
   constexpr int kWidth = 24;
-  const double fraction = p.stepsPerEpoch > 0 ? static_cast<double>(p.stepInEpoch) / static_cast<double>(p.stepsPerEpoch) : 0;
+  const double fraction =
+      p.stepsPerEpoch > 0 ? static_cast<double>(p.stepInEpoch) / static_cast<double>(p.stepsPerEpoch) : 0;
   const int filled = static_cast<int>(fraction * kWidth);
-  const std::string bar = std::string(static_cast<size_t>(filled), '#') + std::string(static_cast<size_t>(kWidth - filled), '.');
-  std::fprintf(stream_, "\r\033[Kepoch %d/%s%d [%s] step %lld/%lld  loss %.5f  validation %s  %.0f meshes/s  eta %s",
-               p.epoch + 1, p.epochsEstimated ? ">=" : "", p.epochs, bar.c_str(), static_cast<long long>(p.stepInEpoch),
-               static_cast<long long>(p.stepsPerEpoch), p.trainLoss, validation, p.meshesPerSecond,
-               duration(p.etaSeconds).c_str());
+  const std::string bar =
+      std::string(static_cast<size_t>(filled), '#') + std::string(static_cast<size_t>(kWidth - filled), '.');
+  std::fprintf(stream_,
+               "\r\033[Kepoch %d/%s%d [%s] step %lld/%lld  loss %.5f  validation %s  %.0f meshes/s  eta %s",
+               p.epoch + 1, p.epochsEstimated ? ">=" : "", p.epochs, bar.c_str(),
+               static_cast<long long>(p.stepInEpoch), static_cast<long long>(p.stepsPerEpoch), p.trainLoss,
+               validation, p.meshesPerSecond, durationText(p.etaSeconds).c_str());
   lineOpen_ = true;
   if (p.epochFinished) {
     std::fprintf(stream_, "\n");
