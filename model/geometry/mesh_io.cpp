@@ -12,6 +12,7 @@
 #include <system_error>
 
 #include "model/core/atomic_file.h"
+#include "model/geometry/number_text.h"
 
 namespace n3dmm {
 namespace {
@@ -877,45 +878,8 @@ void requireWritable(const std::filesystem::path& path, const Mesh& mesh) {
   }
 }
 
-// Shortest digits that read back to the identical float (at most 9 significant digits, like %.9g).
-void appendFloat(std::string& out, float value) {
-  char buffer[32];
-  const std::to_chars_result result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  out.append(buffer, result.ptr);
-}
-
-void appendInteger(std::string& out, int64_t value) {
-  char buffer[24];
-  const std::to_chars_result result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  out.append(buffer, result.ptr);
-}
-
-std::string objText(const Mesh& mesh) {
-  std::string out;
-  out.reserve(mesh.positions.size() * 12 + mesh.triangles.size() * 24 + 64);
-  out += "# n3dmm mesh: ";
-  appendInteger(out, static_cast<int64_t>(mesh.vertexCount()));
-  out += " vertices, ";
-  appendInteger(out, static_cast<int64_t>(mesh.triangleCount()));
-  out += " triangles\n";
-  for (size_t v = 0; v < mesh.vertexCount(); ++v) {
-    out += 'v';
-    for (int axis = 0; axis < 3; ++axis) {
-      out += ' ';
-      appendFloat(out, mesh.positions[3 * v + static_cast<size_t>(axis)]);
-    }
-    out += '\n';
-  }
-  for (const Triangle& triangle : mesh.triangles) {
-    out += 'f';
-    for (int32_t index : triangle) {
-      out += ' ';
-      appendInteger(out, int64_t{index} + 1);
-    }
-    out += '\n';
-  }
-  return out;
-}
+using number_text::appendFloat;
+using number_text::appendInteger;
 
 void appendLittleEndian(std::string& out, uint32_t bits) {
   for (int shift = 0; shift < 32; shift += 8) out += static_cast<char>((bits >> shift) & 0xffu);
@@ -973,7 +937,61 @@ std::string lowercaseExtension(const std::filesystem::path& path) {
   fail(path, "format", "unsupported mesh file extension '" + extension + "' (supported: .obj, .ply, .off)");
 }
 
+ObjExtras objExtrasOf(const Mesh& mesh) {
+  ObjExtras extras;
+  extras.comments = {"n3dmm mesh: " + std::to_string(mesh.vertexCount()) + " vertices, " +
+                     std::to_string(mesh.triangleCount()) + " triangles"};
+  return extras;
+}
+
 }  // namespace
+
+std::string objFileText(const std::vector<float>& positions, const std::vector<Triangle>& triangles,
+                        const ObjExtras& extras) {
+  const size_t vertexCount = positions.size() / 3;
+  std::string out;
+  out.reserve(vertexCount * (extras.colours ? 80 : 56) + triangles.size() * 40 + 512);
+  for (const std::string& line : extras.comments) out += "# " + line + "\n";
+  if (!extras.objectName.empty()) out += "o " + extras.objectName + "\n";
+  for (size_t v = 0; v < vertexCount; ++v) {
+    out += 'v';
+    for (size_t axis = 0; axis < 3; ++axis) {
+      out += ' ';
+      appendFloat(out, positions[3 * v + axis]);
+    }
+    if (extras.colours) {
+      for (size_t channel = 0; channel < 3; ++channel) {
+        out += ' ';
+        appendFloat(out, (*extras.colours)[3 * v + channel]);
+      }
+    }
+    out += '\n';
+  }
+  if (extras.normals) {
+    for (size_t v = 0; v < vertexCount; ++v) {
+      out += "vn";
+      for (size_t axis = 0; axis < 3; ++axis) {
+        out += ' ';
+        appendFloat(out, (*extras.normals)[3 * v + axis]);
+      }
+      out += '\n';
+    }
+    out += "s 1\n";
+  }
+  for (const Triangle& triangle : triangles) {
+    out += 'f';
+    for (int32_t index : triangle) {
+      out += ' ';
+      appendInteger(out, int64_t{index} + 1);
+      if (extras.normals) {
+        out += "//";
+        appendInteger(out, int64_t{index} + 1);
+      }
+    }
+    out += '\n';
+  }
+  return out;
+}
 
 Mesh readMesh(const std::filesystem::path& path) {
   const std::string extension = lowercaseExtension(path);
@@ -994,7 +1012,7 @@ void writeMesh(const std::filesystem::path& path, const Mesh& mesh) {
   const std::string extension = lowercaseExtension(path);
   if (extension != ".obj" && extension != ".ply" && extension != ".off") failUnsupported(path, extension);
   requireWritable(path, mesh);
-  const std::string content = extension == ".obj"   ? objText(mesh)
+  const std::string content = extension == ".obj"   ? objFileText(mesh.positions, mesh.triangles, objExtrasOf(mesh))
                               : extension == ".ply" ? plyBytes(mesh)
                                                     : offText(mesh);
   writeFileAtomically(path, [&](std::ostream& stream) {

@@ -1,23 +1,13 @@
 #pragma once
 // Text helpers shared by the exporters (internal to model/io).
-#include <charconv>
-#include <cstdint>
 #include <string>
+
+#include "model/geometry/number_text.h"
 
 namespace n3dmm::export_text {
 
-// Shortest digits that read back to the identical float (at most 9 significant digits).
-inline void appendFloat(std::string& out, float value) {
-  char buffer[32];
-  const std::to_chars_result result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  out.append(buffer, result.ptr);
-}
-
-inline void appendInteger(std::string& out, int64_t value) {
-  char buffer[24];
-  const std::to_chars_result result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  out.append(buffer, result.ptr);
-}
+using number_text::appendFloat;
+using number_text::appendInteger;
 
 // Text that fits on one comment line: line breaks and other control characters become spaces.
 inline std::string oneLine(const std::string& text) {
