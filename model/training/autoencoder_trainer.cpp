@@ -8,6 +8,7 @@
 
 #include "model/core/random.h"
 #include "model/geometry/hierarchy_spirals.h"
+#include "model/nn/memory_tuning.h"
 #include "model/training/reconstruction_error.h"
 
 namespace n3dmm {
@@ -32,6 +33,7 @@ AutoencoderTrainer::AutoencoderTrainer(const Dataset& dataset, const Architectur
   architecture_.validate();
   options_.convergence.validate();
   if (options_.batchSize < 1) throw std::invalid_argument("batch size must be >= 1");
+  tuneAllocatorForTensors();  // else every step maps its multi-MB temporaries afresh and faults them in
   if (options_.epochs < 0) throw std::invalid_argument("epochs: expected >= 0 (0: until convergence)");
   if (dataset.train.count == 0) throw std::invalid_argument("the training split is empty");
   normalisation_ = Normalisation::fit(dataset.train, dataset.vertexCount());

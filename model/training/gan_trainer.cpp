@@ -8,6 +8,7 @@
 
 #include "model/core/random.h"
 #include "model/geometry/hierarchy_spirals.h"
+#include "model/nn/memory_tuning.h"
 #include "model/training/latent_sampling.h"
 #include "model/training/mesh_generator.h"
 #include "model/training/morphable_model.h"
@@ -138,6 +139,7 @@ GanTrainer::GanTrainer(const Dataset& dataset, const Architecture& architecture,
                        const SharedStructure* shared)
     : dataset_(dataset), architecture_(architecture), options_(options) {
   architecture_.validate();
+  tuneAllocatorForTensors();  // else every step maps its multi-MB temporaries afresh and faults them in
   validate(options_);
   if (dataset.train.count == 0) throw std::invalid_argument("the training split is empty");
   if (shared) {
