@@ -13,9 +13,7 @@ void drawDatasetPanel(PanelContext& context) {
   Explorer& explorer = context.explorer;
   if (!explorer.hasModel()) return;
   if (ImGui::Button("Open dataset...")) {
-    context.browser.open(FileBrowser::Mode::ChooseFolder,
-                         "Choose a dataset folder (template.obj + train.npy/test.npy, or a folder tree of meshes)",
-                         context.settings.lastDirectory, {});
+    openFileBrowser(context, BrowsePurpose::OpenDataset);
   }
   context.items.note("dataset/open");
   ImGui::SameLine();

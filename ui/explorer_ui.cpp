@@ -139,9 +139,8 @@ void ExplorerUi::drawMenuBar() {
   if (!ImGui::BeginMainMenuBar()) return;
   menuHeight_ = ImGui::GetWindowSize().y;
   if (ImGui::BeginMenu("File")) {
-    if (ImGui::MenuItem("Open model...")) {
-      browser_.open(FileBrowser::Mode::OpenFile, "Open a model file (.n3dmm)", settings_.lastDirectory, {"n3dmm"});
-    }
+    PanelContext panel = context();
+    if (ImGui::MenuItem("Open model...")) openFileBrowser(panel, BrowsePurpose::OpenModel);
     if (ImGui::BeginMenu("Open recent", !settings_.recentModels.empty())) {
       const std::vector<std::string> recent = settings_.recentModels;
       for (const std::string& path : recent) {
@@ -150,21 +149,16 @@ void ExplorerUi::drawMenuBar() {
       ImGui::EndMenu();
     }
     if (ImGui::MenuItem("Open dataset...", nullptr, false, explorer_.hasModel())) {
-      browser_.open(FileBrowser::Mode::ChooseFolder, "Choose a dataset folder", settings_.lastDirectory, {});
+      openFileBrowser(panel, BrowsePurpose::OpenDataset);
     }
     if (ImGui::MenuItem("Export mesh...", nullptr, false, explorer_.hasModel())) {
-      PanelContext panel = context();
-      openExportMeshBrowser(panel);
+      openFileBrowser(panel, BrowsePurpose::ExportMesh);
     }
     if (ImGui::MenuItem("Export interpolation walk...", nullptr, false,
                         explorer_.hasModel() && explorer_.interpolationMissing().empty())) {
-      PanelContext panel = context();
-      openExportWalkBrowser(panel);
+      openFileBrowser(panel, BrowsePurpose::ExportWalk);
     }
-    if (ImGui::MenuItem("Screenshot...")) {
-      browser_.open(FileBrowser::Mode::SaveFile, "Save a screenshot (.png)", settings_.lastDirectory, {"png"},
-                    "n3dmm-screenshot.png");
-    }
+    if (ImGui::MenuItem("Screenshot...")) openFileBrowser(panel, BrowsePurpose::SaveScreenshot);
     ImGui::Separator();
     if (ImGui::MenuItem("Quit", "Ctrl+Q")) requests_.quit = true;
     ImGui::EndMenu();
@@ -252,37 +246,37 @@ void ExplorerUi::handleBrowserResult() {
   const std::optional<std::filesystem::path> chosen = browser_.draw(items_);
   if (!chosen) return;
   settings_.lastDirectory = browser_.directory().string();
-  const std::string& purpose = browser_.purpose();
-  if (purpose.rfind("Open a model", 0) == 0) {
-    openModel(*chosen);
-  } else if (purpose.rfind("Choose a dataset", 0) == 0) {
-    if (datasetLoader_.busy()) {
-      error_ = "Still opening the dataset " + datasetLoader_.source().directory.string() + "; wait or cancel it first";
-      return;
-    }
-    DatasetSource source;
-    source.directory = *chosen;
-    datasetLoader_.start(source);
-  } else if (purpose == kTrainDatasetPurpose) {
-    training_.form().datasetFolder = chosen->string();
-  } else if (purpose.rfind("Save a screenshot", 0) == 0) {
-    requests_.screenshot = *chosen;
-  } else if (purpose == kTurntablePurpose) {
-    requests_.turntable = TurntableRequest{*chosen, panelState_.turntableFrames};
-  } else if (purpose == kExportMeshPurpose || purpose == kExportWalkPurpose) {
-    try {
-      const std::optional<double> scale =
-          panelState_.exportScaleAutomatic ? std::nullopt : std::optional<double>(panelState_.exportScale);
-      if (purpose == kExportMeshPurpose) {
-        explorer_.exportCurrentMesh(*chosen, {panelState_.exportWithHeatmap, panelState_.exportHeatmapOf, scale,
-                                              panelState_.exportTurntable ? panelState_.turntableSeconds : 0.0f});
-      } else {
-        explorer_.exportInterpolationWalk(*chosen, panelState_.walkSteps, 0.1f, scale);
+  switch (panelState_.browsing) {
+    case BrowsePurpose::OpenModel: openModel(*chosen); break;
+    case BrowsePurpose::OpenDataset: {
+      if (datasetLoader_.busy()) {
+        error_ = "Still opening the dataset " + datasetLoader_.source().directory.string() + "; wait or cancel it first";
+        break;
       }
-      showNotice("Wrote " + chosen->string());
-    } catch (const std::exception& error) {
-      error_ = "Could not export " + chosen->string() + ":\n" + error.what();
+      DatasetSource source;
+      source.directory = *chosen;
+      datasetLoader_.start(source);
+      break;
     }
+    case BrowsePurpose::TrainingData: training_.form().datasetFolder = chosen->string(); break;
+    case BrowsePurpose::SaveScreenshot: requests_.screenshot = *chosen; break;
+    case BrowsePurpose::Turntable: requests_.turntable = TurntableRequest{*chosen, panelState_.turntableFrames}; break;
+    case BrowsePurpose::ExportMesh:
+    case BrowsePurpose::ExportWalk:
+      try {
+        const std::optional<double> scale =
+            panelState_.exportScaleAutomatic ? std::nullopt : std::optional<double>(panelState_.exportScale);
+        if (panelState_.browsing == BrowsePurpose::ExportMesh) {
+          explorer_.exportCurrentMesh(*chosen, {panelState_.exportWithHeatmap, panelState_.exportHeatmapOf, scale,
+                                                panelState_.exportTurntable ? panelState_.turntableSeconds : 0.0f});
+        } else {
+          explorer_.exportInterpolationWalk(*chosen, panelState_.walkSteps, 0.1f, scale);
+        }
+        showNotice("Wrote " + chosen->string());
+      } catch (const std::exception& error) {
+        error_ = "Could not export " + chosen->string() + ":\n" + error.what();
+      }
+      break;
   }
 }
 

@@ -9,16 +9,6 @@
 
 namespace n3dmm {
 
-void openExportMeshBrowser(PanelContext& context) {
-  context.browser.open(FileBrowser::Mode::SaveFile, kExportMeshPurpose, context.settings.lastDirectory,
-                       {"obj", "ply", "glb", "gltf"}, "n3dmm-mesh.glb");
-}
-
-void openExportWalkBrowser(PanelContext& context) {
-  context.browser.open(FileBrowser::Mode::SaveFile, kExportWalkPurpose, context.settings.lastDirectory,
-                       {"glb", "gltf"}, "n3dmm-walk.glb");
-}
-
 void drawExportPanel(PanelContext& context) {
   Explorer& explorer = context.explorer;
   if (!explorer.hasModel()) return;
@@ -65,7 +55,7 @@ void drawExportPanel(PanelContext& context) {
     ImGui::InputFloat("s per turn", &state.turntableSeconds, 0.0f, 0.0f, "%g");
     state.turntableSeconds = std::clamp(state.turntableSeconds, 0.1f, 3600.0f);
   }
-  if (ImGui::Button("Export mesh...")) openExportMeshBrowser(context);
+  if (ImGui::Button("Export mesh...")) openFileBrowser(context, BrowsePurpose::ExportMesh);
   context.items.note("export/mesh");
   ImGui::SameLine();
   ImGui::TextDisabled(".obj .ply .glb .gltf");
@@ -76,7 +66,7 @@ void drawExportPanel(PanelContext& context) {
   ImGui::InputInt("frames", &state.walkSteps);
   state.walkSteps = std::clamp(state.walkSteps, 2, 1000);
   ImGui::SameLine();
-  if (ImGui::Button("Export interpolation walk...")) openExportWalkBrowser(context);
+  if (ImGui::Button("Export interpolation walk...")) openFileBrowser(context, BrowsePurpose::ExportWalk);
   context.items.note("export/walk");
   ImGui::EndDisabled();
   if (!missing.empty()) ImGui::TextDisabled("walk: %s for the interpolation", missing.c_str());

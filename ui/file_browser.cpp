@@ -18,10 +18,10 @@ void copyInto(char* buffer, size_t size, const std::string& text) {
 
 }  // namespace
 
-void FileBrowser::open(Mode mode, const std::string& purpose, const std::filesystem::path& startDirectory,
+void FileBrowser::open(Mode mode, const std::string& title, const std::filesystem::path& startDirectory,
                        std::vector<std::string> extensions, const std::string& suggestedName) {
   mode_ = mode;
-  purpose_ = purpose;
+  title_ = title;
   extensions_ = std::move(extensions);
   copyInto(name_, sizeof name_, suggestedName);
   std::error_code error;
@@ -76,7 +76,7 @@ std::optional<std::filesystem::path> FileBrowser::draw(ItemLocator& items) {
   std::optional<std::filesystem::path> chosen;
   ImGui::SetNextWindowSize(ImVec2(640, 480), ImGuiCond_Appearing);
   if (!ImGui::BeginPopupModal(title, nullptr)) return chosen;
-  ImGui::TextUnformatted(purpose_.c_str());
+  ImGui::TextUnformatted(title_.c_str());
   ImGui::SetNextItemWidth(-80);
   if (ImGui::InputText("##location", location_, sizeof location_, ImGuiInputTextFlags_EnterReturnsTrue)) {
     enter(location_);

@@ -15,11 +15,10 @@ class FileBrowser {
   enum class Mode { OpenFile, ChooseFolder, SaveFile };
 
   // Opens the chooser on the next draw(). extensions ("n3dmm", "obj") filter the files shown; empty: all.
-  void open(Mode mode, const std::string& purpose, const std::filesystem::path& startDirectory,
+  void open(Mode mode, const std::string& title, const std::filesystem::path& startDirectory,
             std::vector<std::string> extensions, const std::string& suggestedName = {});
   // Draws the modal while it is open; returns the chosen path once, when the user confirms.
   std::optional<std::filesystem::path> draw(ItemLocator& items);
-  const std::string& purpose() const { return purpose_; }
   const std::filesystem::path& directory() const { return directory_; }
 
  private:
@@ -27,7 +26,7 @@ class FileBrowser {
   bool shown(const std::filesystem::directory_entry& entry) const;
 
   Mode mode_ = Mode::OpenFile;
-  std::string purpose_;
+  std::string title_;  // what the chooser is for, shown at its top
   std::filesystem::path directory_;
   std::vector<std::string> extensions_;
   std::vector<std::filesystem::path> folders_, files_;

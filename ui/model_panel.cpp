@@ -22,8 +22,7 @@ bool openModelFrom(PanelContext& context, const std::filesystem::path& path) {
 void drawModelPanel(PanelContext& context) {
   Explorer& explorer = context.explorer;
   if (ImGui::Button("Open model...")) {
-    context.browser.open(FileBrowser::Mode::OpenFile, "Open a model file (.n3dmm)", context.settings.lastDirectory,
-                         {"n3dmm"});
+    openFileBrowser(context, BrowsePurpose::OpenModel);
   }
   context.items.note("model/open");
   ImGui::SameLine();

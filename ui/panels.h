@@ -37,6 +37,9 @@ struct UiRequests {
   std::optional<TurntableRequest> turntable;
 };
 
+// What the file browser was opened for: the explorer UI acts on its result by this, never by its title.
+enum class BrowsePurpose { OpenModel, OpenDataset, TrainingData, SaveScreenshot, ExportMesh, ExportWalk, Turntable };
+
 // Choices the panels remember between frames that are not the explorer's state.
 struct PanelState {
   SampleSplit shownSplit = SampleSplit::Bundled;
@@ -50,14 +53,10 @@ struct PanelState {
   int walkSteps = 30;
   bool lossLogScale = false;
   char cameraViewName[64] = "front";
+  BrowsePurpose browsing = BrowsePurpose::OpenModel;  // of the file browser last opened
   int turntableFrames = 36;
 };
 
-// The file browser's purposes whose results the explorer UI acts on.
-inline constexpr char kExportMeshPurpose[] = "Export the mesh (.obj, .ply, .glb or .gltf)";
-inline constexpr char kExportWalkPurpose[] = "Export the interpolation walk (.glb or .gltf)";
-inline constexpr char kTrainDatasetPurpose[] = "Choose the training data folder";
-inline constexpr char kTurntablePurpose[] = "Choose a folder for the turntable frames";
 
 struct PanelContext {
   Explorer& explorer;
@@ -71,6 +70,10 @@ struct PanelContext {
   std::string& error;  // a non-empty message opens the error modal
 };
 
+// Opens the file browser for purpose (its mode, title, file types and suggested name follow from it) in the
+// last folder browsed, and remembers the purpose for the result.
+void openFileBrowser(PanelContext& context, BrowsePurpose purpose);
+
 void drawModelPanel(PanelContext& context);
 void drawLatentPanel(PanelContext& context);
 void drawSemanticPanel(PanelContext& context);
@@ -79,8 +82,6 @@ void drawViewPanel(PanelContext& context);
 void drawOperationsPanel(PanelContext& context);
 void drawExportPanel(PanelContext& context);
 void drawTrainPanel(PanelContext& context);
-void openExportMeshBrowser(PanelContext& context);
-void openExportWalkBrowser(PanelContext& context);
 
 // Opens a model file into the explorer; on failure the message goes to context.error and the previous
 // model stays. Adds successes to the recent files.

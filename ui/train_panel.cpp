@@ -110,7 +110,7 @@ void drawForm(PanelContext& context, TrainingSession& session) {
   if (!form.generateDefaultDataset) {
     ImGui::TextWrapped("%s", form.datasetFolder.empty() ? "(none chosen)" : form.datasetFolder.c_str());
     if (ImGui::Button("Choose folder...")) {
-      context.browser.open(FileBrowser::Mode::ChooseFolder, kTrainDatasetPurpose, context.settings.lastDirectory, {});
+      openFileBrowser(context, BrowsePurpose::TrainingData);
     }
     context.items.note("train/data/choose");
   }

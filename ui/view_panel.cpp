@@ -61,12 +61,11 @@ void drawViewPanel(PanelContext& context) {
   context.items.note("view/reset-camera");
   ImGui::SameLine();
   if (ImGui::Button("Screenshot...")) {
-    context.browser.open(FileBrowser::Mode::SaveFile, "Save a screenshot (.png)", context.settings.lastDirectory,
-                         {"png"}, "n3dmm-screenshot.png");
+    openFileBrowser(context, BrowsePurpose::SaveScreenshot);
   }
   context.items.note("view/screenshot");
   if (ImGui::Button("Turntable...")) {
-    context.browser.open(FileBrowser::Mode::ChooseFolder, kTurntablePurpose, context.settings.lastDirectory, {});
+    openFileBrowser(context, BrowsePurpose::Turntable);
   }
   context.items.note("view/turntable");
   if (ImGui::IsItemHovered()) {
