@@ -250,7 +250,8 @@ void ExplorerUi::handleBrowserResult() {
     case BrowsePurpose::OpenModel: openModel(*chosen); break;
     case BrowsePurpose::OpenDataset: {
       if (datasetLoader_.busy()) {
-        error_ = "Still opening the dataset " + datasetLoader_.source().directory.string() + "; wait or cancel it first";
+        error_ = "Still opening the dataset " + datasetLoader_.source().directory.string() +
+                 "; wait or cancel it first";
         break;
       }
       DatasetSource source;
