@@ -231,9 +231,13 @@ ScaledLaplacian scaledLaplacian(const Mesh& mesh) {
   return laplacian;
 }
 
-ChebConvImpl::ChebConvImpl(int64_t inChannels, int64_t outChannels, ScaledLaplacian laplacian, int64_t order,
-                           bool elu)
-    : inChannels_(inChannels), outChannels_(outChannels), order_(order), elu_(elu), laplacian_(std::move(laplacian)) {
+ChebConvImpl::ChebConvImpl(const ChebConvOptions& options)
+    : inChannels_(options.inChannels()),
+      outChannels_(options.outChannels()),
+      order_(options.order()),
+      elu_(options.elu()),
+      laplacian_(options.laplacian()) {
+  const int64_t inChannels = inChannels_, outChannels = outChannels_, order = order_;
   if (inChannels < 1 || outChannels < 1 || order < 1 || laplacian_.vertexCount < 1 ||
       laplacian_.rowStart.numel() != laplacian_.vertexCount + 1) {
     throw std::invalid_argument("ChebConv: expected positive channels and order and a Laplacian of " +

@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include <cstdint>
+#include <utility>
 
 #include "model/geometry/mesh.h"
 
@@ -20,6 +21,18 @@ struct ScaledLaplacian {
 };
 ScaledLaplacian scaledLaplacian(const Mesh& mesh);
 
+// The layer's sizes and structure, in the PyTorch C++ frontend's style:
+// ChebConvOptions(16, 32, laplacian).order(6).elu(false).
+struct ChebConvOptions {
+  ChebConvOptions(int64_t inChannels, int64_t outChannels, ScaledLaplacian laplacian)
+      : inChannels_(inChannels), outChannels_(outChannels), laplacian_(std::move(laplacian)) {}
+  TORCH_ARG(int64_t, inChannels);
+  TORCH_ARG(int64_t, outChannels);
+  TORCH_ARG(ScaledLaplacian, laplacian);
+  TORCH_ARG(int64_t, order) = 6;  // K, the number of Chebyshev terms (COMA's choice)
+  TORCH_ARG(bool, elu) = true;    // ELU after the linear map (all but a network's last layer)
+};
+
 // x [B, V, Cin] -> [B, V, Cout]: sum over k < K of T_k(L~) x W_k + b, T_0 = I, T_1 = L~,
 // T_k = 2 L~ T_{k-1} - T_{k-2}, then optionally ELU. The K terms are concatenated per vertex (term
 // major, channel minor) and go through one Linear(K * Cin, Cout). Differentiable to any order: the
@@ -27,7 +40,7 @@ ScaledLaplacian scaledLaplacian(const Mesh& mesh);
 class ChebConvImpl : public torch::nn::Module {
  public:
   // Throws std::invalid_argument for non-positive sizes or a Laplacian of another vertex count.
-  ChebConvImpl(int64_t inChannels, int64_t outChannels, ScaledLaplacian laplacian, int64_t order, bool elu);
+  explicit ChebConvImpl(const ChebConvOptions& options);
 
   torch::Tensor forward(const torch::Tensor& x);
 

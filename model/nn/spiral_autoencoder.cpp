@@ -27,15 +27,16 @@ void checkInput(const torch::Tensor& x, int64_t vertices, int64_t channels, cons
 std::shared_ptr<torch::nn::Module> levelConv(const Architecture& architecture, const MeshOperators& operators,
                                              size_t level, int64_t in, int64_t out, bool elu) {
   if (architecture.usesSpirals()) {
-    return SpiralConv(in, out, operators.spirals[level], operators.vertexCounts[level],
-                      operators.spiralLengths[level], elu)
+    return SpiralConv(SpiralConvOptions(in, out, operators.spirals[level], operators.vertexCounts[level],
+                                        operators.spiralLengths[level])
+                          .elu(elu))
         .ptr();
   }
   if (operators.laplacians.size() != operators.levelCount()) {
     throw std::invalid_argument("Chebyshev network: the mesh operators carry no Laplacian for level " +
                                 std::to_string(level));
   }
-  return ChebConv(in, out, operators.laplacians[level], architecture.chebOrder, elu).ptr();
+  return ChebConv(ChebConvOptions(in, out, operators.laplacians[level]).order(architecture.chebOrder).elu(elu)).ptr();
 }
 
 torch::Tensor runConv(torch::nn::Module& conv, const torch::Tensor& x, const SampleSpirals& spirals, size_t level) {

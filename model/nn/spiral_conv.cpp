@@ -268,13 +268,15 @@ class SpiralConvFunction : public torch::autograd::Function<SpiralConvFunction> 
 
 }  // namespace
 
-SpiralConvImpl::SpiralConvImpl(int64_t inChannels, int64_t outChannels, torch::Tensor spiral,
-                               int64_t vertexCount, int64_t spiralLength, bool elu)
-    : inChannels_(inChannels),
-      outChannels_(outChannels),
-      vertexCount_(vertexCount),
-      spiralLength_(spiralLength),
-      elu_(elu) {
+SpiralConvImpl::SpiralConvImpl(const SpiralConvOptions& options)
+    : inChannels_(options.inChannels()),
+      outChannels_(options.outChannels()),
+      vertexCount_(options.vertexCount()),
+      spiralLength_(options.spiralLength()),
+      elu_(options.elu()) {
+  const int64_t inChannels = inChannels_, outChannels = outChannels_, vertexCount = vertexCount_,
+                spiralLength = spiralLength_;
+  const torch::Tensor& spiral = options.spiral();
   if (inChannels < 1 || outChannels < 1 || vertexCount < 1 || spiralLength < 1 ||
       spiral.numel() != vertexCount * spiralLength || spiral.scalar_type() != torch::kInt64) {
     throw std::invalid_argument("SpiralConv: expected int64 spirals of " + std::to_string(vertexCount) +

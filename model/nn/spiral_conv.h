@@ -3,8 +3,28 @@
 #include <torch/torch.h>
 
 #include <cstdint>
+#include <utility>
 
 namespace n3dmm {
+
+// The layer's sizes and structure, in the PyTorch C++ frontend's style:
+// SpiralConvOptions(16, 32, spiral, vertexCount, spiralLength).elu(false).
+struct SpiralConvOptions {
+  // spiral: int64 [V * L] as in MeshOperators::spirals.
+  SpiralConvOptions(int64_t inChannels, int64_t outChannels, torch::Tensor spiral, int64_t vertexCount,
+                    int64_t spiralLength)
+      : inChannels_(inChannels),
+        outChannels_(outChannels),
+        spiral_(std::move(spiral)),
+        vertexCount_(vertexCount),
+        spiralLength_(spiralLength) {}
+  TORCH_ARG(int64_t, inChannels);
+  TORCH_ARG(int64_t, outChannels);
+  TORCH_ARG(torch::Tensor, spiral);
+  TORCH_ARG(int64_t, vertexCount);
+  TORCH_ARG(int64_t, spiralLength);
+  TORCH_ARG(bool, elu) = true;  // ELU after the linear map (all but a network's last layer)
+};
 
 // x [B, V, Cin] -> [B, V, Cout]: every vertex's L spiral neighbours' features, concatenated in spiral
 // order (index V reads the zero dummy vertex), go through one Linear(L * Cin, Cout), then optionally ELU.
@@ -13,9 +33,7 @@ namespace n3dmm {
 // create_graph (gradient penalties) backward switches to differentiable torch operations.
 class SpiralConvImpl : public torch::nn::Module {
  public:
-  // spiral: int64 [V * L] as in MeshOperators::spirals.
-  SpiralConvImpl(int64_t inChannels, int64_t outChannels, torch::Tensor spiral, int64_t vertexCount,
-                 int64_t spiralLength, bool elu);
+  explicit SpiralConvImpl(const SpiralConvOptions& options);
 
   // sampleSpirals: optional int64 [B, V * L], one ordering per sample in place of the fixed one (the
   // ordering ablations draw them from SpiralAlternatives); the caller vouches for its index range.

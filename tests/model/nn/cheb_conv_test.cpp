@@ -65,7 +65,7 @@ TEST(ChebConv, EqualsTheChebyshevRecurrenceOnADenseLaplacian) {
   for (const auto& [in, out] : {std::pair<int64_t, int64_t>{3, 4}, {5, 2}}) {
     SCOPED_TRACE(std::to_string(in) + " -> " + std::to_string(out) + " channels");
     torch::manual_seed(11);
-    ChebConv conv(in, out, scaledLaplacian(mesh), order, false);
+    ChebConv conv(ChebConvOptions(in, out, scaledLaplacian(mesh)).order(order).elu(false));
     conv->to(torch::kFloat64);
     const torch::Tensor x = torch::randn({2, v, in}, torch::kFloat64);
     const torch::Tensor y = conv->forward(x);
@@ -80,7 +80,7 @@ TEST(ChebConv, EqualsTheChebyshevRecurrenceOnADenseLaplacian) {
     }
     EXPECT_LT((y - expected).abs().max().item<double>(), 1e-12);
 
-    ChebConv withElu(in, out, scaledLaplacian(mesh), order, true);
+    ChebConv withElu(ChebConvOptions(in, out, scaledLaplacian(mesh)).order(order).elu(true));
     withElu->to(torch::kFloat64);
     {
       torch::NoGradGuard noGrad;
@@ -100,7 +100,7 @@ TEST(ChebConv, BatchesSplitIntoSampleGroupsEqualSamplesAlone) {
   for (const auto& [in, out] : {std::pair<int64_t, int64_t>{64, 64}, {80, 64}}) {
     SCOPED_TRACE(std::to_string(in) + " -> " + std::to_string(out) + " channels");
     torch::manual_seed(14);
-    ChebConv conv(in, out, scaledLaplacian(mesh), order, true);
+    ChebConv conv(ChebConvOptions(in, out, scaledLaplacian(mesh)).order(order).elu(true));
     conv->to(torch::kFloat64);
     const torch::Tensor x = torch::randn({batch, v, in}, torch::kFloat64);
     const torch::Tensor r = torch::randn({batch, v, out}, torch::kFloat64);
@@ -129,7 +129,7 @@ void expectGradientsMatchFiniteDifferences(int64_t in, int64_t out) {
   const Mesh mesh = testing::gridMesh(4, 3);
   const auto v = static_cast<int64_t>(mesh.vertexCount());
   torch::manual_seed(12);
-  ChebConv conv(in, out, scaledLaplacian(mesh), 5, true);
+  ChebConv conv(ChebConvOptions(in, out, scaledLaplacian(mesh)).order(5).elu(true));
   conv->to(torch::kFloat64);
   const torch::Tensor x = torch::randn({2, v, in}, torch::kFloat64);
   const torch::Tensor r = torch::randn({2, v, out}, torch::kFloat64);
@@ -201,7 +201,7 @@ TEST(ChebConv, FirstAndSecondOrderGradientsMatchFiniteDifferences) {
 TEST(ChebConv, OrderOneIsAPerVertexLinearMap) {
   const Mesh mesh = testing::gridMesh(3, 3);
   torch::manual_seed(13);
-  ChebConv conv(3, 2, scaledLaplacian(mesh), 1, false);
+  ChebConv conv(ChebConvOptions(3, 2, scaledLaplacian(mesh)).order(1).elu(false));
   const torch::Tensor x = torch::randn({1, static_cast<int64_t>(mesh.vertexCount()), 3});
   EXPECT_TRUE(torch::allclose(conv->forward(x), conv->linear()->forward(x)));
 }
@@ -209,11 +209,11 @@ TEST(ChebConv, OrderOneIsAPerVertexLinearMap) {
 TEST(ChebConv, RejectsMismatchedInputs) {
   const Mesh mesh = testing::gridMesh(3, 3);
   const auto v = static_cast<int64_t>(mesh.vertexCount());
-  ChebConv conv(3, 2, scaledLaplacian(mesh), 3, true);
+  ChebConv conv(ChebConvOptions(3, 2, scaledLaplacian(mesh)).order(3).elu(true));
   EXPECT_THROW(conv->forward(torch::zeros({1, v + 1, 3})), std::invalid_argument);
   EXPECT_THROW(conv->forward(torch::zeros({1, v, 4})), std::invalid_argument);
   EXPECT_THROW(conv->forward(torch::zeros({v, 3})), std::invalid_argument);
-  EXPECT_THROW(ChebConv(3, 2, scaledLaplacian(mesh), 0, true), std::invalid_argument);
+  EXPECT_THROW(ChebConv(ChebConvOptions(3, 2, scaledLaplacian(mesh)).order(0)), std::invalid_argument);
   Mesh broken = mesh;
   broken.triangles.push_back({0, 1, static_cast<int32_t>(v)});
   EXPECT_THROW(scaledLaplacian(broken), std::invalid_argument);

@@ -24,8 +24,9 @@ torch::Tensor spiralTensor(const SpiralSet& spirals) {
 }
 
 SpiralConv makeConv(const SpiralSet& spirals, int64_t in, int64_t out, bool elu) {
-  return SpiralConv(in, out, spiralTensor(spirals), static_cast<int64_t>(spirals.vertexCount), spirals.length,
-                    elu);
+  return SpiralConv(
+      SpiralConvOptions(in, out, spiralTensor(spirals), static_cast<int64_t>(spirals.vertexCount), spirals.length)
+          .elu(elu));
 }
 
 TEST(SpiralConv, EqualsHandComputedGatherAndProduct) {
@@ -162,8 +163,9 @@ TEST(SpiralConv, RejectsMismatchedInputsAndIndices) {
   EXPECT_THROW(conv->forward(torch::zeros({v, 3})), std::invalid_argument);
   torch::Tensor outOfRange = spiralTensor(spirals);
   outOfRange[0] = v + 1;
-  EXPECT_THROW(SpiralConv(3, 2, outOfRange, v, spirals.length, true), std::invalid_argument);
-  EXPECT_THROW(SpiralConv(3, 2, spiralTensor(spirals), v, spirals.length + 1, true), std::invalid_argument);
+  EXPECT_THROW(SpiralConv(SpiralConvOptions(3, 2, outOfRange, v, spirals.length)), std::invalid_argument);
+  EXPECT_THROW(SpiralConv(SpiralConvOptions(3, 2, spiralTensor(spirals), v, spirals.length + 1)),
+               std::invalid_argument);
 }
 
 }  // namespace

@@ -183,7 +183,7 @@ TEST(SpiralOrder, PerSampleSpiralsActLikeAConvolutionOnEachSamplesOrdering) {
   const SpiralOrderSampler sampler(setup.hierarchy, setup.spirals, setup.architecture);
   const torch::Tensor drawn = sampler.draw({21, 22})[0];
   torch::manual_seed(4);
-  SpiralConv shared(3, 5, asTensor(fixed.indices.data(), fixed.indices.size()), v, fixed.length, true);
+  SpiralConv shared(SpiralConvOptions(3, 5, asTensor(fixed.indices.data(), fixed.indices.size()), v, fixed.length));
   shared->to(torch::kFloat64);
   const torch::Tensor x = torch::randn({2, v, 3}, torch::kFloat64).requires_grad_(true);
   const torch::Tensor r = torch::randn({2, v, 5}, torch::kFloat64);
@@ -191,7 +191,7 @@ TEST(SpiralOrder, PerSampleSpiralsActLikeAConvolutionOnEachSamplesOrdering) {
   (y * r).sum().backward();
   for (int64_t b = 0; b < 2; ++b) {
     SCOPED_TRACE(b);
-    SpiralConv single(3, 5, drawn[b].clone(), v, fixed.length, true);
+    SpiralConv single(SpiralConvOptions(3, 5, drawn[b].clone(), v, fixed.length));
     single->to(torch::kFloat64);
     {
       torch::NoGradGuard noGrad;
