@@ -51,6 +51,21 @@ size_t differingPixels(const Image& a, const Image& b) {
   return count;
 }
 
+Image loadPng(const std::filesystem::path& path) {
+  int width = 0, height = 0, channels = 0;
+  stbi_uc* decoded = stbi_load(path.c_str(), &width, &height, &channels, 4);
+  Image image;
+  if (!decoded) {
+    ADD_FAILURE() << path << ": " << stbi_failure_reason();
+    return image;
+  }
+  image.width = width;
+  image.height = height;
+  image.pixels.assign(decoded, decoded + static_cast<size_t>(width) * static_cast<size_t>(height) * 4);
+  stbi_image_free(decoded);
+  return image;
+}
+
 class ExplorerWindowGLTest : public ::testing::Test {
  protected:
   void open(int height = 800, const std::string& view = {}, int width = 1280) {
@@ -282,29 +297,18 @@ TEST_F(ExplorerWindowGLTest, ASavedCameraViewBringsBackTheSameImage) {
   click("view/camera/save");
   ASSERT_NE(app_->ui().notice().find("Saved the camera view 'front'"), std::string::npos) << app_->ui().notice();
   frame();
-  // The 3D scene above the notice line: the side panel's hover highlights differ from click to click.
-  const auto sceneOnly = [&](Image image) {
-    const std::array<int, 4> area = scene(image);
-    Image cropped;
-    cropped.width = area[1] - area[0];
-    cropped.height = area[3] - area[2] - 80;
-    for (int y = area[2]; y < area[2] + cropped.height; ++y) {
-      const uint8_t* row = image.pixel(area[0], y);
-      cropped.pixels.insert(cropped.pixels.end(), row, row + 4 * cropped.width);
-    }
-    return cropped;
-  };
-  const Image saved = sceneOnly(app_->screenshot());
+  // The 3D scene alone: the side panel's hover highlights and the notice differ from click to click.
+  const Image saved = app_->sceneImage();
   const OrbitCamera savedCamera = app_->camera();
   click("view/reset-camera");
-  EXPECT_GT(differingPixels(saved, sceneOnly(app_->screenshot())), 2000u) << "the reset camera shows the same image";
+  EXPECT_GT(differingPixels(saved, app_->sceneImage()), 2000u) << "the reset camera shows the same image";
   click("view/camera/go/front");
   frame();
   EXPECT_EQ(app_->camera().yaw(), savedCamera.yaw());
   EXPECT_EQ(app_->camera().pitch(), savedCamera.pitch());
   EXPECT_EQ(app_->camera().distance(), savedCamera.distance());
   EXPECT_EQ(app_->camera().target(), savedCamera.target());
-  EXPECT_EQ(differingPixels(saved, sceneOnly(app_->screenshot())), 0u);
+  EXPECT_EQ(differingPixels(saved, app_->sceneImage()), 0u);
   click("view/camera/delete/front");
   frame();
   EXPECT_FALSE(app_->ui().items().find("view/camera/go/front"));
@@ -391,14 +395,7 @@ TEST_F(ExplorerWindowGLTest, ScreenshotFromTheUiEqualsTheScriptedScreenshotWitho
                                                << app_->ui().items().find("browser/confirm").has_value();
   EXPECT_EQ(app_->ui().notice(), "Saved the screenshot to " + saved.string());
 
-  int width = 0, height = 0, channels = 0;
-  stbi_uc* decoded = stbi_load(saved.c_str(), &width, &height, &channels, 4);
-  ASSERT_NE(decoded, nullptr) << stbi_failure_reason();
-  Image fromUi;
-  fromUi.width = width;
-  fromUi.height = height;
-  fromUi.pixels.assign(decoded, decoded + static_cast<size_t>(width) * static_cast<size_t>(height) * 4);
-  stbi_image_free(decoded);
+  const Image fromUi = loadPng(saved);
   ASSERT_EQ(fromUi.width, scripted.width);
   ASSERT_EQ(fromUi.height, scripted.height);
   EXPECT_EQ(differingPixels(fromUi, scripted), 0u) << "the saved picture is not the view";
@@ -492,21 +489,6 @@ TEST_F(ExplorerWindowGLTest, F1ShowsAndHidesTheMouseAndKeys) {
 
 // Choosing a folder: one click on a subfolder picks it for "Use this folder" (it used to give the folder
 // shown, its parent), and the folder's files are listed for orientation.
-Image loadPng(const std::filesystem::path& path) {
-  int width = 0, height = 0, channels = 0;
-  stbi_uc* decoded = stbi_load(path.c_str(), &width, &height, &channels, 4);
-  Image image;
-  if (!decoded) {
-    ADD_FAILURE() << path << ": " << stbi_failure_reason();
-    return image;
-  }
-  image.width = width;
-  image.height = height;
-  image.pixels.assign(decoded, decoded + static_cast<size_t>(width) * static_cast<size_t>(height) * 4);
-  stbi_image_free(decoded);
-  return image;
-}
-
 TEST_F(ExplorerWindowGLTest, ATurntableFromTheViewSectionWritesTheSceneGoingOnceRound) {
   const std::filesystem::path folder = enterScratchFolder("turntable");
   open();
