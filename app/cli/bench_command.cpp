@@ -1,8 +1,11 @@
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <thread>
 
 #include "app/cli/arguments.h"
 #include "app/cli/commands.h"
+#include "app/cli/distributed_run.h"
 #include "model/data/synthetic_heads.h"
 #include "model/geometry/mesh_hierarchy.h"
 #include "model/nn/mesh_operators.h"
@@ -12,24 +15,55 @@
 namespace n3dmm::cli {
 namespace {
 
-const std::vector<OptionSpec> kBenchOptions = {
+const std::vector<OptionSpec> kBenchOptions = joinedOptions({
     {"model", "M.n3dmm", "model to time (default: a fresh network on the default template)", ""},
     {"arch", "NAME", "without --model: preset of the fresh network (simple, large, dilated)", "simple"},
     {"latent", "D", "without --model: latent size", "16"},
     {"threads", "N", "threads for batch decoding and the training step (0: all cores)", "0"},
     {"batch", "B", "batch size of the training step and the batch decode", "16"},
-};
+}, distributedOptionSpecs(), {});
+
+// Started as several ranks (torchrun, srun, RANK/WORLD_SIZE): the cost of the one exchange of a
+// data-parallel training step, the all-reduce of the network's gradients, median of many.
+int benchAllReduce(const SpiralAutoencoder& network, const DistributedRun& distributed) {
+  constexpr int kRepeats = 200;
+  std::vector<torch::Tensor> parameters;
+  int64_t floats = 0;
+  for (const torch::Tensor& parameter : network->parameters()) {
+    torch::Tensor copy = parameter.detach().clone().requires_grad_(true);
+    copy.mutable_grad() = torch::ones_like(copy);
+    parameters.push_back(copy);
+    floats += copy.numel();
+  }
+  DataParallel parallel(distributed.group.get());
+  std::vector<double> values{1.0, 0.0};  // the loss and the stop flag travel with the gradients
+  std::vector<double> milliseconds;
+  for (int repeat = 0; repeat < kRepeats; ++repeat) {
+    const auto start = std::chrono::steady_clock::now();
+    parallel.sumGradients(parameters, values, "the benchmark's all-reduce");
+    milliseconds.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  }
+  std::sort(milliseconds.begin(), milliseconds.end());
+  const int ranks = distributed.launch.worldSize;
+  std::printf("measure                              ranks     time\n");
+  std::printf("all-reduce of the gradients          %5d   %8.3f ms  (%lld floats, %.0f KB sent per rank)\n", ranks,
+              milliseconds[kRepeats / 2], static_cast<long long>(floats + 2),
+              static_cast<double>(distributed.group->allReducedBytes()) / kRepeats / 1024.0);
+  return 0;
+}
 
 }  // namespace
 
 int runBench(const std::vector<std::string>& words) {
   if (printHelpIfAsked(words, "bench",
                        "Times decoding one mesh (one thread), decoding a batch and one training step (L1, Adam)\n"
-                       "of a spiral autoencoder, and prints a table.",
+                       "of a spiral autoencoder, and prints a table. Started as several ranks (torchrun, srun,\n"
+                       "RANK/WORLD_SIZE), times the all-reduce of the network's gradients instead.",
                        kBenchOptions)) {
     return 0;
   }
   const Arguments arguments("bench", kBenchOptions, words);
+  const DistributedRun distributed = joinDistributedRun(arguments);
   const int requestedThreads = static_cast<int>(arguments.integer("threads", 0, 256));
   NetworkTimingOptions options;
   options.threads = requestedThreads > 0 ? requestedThreads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -39,6 +73,7 @@ int runBench(const std::vector<std::string>& words) {
   NetworkTimings timings;
   if (arguments.has("model")) {
     MorphableModel model = MorphableModel::load(arguments.requiredText("model"));
+    if (distributed.group) return benchAllReduce(model.network(), distributed);
     description = arguments.requiredText("model") + " (" + model.architecture().preset + ", latent " +
                   std::to_string(model.latentSize()) + ", " + std::to_string(model.vertexCount()) + " vertices)";
     timings = measureNetworkTimings(model.network(), options);
@@ -49,6 +84,7 @@ int runBench(const std::vector<std::string>& words) {
     const MeshHierarchy hierarchy = buildMeshHierarchy(templateMesh, architecture.factors);
     torch::manual_seed(1);
     SpiralAutoencoder network(architecture, buildMeshOperators(hierarchy, architecture));
+    if (distributed.group) return benchAllReduce(network, distributed);
     description = "fresh " + architecture.preset + " network, latent " + std::to_string(architecture.latentSize) +
                   ", default template (" + std::to_string(templateMesh.vertexCount()) + " vertices)";
     timings = measureNetworkTimings(network, options);

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "app/cli/arguments.h"
+#include "app/cli/distributed_run.h"
 #include "app/cli/commands.h"
 #include "app/cli/progress_bar.h"
 #include "app/cli/training_length.h"
@@ -26,7 +27,7 @@ namespace {
 
 const std::vector<OptionSpec> kTrainGanOptions = joinedOptions(
     datasetOptionSpecs(), trainingLengthOptionSpecs(ganConvergenceRule(), "one critic pass over the training split each"),
-    {
+    joinedOptions(distributedOptionSpecs(), {}, {
         {"out", "G.n3dmm", "model file to write", ""},
         {"beside", "M.n3dmm",
          "store the generator beside this file's autoencoder (same template and hierarchy)", ""},
@@ -58,7 +59,7 @@ const std::vector<OptionSpec> kTrainGanOptions = joinedOptions(
         {"keep", "WHICH", "generator the file carries: best (validation epoch) or last", "best"},
         {"resume", "",
          "continue the run saved in --out (optimisers, schedule and the options above but --epochs)", ""},
-    });
+    }));
 
 const std::vector<OptionSpec> kSampleOptions = {
     {"model", "M.n3dmm", "model file", ""},
@@ -135,7 +136,9 @@ int runTrainGan(const std::vector<std::string>& words) {
           words, "train-gan",
           "Trains the spiral mesh WGAN-GP (generator: the decoder, critic: the encoder with one output)\n"
           "and writes its generator to a model file, alone or beside an autoencoder (--beside).\n"
-          "Ctrl+C stops between steps and saves; --resume continues exactly where it stopped.",
+          "Ctrl+C stops between steps and saves; --resume continues exactly where it stopped.\n"
+          "Data-parallel across processes and machines when started by torchrun, srun or with\n"
+          "RANK, WORLD_SIZE, MASTER_ADDR and MASTER_PORT set (docs/distributed.md).",
           kTrainGanOptions)) {
     return 0;
   }
@@ -147,7 +150,8 @@ int runTrainGan(const std::vector<std::string>& words) {
     throw UsageError("n3dmm train-gan: --resume continues --out; drop --beside");
   const bool warmStart = arguments.has("warm-start");
   if (warmStart && !arguments.has("beside")) throw UsageError("n3dmm train-gan: --warm-start needs --beside");
-  setThreads(arguments);
+  const DistributedRun distributed = joinDistributedRun(arguments);
+  setTrainingThreads(arguments, distributed.launch);
 
   GanOptions options;
   options.batchSize = static_cast<int>(arguments.integer("batch", 1, 4096));
@@ -246,20 +250,24 @@ int runTrainGan(const std::vector<std::string>& words) {
                                                                   : dataset.train.count)),
       keep == "best" ? "best" : "last");
 
-  const PcaModel pca = base && base->pca
+  const PcaModel pca = !distributed.isRoot() ? PcaModel{}
+                       : base && base->pca
                            ? *base->pca
                            : fitPcaBaseline(dataset, trainer.normalisation(), architecture.latentSize);
   const std::vector<std::pair<std::string, std::string>> extra = {{"gan_command_line", commandLineOf(words)},
                                                                   {"n3dmm_version", N3DMM_VERSION},
                                                                   length.metadata(kGanLengthKey)};
+  if (distributed.group) trainer.distribute(*distributed.group);
+  // Rank 0 alone writes the file; the others only train.
   auto save = [&] {
+    if (!distributed.isRoot()) return;
     std::vector<std::pair<std::string, std::string>> metadata = extra;
     if (trainer.finished()) metadata.emplace_back("gan_stop_reason", trainer.stopReason());
     saveCheckpoint(out, exportGenerator(trainer, dataset, base ? &*base : nullptr, pca, sampleCount, metadata,
                                         keep == "best"));
   };
 
-  if (trainer.schedule().epoch == 0) {
+  if (trainer.schedule().epoch == 0 && distributed.isRoot()) {
     // Where the generator starts (the autoencoder's Gaussian sampling with --warm-start): the figures the
     // epochs' validation lines compare with.
     const SampleMetrics start =
@@ -272,18 +280,23 @@ int runTrainGan(const std::vector<std::string>& words) {
   std::signal(SIGINT, onInterrupt);
   std::signal(SIGTERM, onInterrupt);
   ProgressBar bar(stdout);
-  const TrainingOutcome outcome = trainInStretches(
-      trainer, static_cast<int>(saveEvery), interrupted,
-      [&](const TrainingProgress& progress) {
-        bar.update(progress);
-        if (progress.epochFinished) {
-          const SampleMetrics& m = trainer.lastValidation();
-          std::printf("  validation MMD %.4f  COV %.3f  1-NNA %.3f\n", m.minimumMatchingDistance, m.coverage,
-                      m.nearestNeighbourAccuracy);
-          std::fflush(stdout);
-        }
-      },
-      save);
+  TrainingOutcome outcome = TrainingOutcome::Finished;
+  try {
+    outcome = trainInStretches(
+        trainer, static_cast<int>(saveEvery), interrupted,
+        [&](const TrainingProgress& progress) {
+          bar.update(progress);
+          if (progress.epochFinished) {
+            const SampleMetrics& m = trainer.lastValidation();
+            std::printf("  validation MMD %.4f  COV %.3f  1-NNA %.3f\n", m.minimumMatchingDistance, m.coverage,
+                        m.nearestNeighbourAccuracy);
+            std::fflush(stdout);
+          }
+        },
+        save);
+  } catch (const RankLost& lost) {
+    throw std::runtime_error(withResumeHint(lost, out));
+  }
   bar.finish();
   if (trainer.finished()) {
     std::printf("stopped after %lld epochs (%lld critic steps): %s\n",

@@ -7,6 +7,7 @@
 
 #include "app/cli/arguments.h"
 #include "app/cli/commands.h"
+#include "app/cli/distributed_run.h"
 #include "app/cli/progress_bar.h"
 #include "app/cli/training_length.h"
 #include "model/data/dataset.h"
@@ -18,7 +19,7 @@
 namespace n3dmm::cli {
 namespace {
 
-const std::vector<OptionSpec> kTrainOptions = joinedOptions(datasetOptionSpecs(), trainingLengthOptionSpecs(ConvergenceRule(), "one pass over the training split each"), {
+const std::vector<OptionSpec> kTrainOptions = joinedOptions(datasetOptionSpecs(), trainingLengthOptionSpecs(ConvergenceRule(), "one pass over the training split each"), joinedOptions(distributedOptionSpecs(), {}, {
     {"out", "M.n3dmm", "model file to write", ""},
     {"arch", "NAME", "architecture preset: simple, large, dilated or coma (COMA's Chebyshev network)", "simple"},
     {"operator", "NAME", "convolution: spiral or cheb (default: the preset's)", ""},
@@ -38,7 +39,7 @@ const std::vector<OptionSpec> kTrainOptions = joinedOptions(datasetOptionSpecs()
     {"samples", "N", "test meshes stored in the model file for the explorer", "32"},
     {"resume", "", "continue the run saved in --out (optimiser and schedule included)", ""},
     {"units", "NAME", "unit of the data's coordinates, shown beside errors (default: the data folder's units.txt)", ""},
-});
+}));
 
 std::atomic<bool> interrupted{false};
 void onInterrupt(int) { interrupted.store(true); }
@@ -54,7 +55,9 @@ std::string commandLineOf(const std::vector<std::string>& words) {
 int runTrain(const std::vector<std::string>& words) {
   if (printHelpIfAsked(words, "train",
                        "Trains a spiral autoencoder (and the PCA baseline) and writes a self-contained model file.\n"
-                       "Ctrl+C stops between steps and saves; --resume continues exactly where it stopped.",
+                       "Ctrl+C stops between steps and saves; --resume continues exactly where it stopped.\n"
+                       "Data-parallel across processes and machines when started by torchrun, srun or with\n"
+                       "RANK, WORLD_SIZE, MASTER_ADDR and MASTER_PORT set (docs/distributed.md).",
                        kTrainOptions)) {
     return 0;
   }
@@ -62,8 +65,8 @@ int runTrain(const std::vector<std::string>& words) {
   const std::filesystem::path out = arguments.requiredText("out");
   requireOutputFile(out);
   const bool resume = arguments.has("resume");
-  const int threads = static_cast<int>(arguments.integer("threads", 0, 256));
-  torch::set_num_threads(threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  const DistributedRun distributed = joinDistributedRun(arguments);
+  setTrainingThreads(arguments, distributed.launch);
 
   TrainingOptions options;
   options.batchSize = static_cast<int>(arguments.integer("batch", 1, 4096));
@@ -134,14 +137,18 @@ int runTrain(const std::vector<std::string>& words) {
               static_cast<long long>(parameterCount(*trainer.network())),
               spiralOrderName(options.spiralOrder).c_str(), torch::get_num_threads());
 
-  const PcaModel pca = previous && previous->pca ? *previous->pca
+  const PcaModel pca = !distributed.isRoot()            ? PcaModel{}
+                       : previous && previous->pca ? *previous->pca
                                                  : fitPcaBaseline(dataset, trainer.normalisation(), architecture.latentSize);
   std::vector<std::pair<std::string, std::string>> extra = {{"command_line", commandLineOf(words)},
                                                             {"n3dmm_version", N3DMM_VERSION},
                                                             {"spiral_order", spiralOrderName(options.spiralOrder)},
                                                             length.metadata(kAutoencoderLengthKey)};
   if (const std::string units = dataUnits(arguments); !units.empty()) extra.emplace_back("units", units);
+  if (distributed.group) trainer.distribute(*distributed.group);
+  // Rank 0 alone writes the file (and evaluates it); the others only train.
   auto save = [&] {
+    if (!distributed.isRoot()) return ModelEvaluation{};
     std::vector<std::pair<std::string, std::string>> metadata = extra;
     if (trainer.finished()) metadata.emplace_back("stop_reason", trainer.stopReason());
     auto [checkpoint, evaluation] = exportModel(trainer, dataset, pca, sampleCount, metadata);
@@ -153,15 +160,20 @@ int runTrain(const std::vector<std::string>& words) {
   std::signal(SIGINT, onInterrupt);
   std::signal(SIGTERM, onInterrupt);
   ProgressBar bar(stdout);
-  const TrainingOutcome outcome = trainInStretches(
-      trainer, static_cast<int>(saveEvery), interrupted, [&](const TrainingProgress& progress) { bar.update(progress); },
-      [&] {
-        save();
-        // Said after the file is complete: a run killed from here on loses only the epochs after this one
-        // (and a test of that waits for this line).
-        bar.note("saved " + out.string() + " at epoch " + std::to_string(trainer.schedule().epoch) + " (" +
-                 std::to_string(trainer.schedule().globalStep) + " steps)");
-      });
+  TrainingOutcome outcome = TrainingOutcome::Finished;
+  try {
+    outcome = trainInStretches(
+        trainer, static_cast<int>(saveEvery), interrupted, [&](const TrainingProgress& progress) { bar.update(progress); },
+        [&] {
+          save();
+          // Said after the file is complete: a run killed from here on loses only the epochs after this one
+          // (and a test of that waits for this line).
+          bar.note("saved " + out.string() + " at epoch " + std::to_string(trainer.schedule().epoch) + " (" +
+                   std::to_string(trainer.schedule().globalStep) + " steps)");
+        });
+  } catch (const RankLost& lost) {
+    throw std::runtime_error(withResumeHint(lost, out));
+  }
   bar.finish();
   if (trainer.finished()) {
     std::printf("stopped after %lld epochs (%lld steps): %s\n", static_cast<long long>(trainer.schedule().epoch),

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
@@ -498,6 +499,35 @@ MeshSet evenlySpacedMeshes(const MeshSet& from, size_t wanted, size_t vertexCoun
   }
   picked.count = count;
   return picked;
+}
+
+namespace {
+
+// FNV-1a over 8-byte words (then the tail bytes): fast on hundreds of MB, and any changed coordinate
+// changes it.
+int64_t bytesHash(const void* data, size_t size) {
+  constexpr uint64_t kPrime = 0x100000001b3ull;
+  uint64_t hash = 0xcbf29ce484222325ull;
+  const auto* bytes = static_cast<const unsigned char*>(data);
+  size_t i = 0;
+  for (; i + 8 <= size; i += 8) {
+    uint64_t word = 0;
+    std::memcpy(&word, bytes + i, 8);
+    hash = (hash ^ word) * kPrime;
+  }
+  for (; i < size; ++i) hash = (hash ^ bytes[i]) * kPrime;
+  return static_cast<int64_t>(hash);
+}
+
+}  // namespace
+
+std::vector<int64_t> trainingDataFingerprint(const Dataset& dataset) {
+  const auto& triangles = dataset.templateMesh.triangles;
+  return {static_cast<int64_t>(dataset.train.count), static_cast<int64_t>(dataset.validation.count),
+          static_cast<int64_t>(dataset.vertexCount()),
+          bytesHash(dataset.train.positions.data(), dataset.train.positions.size() * sizeof(float)),
+          bytesHash(dataset.validation.positions.data(), dataset.validation.positions.size() * sizeof(float)),
+          bytesHash(triangles.data(), triangles.size() * sizeof(triangles[0]))};
 }
 
 }  // namespace n3dmm

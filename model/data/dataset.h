@@ -72,6 +72,10 @@ Dataset loadDataset(const DatasetSource& source, const DatasetProgress& progress
 // splits keep their original relative order. Throws for fraction outside [0, 1) or inconsistent sets.
 void splitValidation(Dataset& dataset, double fraction, uint64_t seed);
 
+// The split sizes, vertex count and hashes of the train and validation coordinates and the template's
+// faces: equal on two processes exactly when they train on the same data (distributed ranks check it).
+std::vector<int64_t> trainingDataFingerprint(const Dataset& dataset);
+
 // Per-vertex, per-coordinate normalisation fitted on a training split: x' = (x - mean) / std, with
 // std the population standard deviation (computed in double) floored at stdFloor > 0 so that
 // constant coordinates do not blow up.

@@ -108,6 +108,39 @@ double AutoencoderTrainer::meanError(const MeshSet& meshes) {
       .mean;
 }
 
+void AutoencoderTrainer::distribute(ProcessGroup& group) {
+  parallel_ = DataParallel(&group);
+  parallel_.requireSameOnEveryRank(trainingDataFingerprint(dataset_), "training data");
+  parallel_.broadcastParameters(network_->parameters(), "the initial weights");
+}
+
+StepResult AutoencoderTrainer::trainStep(const std::vector<int64_t>& order, const torch::Tensor& orderTensor,
+                                         const BatchShard& shard, int64_t globalCount, bool stopRequested) {
+  optimizer_->zero_grad();
+  double lossValue = 0;
+  if (shard.count() > 0) {
+    const torch::Tensor batch = trainData_.index_select(0, orderTensor.slice(0, shard.begin, shard.end));
+    SampleSpirals spirals;
+    if (orderSampler_) {
+      std::vector<uint64_t> keys;
+      for (int64_t i = shard.begin; i < shard.end; ++i) {
+        keys.push_back(spiralOrderKey(options_.spiralOrder, options_.seed, order[i], schedule_.epoch));
+      }
+      spirals = orderSampler_->draw(keys);
+    }
+    torch::Tensor loss = torch::l1_loss(network_->forward(batch, spirals), batch);
+    // The global batch's mean loss is the sum of each shard's mean weighted by its share.
+    if (parallel_.active()) loss = loss * (static_cast<double>(shard.count()) / static_cast<double>(globalCount));
+    lossValue = loss.item<double>();
+    if (std::isfinite(lossValue)) loss.backward();
+  }
+  // A stop asked of any rank travels with the gradients, so that every rank stops after the same step.
+  std::vector<double> values{lossValue, stopRequested ? 1.0 : 0.0};
+  parallel_.sumGradients(network_->parameters(), values,
+                         "the gradients of step " + std::to_string(schedule_.globalStep + 1));
+  return StepResult{values[0], parallel_.active() && values[1] > 0};
+}
+
 TrainingOutcome AutoencoderTrainer::run(const std::atomic<bool>& cancel,
                                         const std::function<void(const TrainingProgress&)>& onProgress,
                                         int untilEpoch) {
@@ -121,6 +154,7 @@ TrainingOutcome AutoencoderTrainer::run(const std::atomic<bool>& cancel,
   network_->train();
 
   convergence_ = assessConvergence(options_.convergence, schedule_.validationErrorPerEpoch, stepsPerEpoch);
+  bool stopAgreed = false;  // distributed: some rank was asked to stop during the last step
   for (; !finished() && (untilEpoch < 0 || schedule_.epoch < untilEpoch); ++schedule_.epoch) {
     setLearningRate(schedule_.learningRate);
     const int64_t runLength = runEpochs(options_.epochs, convergence_);
@@ -130,21 +164,12 @@ TrainingOutcome AutoencoderTrainer::run(const std::atomic<bool>& cancel,
     int64_t lossCount = 0;
     TrainingProgress progress;
     for (; schedule_.stepInEpoch < stepsPerEpoch; ++schedule_.stepInEpoch) {
-      if (cancel.load()) return TrainingOutcome::Cancelled;
+      if (stopAgreed || (!parallel_.active() && cancel.load())) return TrainingOutcome::Cancelled;
       const int64_t begin = schedule_.stepInEpoch * options_.batchSize;
       const int64_t end = std::min(trainCount, begin + options_.batchSize);
-      const torch::Tensor batch = trainData_.index_select(0, orderTensor.slice(0, begin, end));
-      optimizer_->zero_grad();
-      SampleSpirals spirals;
-      if (orderSampler_) {
-        std::vector<uint64_t> keys;
-        for (int64_t i = begin; i < end; ++i) {
-          keys.push_back(spiralOrderKey(options_.spiralOrder, options_.seed, order[i], schedule_.epoch));
-        }
-        spirals = orderSampler_->draw(keys);
-      }
-      const torch::Tensor loss = torch::l1_loss(network_->forward(batch, spirals), batch);
-      const double lossValue = loss.item<double>();
+      const StepResult step = trainStep(order, orderTensor, parallel_.shard(begin, end), end - begin, cancel.load());
+      const double lossValue = step.loss;
+      stopAgreed = step.stopAgreed;
       if (!std::isfinite(lossValue)) {
         loadWeights(lastGoodWeights);
         std::ostringstream message;
@@ -154,7 +179,6 @@ TrainingOutcome AutoencoderTrainer::run(const std::atomic<bool>& cancel,
         lastError_ = message.str();
         return TrainingOutcome::NonFinite;
       }
-      loss.backward();
       optimizer_->step();
       lossSum += lossValue;
       ++lossCount;
@@ -180,7 +204,9 @@ TrainingOutcome AutoencoderTrainer::run(const std::atomic<bool>& cancel,
     }
 
     network_->eval();
-    const double validationError = meanError(validation);
+    const double validationError =
+        parallel_.fromRoot(parallel_.isRoot() ? meanError(validation) : 0.0,
+                           "the validation of epoch " + std::to_string(schedule_.epoch + 1));
     network_->train();
     schedule_.trainLossPerEpoch.push_back(lossCount > 0 ? lossSum / static_cast<double>(lossCount) : 0.0);
     schedule_.validationErrorPerEpoch.push_back(validationError);

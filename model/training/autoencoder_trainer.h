@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "model/data/dataset.h"
+#include "model/distributed/process_group.h"
 #include "model/geometry/mesh_hierarchy.h"
 #include "model/geometry/spiral_ordering.h"
 #include "model/nn/architecture.h"
@@ -57,12 +58,24 @@ struct TrainingProgress {
 
 enum class TrainingOutcome { Finished, Cancelled, NonFinite };
 
+// One training step's loss over the global batch, and whether any rank of a distributed run was asked to
+// stop (then every rank stops before the next step; a single process stops at once).
+struct StepResult {
+  double loss = 0;
+  bool stopAgreed = false;
+};
+
 // The network, the data it needs and its optimiser. Construct fresh or from a checkpoint's parts.
 class AutoencoderTrainer {
  public:
   // Fits the normalisation on dataset.train, builds the hierarchy and spirals of the template as the
   // architecture asks, and initialises the network from options.seed.
   AutoencoderTrainer(const Dataset& dataset, const Architecture& architecture, const TrainingOptions& options);
+
+  // Trains data-parallel with the other ranks of group (which must outlive the trainer): every rank's
+  // weights become rank 0's, each step trains on this rank's shard of the global batch and sums the
+  // gradients, rank 0 validates. Throws on every rank when the ranks read different datasets.
+  void distribute(ProcessGroup& group);
 
   // Runs epochs until finished(), cancel, or a non-finite loss (then the weights of the last finished
   // epoch are restored and lastError() says what happened). onProgress is called after every step and
@@ -106,6 +119,10 @@ class AutoencoderTrainer {
 
  private:
   torch::Tensor normalisedTensor(const MeshSet& meshes) const;
+  // Gradients of this rank's shard of the global batch, summed over the ranks, with the global batch's
+  // loss (not finite: no step must follow) and whether any rank was asked to stop.
+  StepResult trainStep(const std::vector<int64_t>& order, const torch::Tensor& orderTensor, const BatchShard& shard,
+                       int64_t globalCount, bool stopRequested);
   NamedTensors copyOfWeights() const;
   void loadWeights(const NamedTensors& weights);
   void setLearningRate(double rate);
@@ -121,6 +138,7 @@ class AutoencoderTrainer {
   SpiralAutoencoder network_{nullptr};
   std::unique_ptr<SpiralOrderSampler> orderSampler_;  // only for random orderings
   std::unique_ptr<torch::optim::Adam> optimizer_;
+  DataParallel parallel_;         // one process unless distribute() was called
   torch::Tensor trainData_;       // [N, V, 3] normalised
   TrainingState schedule_;  // optimizerState stays empty here: trainingState() fills it
   NamedTensors bestWeights_;

@@ -271,33 +271,62 @@ torch::Tensor GanTrainer::gradientPenalty(const torch::Tensor& criticInputs) {
   return (gradient.flatten(1).norm(2, 1) - 1).square().mean();
 }
 
-bool GanTrainer::criticStep(const torch::Tensor& real, double& wasserstein, double& loss) {
-  const int64_t count = real.size(0);
+void GanTrainer::distribute(ProcessGroup& group) {
+  parallel_ = DataParallel(&group);
+  parallel_.requireSameOnEveryRank(trainingDataFingerprint(dataset_), "training data");
+  std::vector<torch::Tensor> parameters = generator_->parameters();
+  for (const torch::Tensor& parameter : critic_->parameters()) parameters.push_back(parameter);
+  parallel_.broadcastParameters(parameters, "the initial weights");
+}
+
+double GanTrainer::shareOf(const BatchShard& shard, int64_t globalCount) const {
+  return parallel_.active() ? static_cast<double>(shard.count()) / static_cast<double>(globalCount) : 1.0;
+}
+
+bool GanTrainer::criticStep(const torch::Tensor& real, const BatchShard& shard, int64_t globalCount,
+                            bool& stopRequested, double& wasserstein, double& loss) {
   const auto step = static_cast<uint64_t>(schedule_.globalStep);
-  torch::Tensor fake;
-  {
-    torch::NoGradGuard noGrad;
-    fake = generator_->forward(codes(count, streamSeed(options_.seed, Stream::CriticCodes, step)));
-  }
-  // One uniform interpolation weight per mesh, as Gulrajani et al. sample them.
-  const torch::Tensor epsilon = torch::empty({count, 1, 1}, torch::kFloat32);
-  Random random(streamSeed(options_.seed, Stream::Interpolation, step));
-  float* weights = epsilon.data_ptr<float>();
-  for (int64_t i = 0; i < count; ++i) weights[i] = static_cast<float>(random.uniform());
   criticOptimizer_->zero_grad();
-  const torch::Tensor realInput = criticInput(real), fakeInput = criticInput(fake);
-  const torch::Tensor scores = critic_->forward(torch::cat({realInput, fakeInput}, 0));
-  const torch::Tensor realScore = scores.slice(0, 0, count).mean();
-  const torch::Tensor fakeScore = scores.slice(0, count).mean();
-  const torch::Tensor interpolated = epsilon * realInput + (1 - epsilon) * fakeInput;
-  const torch::Tensor value = fakeScore - realScore + options_.gradientPenalty * gradientPenalty(interpolated);
-  loss = value.item<double>();
-  wasserstein = (realScore - fakeScore).item<double>();
+  // This shard's share of the loss and of the Wasserstein estimate; a stop asked of any rank travels with
+  // the gradients, so that every rank stops after the same step.
+  std::vector<double> values{0.0, 0.0, stopRequested ? 1.0 : 0.0};
+  if (shard.count() > 0) {
+    // The global batch's codes and interpolation weights, of which this rank takes its shard's rows.
+    const int64_t count = shard.count();
+    torch::Tensor fake;
+    {
+      torch::NoGradGuard noGrad;
+      const torch::Tensor z = codes(globalCount, streamSeed(options_.seed, Stream::CriticCodes, step));
+      fake = generator_->forward(z.slice(0, shard.begin, shard.end));
+    }
+    // One uniform interpolation weight per mesh, as Gulrajani et al. sample them.
+    std::vector<float> weights(static_cast<size_t>(globalCount));
+    Random random(streamSeed(options_.seed, Stream::Interpolation, step));
+    for (float& weight : weights) weight = static_cast<float>(random.uniform());
+    const torch::Tensor epsilon =
+        torch::tensor(std::vector<float>(weights.begin() + shard.begin, weights.begin() + shard.end))
+            .view({count, 1, 1});
+    const torch::Tensor realInput = criticInput(real), fakeInput = criticInput(fake);
+    const torch::Tensor scores = critic_->forward(torch::cat({realInput, fakeInput}, 0));
+    const torch::Tensor realScore = scores.slice(0, 0, count).mean();
+    const torch::Tensor fakeScore = scores.slice(0, count).mean();
+    const torch::Tensor interpolated = epsilon * realInput + (1 - epsilon) * fakeInput;
+    const double share = shareOf(shard, globalCount);
+    torch::Tensor value = fakeScore - realScore + options_.gradientPenalty * gradientPenalty(interpolated);
+    if (parallel_.active()) value = value * share;
+    values[0] = value.item<double>();
+    values[1] = (realScore - fakeScore).item<double>() * share;
+    if (std::isfinite(values[0])) value.backward();
+  }
+  parallel_.sumGradients(critic_->parameters(), values,
+                         "the critic gradients of step " + std::to_string(schedule_.globalStep + 1));
+  loss = values[0];
+  wasserstein = values[1];
+  stopRequested = parallel_.active() && values[2] > 0;
   if (!std::isfinite(loss)) {
     wasserstein = loss;
     return false;
   }
-  value.backward();
   criticOptimizer_->step();
   return true;
 }
@@ -305,13 +334,21 @@ bool GanTrainer::criticStep(const torch::Tensor& real, double& wasserstein, doub
 bool GanTrainer::generatorStep(double& loss) {
   const auto step = static_cast<uint64_t>(schedule_.globalStep);
   generatorOptimizer_->zero_grad();
-  const FrozenParameters frozen(*critic_);
-  const torch::Tensor fake =
-      generator_->forward(codes(options_.batchSize, streamSeed(options_.seed, Stream::GeneratorCodes, step)));
-  const torch::Tensor value = -critic_->forward(criticInput(fake)).mean();
-  loss = value.item<double>();
+  const BatchShard shard = parallel_.shard(0, options_.batchSize);
+  std::vector<double> values{0.0};
+  if (shard.count() > 0) {
+    const FrozenParameters frozen(*critic_);
+    const torch::Tensor z = codes(options_.batchSize, streamSeed(options_.seed, Stream::GeneratorCodes, step));
+    const torch::Tensor fake = generator_->forward(z.slice(0, shard.begin, shard.end));
+    torch::Tensor value = -critic_->forward(criticInput(fake)).mean();
+    if (parallel_.active()) value = value * shareOf(shard, options_.batchSize);
+    values[0] = value.item<double>();
+    if (std::isfinite(values[0])) value.backward();
+  }
+  parallel_.sumGradients(generator_->parameters(), values,
+                         "the generator gradients of step " + std::to_string(schedule_.globalStep + 1));
+  loss = values[0];
   if (!std::isfinite(loss)) return false;
-  value.backward();
   generatorOptimizer_->step();
   return true;
 }
@@ -381,18 +418,22 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
   double estimateSum = 0, generatorLoss = 0;
   int64_t estimateCount = 0;
   assessConvergence();
+  bool stopAgreed = false;  // distributed: some rank was asked to stop during the last step
   for (; !finished() && (untilEpoch < 0 || schedule_.epoch < untilEpoch); ++schedule_.epoch) {
     const int64_t runLength = runEpochs(options_.epochs, convergence_);
     const std::vector<int64_t> order = epochOrder(dataset_.train.count, options_.seed, schedule_.epoch);
     const torch::Tensor orderTensor = torch::tensor(order, torch::kInt64);
     TrainingProgress progress;
     for (; schedule_.stepInEpoch < stepsPerEpoch; ++schedule_.stepInEpoch) {
-      if (cancel.load()) return TrainingOutcome::Cancelled;
+      if (stopAgreed || (!parallel_.active() && cancel.load())) return TrainingOutcome::Cancelled;
       const int64_t begin = schedule_.stepInEpoch * options_.batchSize;
       const int64_t end = std::min(trainCount, begin + options_.batchSize);
-      const torch::Tensor batch = trainData_.index_select(0, orderTensor.slice(0, begin, end));
+      const BatchShard shard = parallel_.shard(begin, end);
+      const torch::Tensor batch = trainData_.index_select(0, orderTensor.slice(0, shard.begin, shard.end));
       double estimate = 0, criticLoss = 0;
-      bool finite = criticStep(batch, estimate, criticLoss);
+      stopAgreed = cancel.load();
+      bool finite = criticStep(batch, BatchShard{shard.begin - begin, shard.end - begin}, end - begin, stopAgreed,
+                               estimate, criticLoss);
       if (finite && isGeneratorStep(schedule_.globalStep)) finite = generatorStep(generatorLoss);
       if (!finite) {
         loadWeights(lastGoodWeights);
@@ -432,8 +473,9 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
 
     generator_->eval();
     critic_->eval();
-    lastValidation_ = sampleQuality(validation);
-    const double validationAccuracy = lastValidation_.nearestNeighbourAccuracy;
+    if (parallel_.isRoot()) lastValidation_ = sampleQuality(validation);
+    const double validationAccuracy = parallel_.fromRoot(
+        lastValidation_.nearestNeighbourAccuracy, "the validation of epoch " + std::to_string(schedule_.epoch + 1));
     generator_->train();
     critic_->train();
     schedule_.trainLossPerEpoch.push_back(estimateCount > 0 ? estimateSum / static_cast<double>(estimateCount)

@@ -77,6 +77,9 @@ class GanTrainer {
   GanTrainer(const Dataset& dataset, const Architecture& architecture, const GanOptions& options,
              const SharedStructure* shared = nullptr);
 
+  // Trains data-parallel with the other ranks of group, as AutoencoderTrainer::distribute.
+  void distribute(ProcessGroup& group);
+
   // Starts the generator from a trained autoencoder's decoder, with its latent Gaussian N(mean, L L^T)
   // folded into the first layer (W' = W L, b' = b + W mean), so that the prior N(0, I) reproduces the
   // autoencoder's Gaussian sampling before the first step. Throws std::runtime_error unless the decoder's
@@ -143,7 +146,12 @@ class GanTrainer {
   torch::Tensor codes(int64_t count, uint64_t stream) const;
   NamedTensors copyOfWeights() const;
   void loadWeights(const NamedTensors& weights);
-  bool criticStep(const torch::Tensor& real, double& wasserstein, double& loss);
+  // One critic step on this rank's shard (rows of the global batch of globalCount meshes) of the real
+  // batch; loss and wasserstein come back as the global batch's, stopRequested (this rank's on the way in)
+  // as whether any rank of a distributed run asked to stop. False: not finite (no step taken).
+  bool criticStep(const torch::Tensor& real, const BatchShard& shard, int64_t globalCount, bool& stopRequested,
+                  double& wasserstein, double& loss);
+  double shareOf(const BatchShard& shard, int64_t globalCount) const;
   bool generatorStep(double& loss);
   double generatorLearningRate() const;
   int64_t stepsPerEpoch() const;
@@ -157,6 +165,7 @@ class GanTrainer {
   SpiralDecoder generator_{nullptr};
   SpiralEncoder critic_{nullptr};
   std::unique_ptr<torch::optim::Adam> generatorOptimizer_, criticOptimizer_;
+  DataParallel parallel_;  // one process unless distribute() was called
   torch::Tensor trainData_;  // [N, V, 3] normalised
   torch::Tensor criticScale_;  // [1, V, 3], or undefined for the normalised view
   TrainingState schedule_;   // optimizerState stays empty here: trainingState() fills it

@@ -37,8 +37,12 @@ inline Result run(const std::string& arguments) {
 // program reports (here: kills it right after it says a save is complete), never on elapsed time.
 class RunningCli {
  public:
-  explicit RunningCli(const std::string& arguments) {
-    const std::string command = "exec " + std::string(N3DMM_CLI) + " " + arguments + " 2>&1";
+  // environment: "NAME=value ..." set for the program only (env(1)), e.g. a distributed rank's.
+  explicit RunningCli(const std::string& arguments, const std::string& environment = "",
+                      const std::string& launcher = "") {
+    const std::string command = "exec " + (environment.empty() ? "" : "env " + environment + " ") +
+                                (launcher.empty() ? "" : launcher + " ") + std::string(N3DMM_CLI) + " " + arguments +
+                                " 2>&1";
     int fds[2];
     if (::pipe(fds) != 0) throw std::runtime_error("pipe failed");
     pid_ = ::fork();
@@ -77,6 +81,14 @@ class RunningCli {
     return line;
   }
   void kill(int signal) { ::kill(pid_, signal); }
+  // Everything the program writes until it ends, then its exit status (-1 when a signal ended it).
+  Result finish() {
+    Result result;
+    while (const std::optional<std::string> line = nextLine()) result.output += *line + "\n";
+    const int status = wait();
+    result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return result;
+  }
   int wait() {  // the raw waitpid status
     int status = 0;
     while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
