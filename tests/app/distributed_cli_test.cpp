@@ -2,8 +2,8 @@
 #pragma GCC diagnostic ignored "-Wstringop-overflow"
 
 // Data-parallel training end to end: n3dmm train and train-gan started as 2 and 3 ranks on 127.0.0.1 (by
-// hand and by torchrun) write the weights one process writes, and a rank killed mid-run ends the others
-// with a message naming it, leaving a save that resumes. The ranks synchronise on each other; the tests
+// hand and by torchrun) write the weights one process writes, a rank killed mid-run ends the others with
+// a message naming it, leaving a save that resumes, and Ctrl+C on one rank stops them all. The ranks synchronise on each other; the tests
 // synchronise on what the programs print, never on time.
 #include <gtest/gtest.h>
 #include <netinet/in.h>
@@ -204,6 +204,27 @@ TEST_F(DistributedCliTest, AKilledRankEndsTheOthersWithAMessageNamingItAndTheLas
   EXPECT_LT(largestDifference(autoencoderWeights(n3dmm::loadCheckpoint(model)),
                               autoencoderWeights(n3dmm::loadCheckpoint(path("straight.n3dmm")))),
             1e-5);
+}
+
+TEST_F(DistributedCliTest, CtrlCOnOneRankStopsEveryRankAfterTheSameStepAndRankZeroSaves) {
+  const std::string model = path("interrupted.n3dmm");
+  const std::string rendezvous = "WORLD_SIZE=2 MASTER_ADDR=127.0.0.1 MASTER_PORT=" + std::to_string(freePort());
+  const std::string train = "train" + data_ + " --epochs 100000 --save-every 1 --out " + model;
+  RunningCli rank0(train, "RANK=0 " + rendezvous);
+  RunningCli rank1(train, "RANK=1 " + rendezvous);
+  std::string transcript;
+  while (const std::optional<std::string> line = rank0.nextLine()) {
+    transcript += *line + "\n";
+    if (line->rfind("saved " + model + " at epoch 1 ", 0) == 0) break;
+  }
+  rank1.kill(SIGINT);  // only rank 1 hears it: the stop travels to rank 0 with the next step's gradients
+  const Result first = rank0.finish();
+  const Result second = rank1.finish();
+  EXPECT_EQ(first.status, 130) << transcript << first.output;
+  EXPECT_EQ(second.status, 130) << second.output;
+  EXPECT_NE(first.output.find("interrupted: saved " + model), std::string::npos) << first.output;
+  const n3dmm::Checkpoint saved = n3dmm::loadCheckpoint(model);
+  EXPECT_GE(saved.autoencoder->training.globalStep, 4);
 }
 
 }  // namespace
