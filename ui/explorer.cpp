@@ -11,6 +11,7 @@
 #include "model/io/export_mesh.h"
 #include "model/io/gltf_export.h"
 #include "model/io/latent_walk.h"
+#include "model/training/latent_mixture.h"
 #include "model/training/reconstruction_error.h"
 
 namespace n3dmm {
@@ -522,6 +523,19 @@ void Explorer::applyAnalogy() {
 void Explorer::sampleFromPrior(float truncation) {
   if (!model_) return;
   setCode(gaussian_.sample(random_, truncation));
+}
+
+int64_t Explorer::mixtureComponents() const {
+  if (!model_ || !model_->checkpoint().autoencoder || !model_->checkpoint().autoencoder->latentMixture) return 0;
+  return model_->checkpoint().autoencoder->latentMixture->components();
+}
+
+void Explorer::sampleFromMixture(float truncation) {
+  if (mixtureComponents() == 0) throw std::runtime_error("this model file has no latent Gaussian mixture");
+  const torch::Tensor code =
+      mixtureSamples(*model_->checkpoint().autoencoder->latentMixture, 1, random_.nextU64(), truncation)
+          .contiguous();
+  setCode(std::vector<float>(code.data_ptr<float>(), code.data_ptr<float>() + code.numel()));
 }
 
 void Explorer::sampleFromGenerator(float truncation) {

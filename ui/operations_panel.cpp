@@ -70,6 +70,16 @@ void drawOperationsPanel(PanelContext& context) {
   ImGui::SliderFloat("truncation", &truncation, 0.1f, 2.0f, "%.2f");
   if (ImGui::Button("Sample the latent Gaussian")) explorer.sampleFromPrior(truncation);
   context.items.note("operations/sample");
+  if (const int64_t components = explorer.mixtureComponents(); components > 0) {
+    ImGui::SameLine();
+    const std::string label = "Sample the mixture (" + std::to_string(components) + ")";
+    if (ImGui::Button(label.c_str())) explorer.sampleFromMixture(truncation);
+    context.items.note("operations/sample-mixture");
+    if (ImGui::IsItemHovered()) {
+      ImGui::SetTooltip("A Gaussian mixture of %lld components fitted to the training codes",
+                        static_cast<long long>(components));
+    }
+  }
   if (explorer.hasGenerator()) {
     ImGui::SameLine();
     if (ImGui::Button("Sample the GAN")) {

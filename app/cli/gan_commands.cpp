@@ -65,7 +65,9 @@ const std::vector<OptionSpec> kSampleOptions = {
     {"model", "M.n3dmm", "model file", ""},
     {"count", "K", "meshes to write", "16"},
     {"out", "DIR", "output folder (created if missing): sample-000.obj, ...", ""},
-    {"source", "NAME", "gan, autoencoder (Gaussian of the training codes) or pca; default: gan when present",
+    {"source", "NAME",
+     "gan, gmm (Gaussian mixture of the training codes), autoencoder (their Gaussian) or pca; default: the "
+     "first of gan and gmm the file has",
      ""},
     {"seed", "S", "random seed", "1"},
     {"truncation", "T", "scale of the standard normal draws", "1"},
@@ -342,7 +344,7 @@ int runSample(const std::vector<std::string>& words) {
     try {
       source = sampleSourceFromName(arguments.text("source"));
     } catch (const std::invalid_argument&) {
-      throw UsageError("n3dmm sample: --source: expected gan, autoencoder or pca, got '" +
+      throw UsageError("n3dmm sample: --source: expected gan, gmm, autoencoder or pca, got '" +
                        arguments.text("source") + "'");
     }
   }
@@ -370,9 +372,7 @@ int runSample(const std::vector<std::string>& words) {
     }
   }
   std::printf("wrote %lld meshes from the %s (truncation %g) to %s\n", static_cast<long long>(count),
-              source == SampleSource::Generator             ? "GAN prior"
-              : source == SampleSource::AutoencoderGaussian ? "autoencoder's latent Gaussian"
-                                                            : "PCA Gaussian",
+              sampleSourceDescription(source),
               truncation, out.c_str());
   return 0;
 }
@@ -423,8 +423,7 @@ int runSampleMetrics(const std::vector<std::string>& words) {
         meshDistances(samples, references), meshDistances(samples, samples), referenceDistances);
     rows.push_back({name, metrics, seconds(started)});
   };
-  for (const SampleSource source :
-       {SampleSource::Generator, SampleSource::AutoencoderGaussian, SampleSource::Pca}) {
+  for (const SampleSource source : kSampleSources) {
     if (canSample(checkpoint, source))
       score(sampleSourceName(source), drawSamples(checkpoint, source, count, seed, truncation), count);
   }

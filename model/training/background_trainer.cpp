@@ -102,8 +102,9 @@ NamedTensors copyOfParameters(torch::nn::Module& module) {
 }
 
 // Mean and covariance of the network's codes of the meshes, as exportModel computes them for all of the
-// training split.
-LatentStatistics codeStatistics(AutoencoderTrainer& trainer, const MeshSet& meshes, size_t vertexCount) {
+// training split, and their Gaussian mixture (its size by BIC: a snapshot has no validation codes).
+void addCodeStatistics(AutoencoderPart& part, AutoencoderTrainer& trainer, const MeshSet& meshes,
+                       size_t vertexCount) {
   torch::NoGradGuard noGrad;
   std::vector<float> normalised = meshes.positions;
   trainer.normalisation().normalise(normalised.data(), meshes.count);
@@ -115,12 +116,12 @@ LatentStatistics codeStatistics(AutoencoderTrainer& trainer, const MeshSet& mesh
     codes.push_back(trainer.network()->encode(input.slice(0, begin, std::min(count, begin + kEncodeBatch))));
   }
   const torch::Tensor z = torch::cat(codes).to(torch::kFloat64);
-  LatentStatistics statistics;
+  LatentStatistics& statistics = part.latentStatistics;
   statistics.mean = z.mean(0);
   const torch::Tensor centred = z - statistics.mean;
   statistics.covariance =
       torch::matmul(centred.t(), centred) / std::max<double>(1.0, static_cast<double>(count) - 1.0);
-  return statistics;
+  part.latentMixture = chooseGaussianMixture(z, torch::Tensor()).mixture;
 }
 
 // The saved schedule counts training time only: the trainers' clocks also ran while the run was paused.
@@ -254,7 +255,7 @@ class AutoencoderRun final : public ModelRun {
     part.architecture = trainer_->architecture();
     part.weights = copyOfParameters(*trainer_->network());
     part.training = trainer_->schedule();
-    part.latentStatistics = codeStatistics(*trainer_, statisticsMeshes_, dataset_.vertexCount());
+    addCodeStatistics(part, *trainer_, statisticsMeshes_, dataset_.vertexCount());
     checkpoint.autoencoder = std::move(part);
     for (const auto& [key, value] : metadata_) setMetadata(checkpoint.metadata, key, value);
     setMetadata(checkpoint.metadata, "epochs", std::to_string(trainer_->schedule().epoch));

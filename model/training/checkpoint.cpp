@@ -368,6 +368,10 @@ void validateCheckpoint(const Checkpoint& checkpoint, const std::string& source)
     checkFloatTensor(source, partSection(kAutoencoder, "latent/covariance"), part.latentStatistics.covariance,
                      {latent, latent});
     checkSemanticDirections(source, part.semanticDirections, latent);
+    if (part.latentMixture) {
+      const std::string problem = mixtureProblem(*part.latentMixture, latent);
+      if (!problem.empty()) fail(source, partSection(kAutoencoder, "latent/mixture"), problem);
+    }
   }
   if (checkpoint.generator) {
     const GeneratorPart& part = *checkpoint.generator;
@@ -532,6 +536,11 @@ ArchiveWriter encodeCheckpoint(const Checkpoint& checkpoint, const std::string& 
     addNetwork(writer, kAutoencoder, part.architecture, part.weights, part.training);
     writer.addTensor(partSection(kAutoencoder, "latent/mean"), part.latentStatistics.mean);
     writer.addTensor(partSection(kAutoencoder, "latent/covariance"), part.latentStatistics.covariance);
+    if (part.latentMixture) {
+      writer.addTensor(partSection(kAutoencoder, "latent/mixture/weights"), part.latentMixture->weights);
+      writer.addTensor(partSection(kAutoencoder, "latent/mixture/means"), part.latentMixture->means);
+      writer.addTensor(partSection(kAutoencoder, "latent/mixture/covariances"), part.latentMixture->covariances);
+    }
     if (!part.semanticDirections.empty()) {
       std::vector<std::string> names;
       std::vector<float> directions, statistics, readouts;
@@ -737,6 +746,14 @@ Checkpoint decodeCheckpoint(const ArchiveReader& archive) {
     part.training = readTraining(archive, kAutoencoder);
     part.latentStatistics.mean = archive.tensor(partSection(kAutoencoder, "latent/mean"));
     part.latentStatistics.covariance = archive.tensor(partSection(kAutoencoder, "latent/covariance"));
+    // Optional: files written before latent mixtures existed have none.
+    if (archive.has(partSection(kAutoencoder, "latent/mixture/weights"))) {
+      LatentMixture mixture;
+      mixture.weights = archive.tensor(partSection(kAutoencoder, "latent/mixture/weights"));
+      mixture.means = archive.tensor(partSection(kAutoencoder, "latent/mixture/means"));
+      mixture.covariances = archive.tensor(partSection(kAutoencoder, "latent/mixture/covariances"));
+      part.latentMixture = std::move(mixture);
+    }
     // Optional: files written before semantic directions existed, or from data without attributes, have none.
     if (archive.has(kSemanticNames)) {
       const std::vector<std::string> names = readStrings(archive, kSemanticNames);

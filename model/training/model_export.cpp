@@ -38,6 +38,16 @@ void addTrainingDataStatistics(Checkpoint& checkpoint, const Dataset& dataset, s
   const double denominator = std::max<double>(1.0, static_cast<double>(dataset.train.count) - 1.0);
   checkpoint.autoencoder->latentStatistics.mean = mean;
   checkpoint.autoencoder->latentStatistics.covariance = torch::matmul(centred.t(), centred) / denominator;
+  // A mixture of Gaussians on the same codes, its size chosen by the validation codes' likelihood.
+  std::vector<float> validationCodes;
+  torch::Tensor validation;  // none: the size is chosen by BIC on the training codes
+  if (dataset.validation.count > 0) {
+    validationCodes = model.encode(dataset.validation.positions.data(), dataset.validation.count);
+    validation = torch::from_blob(validationCodes.data(), {static_cast<int64_t>(dataset.validation.count), d});
+  }
+  const MixtureChoice mixture = chooseGaussianMixture(z, validation);
+  checkpoint.autoencoder->latentMixture = mixture.mixture;
+  setMetadata(checkpoint.metadata, "latent_mixture", mixtureChoiceText(mixture));
   // The same codes give the named sliders, when the data records what generated each mesh.
   const MeshSet& train = dataset.train;
   if (!dataset.attributeNames.empty() && train.count >= 2 &&
@@ -71,6 +81,7 @@ std::pair<Checkpoint, ModelEvaluation> exportModel(AutoencoderTrainer& trainer, 
   addTrainingDataStatistics(checkpoint, dataset, sampleCount);
 
   const ModelEvaluation evaluation = evaluateModel(checkpoint, dataset.test);
+  const std::vector<std::pair<std::string, std::string>> statistics = checkpoint.metadata;
   checkpoint.metadata = {
       {"dataset", dataset.description},
       {"epochs", std::to_string(part.training.epoch)},
@@ -80,6 +91,7 @@ std::pair<Checkpoint, ModelEvaluation> exportModel(AutoencoderTrainer& trainer, 
       {"test_error_pca", metadataNumber(evaluation.pca.mean)},
       {"training_seconds", metadataNumber(part.training.secondsTrained)},
   };
+  for (const auto& entry : statistics) checkpoint.metadata.push_back(entry);
   for (const auto& entry : extraMetadata) checkpoint.metadata.push_back(entry);
   return {std::move(checkpoint), evaluation};
 }

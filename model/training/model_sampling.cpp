@@ -11,8 +11,9 @@ namespace n3dmm {
 SampleSource sampleSourceFromName(const std::string& name) {
   if (name == "gan") return SampleSource::Generator;
   if (name == "autoencoder") return SampleSource::AutoencoderGaussian;
+  if (name == "gmm") return SampleSource::AutoencoderMixture;
   if (name == "pca") return SampleSource::Pca;
-  throw std::invalid_argument("sample source: expected gan, autoencoder or pca, got '" + name + "'");
+  throw std::invalid_argument("sample source: expected gan, gmm, autoencoder or pca, got '" + name + "'");
 }
 
 const char* sampleSourceName(SampleSource source) {
@@ -21,8 +22,24 @@ const char* sampleSourceName(SampleSource source) {
       return "gan";
     case SampleSource::AutoencoderGaussian:
       return "autoencoder";
+    case SampleSource::AutoencoderMixture:
+      return "gmm";
     case SampleSource::Pca:
       return "pca";
+  }
+  return "?";
+}
+
+const char* sampleSourceDescription(SampleSource source) {
+  switch (source) {
+    case SampleSource::Generator:
+      return "GAN prior";
+    case SampleSource::AutoencoderGaussian:
+      return "autoencoder's latent Gaussian";
+    case SampleSource::AutoencoderMixture:
+      return "autoencoder's latent Gaussian mixture";
+    case SampleSource::Pca:
+      return "PCA Gaussian";
   }
   return "?";
 }
@@ -33,6 +50,8 @@ bool canSample(const Checkpoint& checkpoint, SampleSource source) {
       return checkpoint.generator.has_value();
     case SampleSource::AutoencoderGaussian:
       return checkpoint.autoencoder.has_value();
+    case SampleSource::AutoencoderMixture:
+      return checkpoint.autoencoder && checkpoint.autoencoder->latentMixture;
     case SampleSource::Pca:
       return checkpoint.pca.has_value();
   }
@@ -41,6 +60,7 @@ bool canSample(const Checkpoint& checkpoint, SampleSource source) {
 
 SampleSource defaultSampleSource(const Checkpoint& checkpoint) {
   if (checkpoint.generator) return SampleSource::Generator;
+  if (canSample(checkpoint, SampleSource::AutoencoderMixture)) return SampleSource::AutoencoderMixture;
   if (checkpoint.autoencoder) return SampleSource::AutoencoderGaussian;
   return SampleSource::Pca;
 }
@@ -48,7 +68,7 @@ SampleSource defaultSampleSource(const Checkpoint& checkpoint) {
 std::vector<float> drawSamples(const Checkpoint& checkpoint, SampleSource source, int64_t count,
                                uint64_t seed, double truncation) {
   if (!canSample(checkpoint, source)) {
-    static const char* const kPart[] = {"generator", "autoencoder", "PCA basis"};
+    static const char* const kPart[] = {"generator", "autoencoder", "latent mixture", "PCA basis"};
     throw std::runtime_error(std::string("this model file holds no ") + kPart[static_cast<int>(source)] +
                              " to sample from (--source " + sampleSourceName(source) + ")");
   }
@@ -57,6 +77,12 @@ std::vector<float> drawSamples(const Checkpoint& checkpoint, SampleSource source
     const LatentStatistics& statistics = checkpoint.autoencoder->latentStatistics;
     const torch::Tensor codes =
         gaussianSamples(statistics.mean, statistics.covariance, count, seed, truncation).contiguous();
+    MorphableModel model(checkpoint);
+    return model.decode(codes.data_ptr<float>(), static_cast<size_t>(count));
+  }
+  if (source == SampleSource::AutoencoderMixture) {
+    const torch::Tensor codes =
+        mixtureSamples(*checkpoint.autoencoder->latentMixture, count, seed, truncation).contiguous();
     MorphableModel model(checkpoint);
     return model.decode(codes.data_ptr<float>(), static_cast<size_t>(count));
   }

@@ -1,6 +1,7 @@
 #pragma once
 // New meshes from a model file, by any of its generative routes: the GAN generator's prior, the Gaussian
-// fitted to the autoencoder's training codes, or the PCA Gaussian (the linear 3DMM's way).
+// or the Gaussian mixture fitted to the autoencoder's training codes, or the PCA Gaussian (the linear
+// 3DMM's way).
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -9,15 +10,23 @@
 
 namespace n3dmm {
 
-enum class SampleSource { Generator, AutoencoderGaussian, Pca };
+enum class SampleSource { Generator, AutoencoderGaussian, AutoencoderMixture, Pca };
 
-// "gan", "autoencoder", "pca" and back; parsing throws std::invalid_argument naming the accepted words.
+// Every route, in the order tables list them.
+inline constexpr SampleSource kSampleSources[] = {SampleSource::Generator, SampleSource::AutoencoderMixture,
+                                                  SampleSource::AutoencoderGaussian, SampleSource::Pca};
+
+// "gan", "autoencoder", "gmm", "pca" and back; parsing throws std::invalid_argument naming the accepted words.
 SampleSource sampleSourceFromName(const std::string& name);
 const char* sampleSourceName(SampleSource source);
+// "GAN prior", "autoencoder's latent Gaussian mixture", ...: for sentences.
+const char* sampleSourceDescription(SampleSource source);
 
-// Whether the checkpoint holds what the source needs (a generator, an autoencoder, a PCA basis).
+// Whether the checkpoint holds what the source needs (a generator, an autoencoder, its mixture, a PCA
+// basis).
 bool canSample(const Checkpoint& checkpoint, SampleSource source);
-// The default route: the GAN when there is one, else the autoencoder's Gaussian, else PCA.
+// The default route: the GAN when there is one, else the autoencoder's mixture, else its Gaussian, else
+// PCA.
 SampleSource defaultSampleSource(const Checkpoint& checkpoint);
 
 // count meshes (count * V * 3 floats, data units), deterministic in seed; truncation scales the standard

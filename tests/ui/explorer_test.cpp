@@ -291,6 +291,29 @@ TEST_F(ExplorerTest, InterpolationAnalogyAndSampling) {
   EXPECT_GT(explorer_.interpolation().alpha, 0.0f);
 }
 
+TEST_F(ExplorerTest, TheMixtureButtonDrawsCodesNearTheBundledModelsTrainingCodes) {
+  // The bundled model carries a mixture of its training codes; its draws land near its components, where
+  // the one Gaussian's draws land between the clusters of subjects and expressions.
+  ASSERT_EQ(explorer_.mixtureComponents(), 64);
+  const LatentMixture& mixture = *explorer_.model().checkpoint().autoencoder->latentMixture;
+  const torch::Tensor means = mixture.means.to(torch::kFloat32);
+  double mixtureDistance = 0, gaussianDistance = 0;
+  constexpr int kDraws = 200;
+  for (int draw = 0; draw < kDraws; ++draw) {
+    explorer_.sampleFromMixture(1.0f);
+    const torch::Tensor code = torch::tensor(explorer_.code()).unsqueeze(0);
+    mixtureDistance += torch::cdist(code, means).min().item<double>();
+    explorer_.sampleFromPrior(1.0f);
+    gaussianDistance += torch::cdist(torch::tensor(explorer_.code()).unsqueeze(0), means).min().item<double>();
+  }
+  std::printf("[ mixture ] mean distance of a draw to the nearest component mean: mixture %.3f, Gaussian %.3f\n",
+              mixtureDistance / kDraws, gaussianDistance / kDraws);
+  EXPECT_LT(mixtureDistance, 0.7 * gaussianDistance);
+  const std::vector<float> last = explorer_.code();
+  explorer_.sampleFromMixture(0.5f);
+  EXPECT_NE(explorer_.code(), last);
+}
+
 TEST_F(ExplorerTest, AFailedLoadKeepsTheCurrentModelAndCode) {
   explorer_.setSliderValue(0, 1.0f);
   const std::vector<float> code = explorer_.code();

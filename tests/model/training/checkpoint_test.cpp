@@ -872,3 +872,53 @@ TEST(Checkpoint, DefaultSizedModelLoadsWellWithinBudget) {
 
 }  // namespace
 }  // namespace n3dmm
+
+namespace n3dmm {
+namespace {
+
+TEST(Checkpoint, ALatentMixtureRoundTripsAndABadOneIsNamed) {
+  Checkpoint checkpoint = makeCheckpoint(smallRecipe());
+  const int64_t d = checkpoint.autoencoder->architecture.latentSize;
+  EXPECT_FALSE(checkpoint.autoencoder->latentMixture) << "files before mixtures have none";
+  torch::manual_seed(3);
+  const torch::Tensor codes = torch::cat({torch::randn({60, d}, torch::kFloat64) - 3,
+                                          torch::randn({60, d}, torch::kFloat64) + 3});
+  checkpoint.autoencoder->latentMixture = fitGaussianMixture(codes, 2);
+  const Checkpoint loaded =
+      decodeCheckpoint(ArchiveReader::fromBytes(encodeCheckpoint(checkpoint, "mixture").toBytes(), "mixture"));
+  ASSERT_TRUE(loaded.autoencoder->latentMixture);
+  const LatentMixture& mixture = *loaded.autoencoder->latentMixture;
+  EXPECT_TRUE(torch::equal(mixture.weights, checkpoint.autoencoder->latentMixture->weights));
+  EXPECT_TRUE(torch::equal(mixture.means, checkpoint.autoencoder->latentMixture->means));
+  EXPECT_TRUE(torch::equal(mixture.covariances, checkpoint.autoencoder->latentMixture->covariances));
+  EXPECT_TRUE(
+      torch::equal(mixtureSamples(mixture, 5, 9), mixtureSamples(*checkpoint.autoencoder->latentMixture, 5, 9)));
+
+  const auto writeError = [&](const LatentMixture& bad) {
+    Checkpoint edited = checkpoint;
+    edited.autoencoder->latentMixture = bad;
+    try {
+      encodeCheckpoint(edited, "bad.n3dmm");
+    } catch (const std::runtime_error& error) {
+      return std::string(error.what());
+    }
+    return std::string("(accepted)");
+  };
+  LatentMixture indefinite = *checkpoint.autoencoder->latentMixture;
+  indefinite.covariances = indefinite.covariances.clone();
+  indefinite.covariances[1] *= -1;
+  EXPECT_EQ(writeError(indefinite),
+            "bad.n3dmm: section 'autoencoder/latent/mixture': covariance 1 is not positive definite");
+  LatentMixture unnormalised = *checkpoint.autoencoder->latentMixture;
+  unnormalised.weights = torch::tensor({0.5, 0.6}, torch::kFloat64);
+  EXPECT_EQ(
+      writeError(unnormalised).rfind("bad.n3dmm: section 'autoencoder/latent/mixture': the weights sum to 1.1", 0),
+      0u);
+  LatentMixture misShaped = *checkpoint.autoencoder->latentMixture;
+  misShaped.means = misShaped.means.slice(1, 0, d - 1);
+  EXPECT_EQ(writeError(misShaped),
+            "bad.n3dmm: section 'autoencoder/latent/mixture': expected means of shape (2, " + std::to_string(d) + ")");
+}
+
+}  // namespace
+}  // namespace n3dmm
