@@ -71,6 +71,20 @@ class DistributedCliTest : public n3dmm::testing::CliFolderTest {
     return results;
   }
 
+  // The command (ending in --out) run as `ranks` processes into a file of its own: every rank must
+  // succeed and say which it is. Returns the file rank 0 wrote.
+  n3dmm::Checkpoint trainOnRanks(const std::string& command, int ranks) {
+    const std::string out = path(std::to_string(ranks) + "-ranks.n3dmm");
+    const std::vector<Result> results = runRanks(command + out, ranks);
+    for (int rank = 0; rank < ranks; ++rank) {
+      EXPECT_EQ(results[rank].status, 0) << "rank " << rank << ":\n" << results[rank].output;
+      const std::string header = "distributed: rank " + std::to_string(rank) + " of " + std::to_string(ranks) +
+                                 " (local 0 of 1), gloo, rendezvous 127.0.0.1:";
+      EXPECT_NE(results[rank].output.find(header), std::string::npos) << results[rank].output;
+    }
+    return n3dmm::loadCheckpoint(out);
+  }
+
   std::string data_;
 };
 
@@ -109,17 +123,7 @@ TEST_F(DistributedCliTest, TwoAndThreeRanksTrainTheAutoencoderWeightsOfOneProces
   ASSERT_EQ(single.status, 0) << single.output;
   const n3dmm::Checkpoint one = n3dmm::loadCheckpoint(path("one.n3dmm"));
   for (int ranks : {2, 3}) {
-    const std::string out = path(std::to_string(ranks) + "-ranks.n3dmm");
-    const std::vector<Result> results = runRanks(train + out, ranks);
-    for (int rank = 0; rank < ranks; ++rank) {
-      ASSERT_EQ(results[rank].status, 0) << "rank " << rank << ":\n" << results[rank].output;
-      EXPECT_NE(results[rank].output.find("distributed: rank " + std::to_string(rank) + " of " +
-                                          std::to_string(ranks)),
-                std::string::npos)
-          << results[rank].output;
-    }
-    EXPECT_NE(results[0].output.find("gloo"), std::string::npos) << results[0].output;
-    const n3dmm::Checkpoint many = n3dmm::loadCheckpoint(out);
+    const n3dmm::Checkpoint many = trainOnRanks(train, ranks);
     EXPECT_EQ(many.autoencoder->training.globalStep, one.autoencoder->training.globalStep);
     const double difference = largestDifference(autoencoderWeights(one), autoencoderWeights(many));
     std::printf("[ weights ] %d ranks against one process after %lld steps: largest difference %.3g\n", ranks,
@@ -136,12 +140,7 @@ TEST_F(DistributedCliTest, TwoAndThreeRanksTrainTheGanWeightsOfOneProcess) {
   ASSERT_EQ(single.status, 0) << single.output;
   const n3dmm::Checkpoint one = n3dmm::loadCheckpoint(path("one.n3dmm"));
   for (int ranks : {2, 3}) {
-    const std::string out = path(std::to_string(ranks) + "-ranks.n3dmm");
-    const std::vector<Result> results = runRanks(train + out, ranks);
-    for (int rank = 0; rank < ranks; ++rank) {
-      ASSERT_EQ(results[rank].status, 0) << "rank " << rank << ":\n" << results[rank].output;
-    }
-    const n3dmm::Checkpoint many = n3dmm::loadCheckpoint(out);
+    const n3dmm::Checkpoint many = trainOnRanks(train, ranks);
     const double difference = largestDifference(withoutCriticBiases(one.generator->weights),
                                                 withoutCriticBiases(many.generator->weights));
     std::printf("[ weights ] GAN, %d ranks against one process: largest difference %.3g\n", ranks, difference);
