@@ -242,6 +242,17 @@ TEST_F(ExplorerWindowGLTest, ChangingTheCodeChangesTheImage) {
   EXPECT_GT(differingPixels(before, app_->screenshot()), 500u);
 }
 
+TEST_F(ExplorerWindowGLTest, TheMixtureButtonDrawsANewHeadIntoTheSliders) {
+  open();
+  const std::vector<float> before = app_->explorer().code();
+  const Image image = app_->screenshot();
+  reveal("operations/sample-mixture");
+  click("operations/sample-mixture");
+  frame();
+  EXPECT_NE(app_->explorer().code(), before);
+  EXPECT_GT(differingPixels(image, app_->screenshot()), 500u);
+}
+
 TEST_F(ExplorerWindowGLTest, ALoadErrorShowsAMessageAndKeepsThePreviousModel) {
   open();
   const std::vector<float> code = app_->explorer().code();
