@@ -8,6 +8,7 @@
 
 #include "app/cli/arguments.h"
 #include "app/cli/distributed_run.h"
+#include "model/core/atomic_file.h"
 #include "app/cli/commands.h"
 #include "app/cli/progress_bar.h"
 #include "app/cli/training_length.h"
@@ -79,7 +80,9 @@ const std::vector<OptionSpec> kSampleMetricsOptions =
                    {"seed", "S", "random seed", "1"},
                    {"truncation", "T", "scale of the standard normal draws", "1"},
                    {"threads", "N", "CPU threads (0: all cores)", "0"},
-                   {"json", "", "print JSON instead of a table", ""}});
+                   {"json", "", "print JSON instead of a table", ""},
+                   {"csv", "F.csv", "also write the table as CSV: method,samples,mmd,cov,nna", ""},
+                   {"markdown", "F.md", "also write the table as Markdown", ""}});
 
 constexpr int64_t kSampleChunk = 256;
 
@@ -412,6 +415,7 @@ int runSampleMetrics(const std::vector<std::string>& words) {
 
   struct Row {
     std::string name;
+    int64_t samples = 0;
     SampleMetrics metrics;
     double seconds = 0;
   };
@@ -421,7 +425,7 @@ int runSampleMetrics(const std::vector<std::string>& words) {
     const auto started = Clock::now();
     const SampleMetrics metrics = sampleMetricsFromDistances(
         meshDistances(samples, references), meshDistances(samples, samples), referenceDistances);
-    rows.push_back({name, metrics, seconds(started)});
+    rows.push_back({name, n, metrics, seconds(started)});
   };
   for (const SampleSource source : kSampleSources) {
     if (canSample(checkpoint, source))
@@ -437,6 +441,36 @@ int runSampleMetrics(const std::vector<std::string>& words) {
       train.insert(train.end(), mesh, mesh + v * 3);
     }
     score("train split", train, n);
+  }
+
+  // The files first, each written whole or not at all, so that a table the user asked for is never lost
+  // to a later printing error.
+  if (arguments.has("csv")) {
+    writeFileAtomically(arguments.text("csv"), [&](std::ostream& out) {
+      out << "method,samples,mmd,cov,nna\n";
+      char line[160];
+      for (const Row& row : rows) {
+        std::snprintf(line, sizeof line, "%s,%lld,%.6f,%.6f,%.6f\n", row.name.c_str(),
+                      static_cast<long long>(row.samples), row.metrics.minimumMatchingDistance, row.metrics.coverage,
+                      row.metrics.nearestNeighbourAccuracy);
+        out << line;
+      }
+    });
+  }
+  if (arguments.has("markdown")) {
+    writeFileAtomically(arguments.text("markdown"), [&](std::ostream& out) {
+      out << "Samples of " << modelPath << " against " << testCount << " test meshes of " << dataset.description
+          << " (truncation " << truncation << "); distances are mean per-vertex euclidean, data units.\n\n"
+          << "| route | samples | MMD (lower is better) | COV (higher is better) | 1-NNA (0.5 is ideal) |\n"
+          << "| --- | ---: | ---: | ---: | ---: |\n";
+      char line[200];
+      for (const Row& row : rows) {
+        std::snprintf(line, sizeof line, "| %s | %lld | %.4f | %.3f | %.3f |\n", row.name.c_str(),
+                      static_cast<long long>(row.samples), row.metrics.minimumMatchingDistance, row.metrics.coverage,
+                      row.metrics.nearestNeighbourAccuracy);
+        out << line;
+      }
+    });
   }
 
   if (arguments.has("json")) {

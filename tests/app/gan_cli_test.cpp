@@ -3,7 +3,10 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "model/geometry/mesh_io.h"
 #include "model/training/checkpoint.h"
@@ -81,10 +84,23 @@ TEST_F(GanCliTest, TrainsBesideAnAutoencoderResumesSamplesAndScores) {
   for (const char* key : {"\"gan\"", "\"autoencoder\"", "\"pca\"", "\"train split\"", "\"mmd\"", "\"nna\""}) {
     EXPECT_NE(metrics.output.find(key), std::string::npos) << key << "\n" << metrics.output;
   }
-  const Result table = run("sample-metrics --model " + path("ae.n3dmm") + data + " --count 3");
+  const Result table = run("sample-metrics --model " + path("ae.n3dmm") + data + " --count 3 --csv " +
+                           path("metrics.csv") + " --markdown " + path("metrics.md"));
   ASSERT_EQ(table.status, 0) << table.output;
   EXPECT_EQ(table.output.find("gan "), std::string::npos) << table.output;
   EXPECT_NE(table.output.find("autoencoder"), std::string::npos) << table.output;
+  // The same table as CSV and Markdown: one row per route the file has, and the real meshes' row.
+  std::ifstream csv(path("metrics.csv"));
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "method,samples,mmd,cov,nna");
+  std::vector<std::string> methods;
+  while (std::getline(csv, line)) methods.push_back(line.substr(0, line.find(',')));
+  EXPECT_EQ(methods, (std::vector<std::string>{"gmm", "autoencoder", "pca", "train split"}));
+  std::stringstream markdown;
+  markdown << std::ifstream(path("metrics.md")).rdbuf();
+  EXPECT_NE(markdown.str().find("| route | samples | MMD (lower is better) |"), std::string::npos) << markdown.str();
+  EXPECT_NE(markdown.str().find("| gmm | 3 | "), std::string::npos) << markdown.str();
 }
 
 TEST_F(GanCliTest, BadRequestsFailWithOneClearLine) {
