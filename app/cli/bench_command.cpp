@@ -36,11 +36,11 @@ int benchAllReduce(const SpiralAutoencoder& network, const DistributedRun& distr
     floats += copy.numel();
   }
   DataParallel parallel(distributed.group.get());
-  std::vector<double> values{1.0, 0.0};  // the loss and the stop flag travel with the gradients
+  std::vector<double> values{1.0};  // the loss travels with the gradients (the stop flag too)
   std::vector<double> milliseconds;
   for (int repeat = 0; repeat < kRepeats; ++repeat) {
     const auto start = std::chrono::steady_clock::now();
-    parallel.sumGradients(parameters, values, "the benchmark's all-reduce");
+    parallel.sumGradients(parameters, values, /*stopRequested=*/false, "the benchmark's all-reduce");
     milliseconds.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
   }
   std::sort(milliseconds.begin(), milliseconds.end());

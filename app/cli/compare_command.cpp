@@ -4,10 +4,10 @@
 #include <fstream>
 #include <optional>
 #include <sstream>
-#include <thread>
 
 #include "app/cli/arguments.h"
 #include "app/cli/commands.h"
+#include "app/cli/distributed_run.h"
 #include "app/cli/progress_bar.h"
 #include "app/cli/training_length.h"
 #include "model/core/atomic_file.h"
@@ -115,8 +115,7 @@ int runCompare(const std::vector<std::string>& words) {
   const double validationFraction = arguments.number("validation", 0.0, 0.5);
   const int saveEvery = static_cast<int>(arguments.integer("save-every", 0, 100000));
   const bool retrain = arguments.has("retrain");
-  const int threads = static_cast<int>(arguments.integer("threads", 0, 256));
-  torch::set_num_threads(threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  setTorchThreads(arguments);
   const std::string units = dataUnits(arguments);
 
   Dataset dataset = loadDataset(datasetSourceFrom(arguments));

@@ -27,10 +27,11 @@ DistributedRun joinDistributedRun(const Arguments& arguments) {
   if (!run.isRoot()) {
     // Rank 0 reports the run; the others say only where they stand and, on stderr, what went wrong.
     std::printf("rank %d: training; rank 0 reports the progress and writes the model file\n", run.launch.rank);
-    std::fflush(stdout);
-    if (!std::freopen("/dev/null", "w", stdout)) throw std::runtime_error("could not silence rank's stdout");
   }
   std::fflush(stdout);
+  if (!run.isRoot() && !std::freopen("/dev/null", "w", stdout)) {
+    throw std::runtime_error("could not silence rank's stdout");
+  }
   return run;
 }
 
@@ -40,7 +41,7 @@ std::string withResumeHint(const RankLost& lost, const std::filesystem::path& ou
   return what + "; " + out.string() + " holds the last save: start the ranks again with --resume to continue";
 }
 
-void setTrainingThreads(const Arguments& arguments, const DistributedLaunch& launch) {
+void setTorchThreads(const Arguments& arguments, const DistributedLaunch& launch) {
   const int threads = static_cast<int>(arguments.integer("threads", 0, 256));
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   torch::set_num_threads(threads > 0 ? threads : std::max(1, cores / launch.localWorldSize));

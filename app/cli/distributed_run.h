@@ -29,7 +29,8 @@ DistributedRun joinDistributedRun(const Arguments& arguments);
 // A lost rank's message with what is left: the last save of `out` and how to continue it.
 std::string withResumeHint(const RankLost& lost, const std::filesystem::path& out);
 
-// --threads N as given, or (0) this machine's cores shared among its ranks; set for LibTorch.
-void setTrainingThreads(const Arguments& arguments, const DistributedLaunch& launch);
+// --threads N as given, or (0) this machine's cores shared among its ranks (all of them for one process);
+// set for LibTorch.
+void setTorchThreads(const Arguments& arguments, const DistributedLaunch& launch = DistributedLaunch());
 
 }  // namespace n3dmm::cli

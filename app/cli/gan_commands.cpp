@@ -4,14 +4,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <optional>
-#include <thread>
 
 #include "app/cli/arguments.h"
-#include "app/cli/distributed_run.h"
-#include "model/core/atomic_file.h"
 #include "app/cli/commands.h"
+#include "app/cli/distributed_run.h"
 #include "app/cli/progress_bar.h"
 #include "app/cli/training_length.h"
+#include "model/core/atomic_file.h"
 #include "model/core/random.h"
 #include "model/data/dataset.h"
 #include "model/geometry/mesh_io.h"
@@ -91,12 +90,6 @@ void onInterrupt(int) {
   interrupted.store(true);
 }
 
-void setThreads(const Arguments& arguments) {
-  const int threads = static_cast<int>(arguments.integer("threads", 0, 256));
-  torch::set_num_threads(threads > 0 ? threads
-                                     : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
-}
-
 std::string commandLineOf(const std::vector<std::string>& words) {
   std::string text = "n3dmm train-gan";
   for (const auto& word : words) text += " " + word;
@@ -156,7 +149,7 @@ int runTrainGan(const std::vector<std::string>& words) {
   const bool warmStart = arguments.has("warm-start");
   if (warmStart && !arguments.has("beside")) throw UsageError("n3dmm train-gan: --warm-start needs --beside");
   const DistributedRun distributed = joinDistributedRun(arguments);
-  setTrainingThreads(arguments, distributed.launch);
+  setTorchThreads(arguments, distributed.launch);
 
   GanOptions options;
   options.batchSize = static_cast<int>(arguments.integer("batch", 1, 4096));
@@ -394,7 +387,7 @@ int runSampleMetrics(const std::vector<std::string>& words) {
   const std::string modelPath = arguments.requiredText("model");
   const auto seed = static_cast<uint64_t>(arguments.integer("seed", 0, 1LL << 62));
   const double truncation = arguments.number("truncation", 1e-6, 100.0);
-  setThreads(arguments);
+  setTorchThreads(arguments);
   const Checkpoint checkpoint = loadCheckpoint(modelPath);
   const Dataset dataset = loadDataset(datasetSourceFrom(arguments));
   requireSameTemplate(checkpoint, dataset, modelPath);

@@ -66,7 +66,7 @@ int runTrain(const std::vector<std::string>& words) {
   requireOutputFile(out);
   const bool resume = arguments.has("resume");
   const DistributedRun distributed = joinDistributedRun(arguments);
-  setTrainingThreads(arguments, distributed.launch);
+  setTorchThreads(arguments, distributed.launch);
 
   TrainingOptions options;
   options.batchSize = static_cast<int>(arguments.integer("batch", 1, 4096));

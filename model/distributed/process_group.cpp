@@ -254,6 +254,10 @@ BatchShard batchShard(int64_t begin, int64_t end, int rank, int ranks) {
   return shard;
 }
 
+double batchShare(const BatchShard& shard, int64_t globalCount) {
+  return static_cast<double>(shard.count()) / static_cast<double>(globalCount);
+}
+
 BatchShard DataParallel::shard(int64_t begin, int64_t end) const {
   if (!group_) return BatchShard{begin, end};
   return batchShard(begin, end, group_->rank(), group_->size());
@@ -269,10 +273,11 @@ void DataParallel::broadcastParameters(const std::vector<torch::Tensor>& paramet
   }
 }
 
-void DataParallel::sumGradients(const std::vector<torch::Tensor>& parameters, std::vector<double>& values,
-                                const std::string& what) {
-  if (!group_) return;
-  // Pack the gradients into buckets in parameter order, the values at the end of the last one.
+bool DataParallel::sumGradients(const std::vector<torch::Tensor>& parameters, std::vector<double>& values,
+                                bool stopRequested, const std::string& what) {
+  if (!group_) return false;
+  // Pack the gradients into buckets in parameter order, the values and the stop flag at the end of the
+  // last one.
   std::vector<std::pair<size_t, size_t>> bucketRanges;  // parameters [first, last) per bucket
   std::vector<int64_t> bucketSizes;
   const int64_t capacity = bucketBytes_ / static_cast<int64_t>(sizeof(float));
@@ -286,7 +291,7 @@ void DataParallel::sumGradients(const std::vector<torch::Tensor>& parameters, st
     bucketSizes.push_back(size);
     first = last;
   }
-  bucketSizes.back() += static_cast<int64_t>(values.size());
+  bucketSizes.back() += static_cast<int64_t>(values.size()) + 1;
   buckets_.resize(bucketSizes.size());
   for (size_t b = 0; b < bucketSizes.size(); ++b) {
     if (!buckets_[b].defined() || buckets_[b].numel() != bucketSizes[b]) {
@@ -306,10 +311,12 @@ void DataParallel::sumGradients(const std::vector<torch::Tensor>& parameters, st
     }
     if (b + 1 == bucketSizes.size()) {
       for (double value : values) *data++ = static_cast<float>(value);
+      *data = stopRequested ? 1.0f : 0.0f;
     }
   }
   group_->allReduceSum(buckets_, what);
   torch::NoGradGuard noGrad;
+  bool stopAgreed = false;
   for (size_t b = 0; b < bucketSizes.size(); ++b) {
     const float* data = buckets_[b].data_ptr<float>();
     for (size_t p = bucketRanges[b].first; p < bucketRanges[b].second; ++p) {
@@ -321,8 +328,10 @@ void DataParallel::sumGradients(const std::vector<torch::Tensor>& parameters, st
     }
     if (b + 1 == bucketSizes.size()) {
       for (double& value : values) value = *data++;
+      stopAgreed = *data > 0;
     }
   }
+  return stopAgreed;
 }
 
 double DataParallel::fromRoot(double value, const std::string& what) {

@@ -94,6 +94,9 @@ struct BatchShard {
   int64_t count() const { return end - begin; }
 };
 BatchShard batchShard(int64_t begin, int64_t end, int rank, int ranks);
+// The shard's share of a global batch of globalCount meshes: the weight of its mean loss in the batch's
+// (exactly 1 for one process, whose shard is the batch).
+double batchShare(const BatchShard& shard, int64_t globalCount);
 
 // What a trainer needs of the group: its shard of each batch, the gradients summed in buckets, a value
 // agreed on by every rank. With no group (one process) every call is the identity.
@@ -114,10 +117,11 @@ class DataParallel {
   // Every rank's parameters become rank 0's (at the start of a run, as DDP does).
   void broadcastParameters(const std::vector<torch::Tensor>& parameters, const std::string& what);
   // Sums the parameters' gradients across ranks in buckets of at most bucketBytes (one parameter may
-  // exceed it), together with `values` (each rank's share of the step's scalars: the loss, a stop flag),
-  // which come back summed. Each rank's loss must already be weighted by its shard's share of the global
-  // batch. A parameter without a gradient counts as zeros.
-  void sumGradients(const std::vector<torch::Tensor>& parameters, std::vector<double>& values,
+  // exceed it), together with `values` (each rank's share of the step's scalars, such as the loss), which
+  // come back summed. Each rank's loss must already be weighted by its batchShare. A parameter without a
+  // gradient counts as zeros. Returns whether any rank passed stopRequested (a stop asked of one rank
+  // travels with the gradients, so that every rank stops after the same step); one process: false.
+  bool sumGradients(const std::vector<torch::Tensor>& parameters, std::vector<double>& values, bool stopRequested,
                     const std::string& what);
   // Rank 0's value on every rank (validation scores: rank 0 validates).
   double fromRoot(double value, const std::string& what);

@@ -128,17 +128,16 @@ StepResult AutoencoderTrainer::trainStep(const std::vector<int64_t>& order, cons
       }
       spirals = orderSampler_->draw(keys);
     }
-    torch::Tensor loss = torch::l1_loss(network_->forward(batch, spirals), batch);
     // The global batch's mean loss is the sum of each shard's mean weighted by its share.
-    if (parallel_.active()) loss = loss * (static_cast<double>(shard.count()) / static_cast<double>(globalCount));
+    const torch::Tensor loss =
+        torch::l1_loss(network_->forward(batch, spirals), batch) * batchShare(shard, globalCount);
     lossValue = loss.item<double>();
     if (std::isfinite(lossValue)) loss.backward();
   }
-  // A stop asked of any rank travels with the gradients, so that every rank stops after the same step.
-  std::vector<double> values{lossValue, stopRequested ? 1.0 : 0.0};
-  parallel_.sumGradients(network_->parameters(), values,
-                         "the gradients of step " + std::to_string(schedule_.globalStep + 1));
-  return StepResult{values[0], parallel_.active() && values[1] > 0};
+  std::vector<double> values{lossValue};
+  const bool stopAgreed = parallel_.sumGradients(network_->parameters(), values, stopRequested,
+                                                 "the gradients of step " + std::to_string(schedule_.globalStep + 1));
+  return StepResult{values[0], stopAgreed};
 }
 
 TrainingOutcome AutoencoderTrainer::run(const std::atomic<bool>& cancel,

@@ -279,17 +279,11 @@ void GanTrainer::distribute(ProcessGroup& group) {
   parallel_.broadcastParameters(parameters, "the initial weights");
 }
 
-double GanTrainer::shareOf(const BatchShard& shard, int64_t globalCount) const {
-  return parallel_.active() ? static_cast<double>(shard.count()) / static_cast<double>(globalCount) : 1.0;
-}
-
 bool GanTrainer::criticStep(const torch::Tensor& real, const BatchShard& shard, int64_t globalCount,
                             bool& stopRequested, double& wasserstein, double& loss) {
   const auto step = static_cast<uint64_t>(schedule_.globalStep);
   criticOptimizer_->zero_grad();
-  // This shard's share of the loss and of the Wasserstein estimate; a stop asked of any rank travels with
-  // the gradients, so that every rank stops after the same step.
-  std::vector<double> values{0.0, 0.0, stopRequested ? 1.0 : 0.0};
+  std::vector<double> values{0.0, 0.0};  // this shard's share of the loss and of the Wasserstein estimate
   if (shard.count() > 0) {
     // The global batch's codes and interpolation weights, of which this rank takes its shard's rows.
     const int64_t count = shard.count();
@@ -311,18 +305,17 @@ bool GanTrainer::criticStep(const torch::Tensor& real, const BatchShard& shard, 
     const torch::Tensor realScore = scores.slice(0, 0, count).mean();
     const torch::Tensor fakeScore = scores.slice(0, count).mean();
     const torch::Tensor interpolated = epsilon * realInput + (1 - epsilon) * fakeInput;
-    const double share = shareOf(shard, globalCount);
-    torch::Tensor value = fakeScore - realScore + options_.gradientPenalty * gradientPenalty(interpolated);
-    if (parallel_.active()) value = value * share;
+    const double share = batchShare(shard, globalCount);
+    const torch::Tensor value =
+        (fakeScore - realScore + options_.gradientPenalty * gradientPenalty(interpolated)) * share;
     values[0] = value.item<double>();
     values[1] = (realScore - fakeScore).item<double>() * share;
     if (std::isfinite(values[0])) value.backward();
   }
-  parallel_.sumGradients(critic_->parameters(), values,
-                         "the critic gradients of step " + std::to_string(schedule_.globalStep + 1));
+  stopRequested = parallel_.sumGradients(critic_->parameters(), values, stopRequested,
+                                         "the critic gradients of step " + std::to_string(schedule_.globalStep + 1));
   loss = values[0];
   wasserstein = values[1];
-  stopRequested = parallel_.active() && values[2] > 0;
   if (!std::isfinite(loss)) {
     wasserstein = loss;
     return false;
@@ -340,12 +333,11 @@ bool GanTrainer::generatorStep(double& loss) {
     const FrozenParameters frozen(*critic_);
     const torch::Tensor z = codes(options_.batchSize, streamSeed(options_.seed, Stream::GeneratorCodes, step));
     const torch::Tensor fake = generator_->forward(z.slice(0, shard.begin, shard.end));
-    torch::Tensor value = -critic_->forward(criticInput(fake)).mean();
-    if (parallel_.active()) value = value * shareOf(shard, options_.batchSize);
+    const torch::Tensor value = -critic_->forward(criticInput(fake)).mean() * batchShare(shard, options_.batchSize);
     values[0] = value.item<double>();
     if (std::isfinite(values[0])) value.backward();
   }
-  parallel_.sumGradients(generator_->parameters(), values,
+  parallel_.sumGradients(generator_->parameters(), values, /*stopRequested=*/false,
                          "the generator gradients of step " + std::to_string(schedule_.globalStep + 1));
   loss = values[0];
   if (!std::isfinite(loss)) return false;

@@ -151,7 +151,6 @@ class GanTrainer {
   // as whether any rank of a distributed run asked to stop. False: not finite (no step taken).
   bool criticStep(const torch::Tensor& real, const BatchShard& shard, int64_t globalCount, bool& stopRequested,
                   double& wasserstein, double& loss);
-  double shareOf(const BatchShard& shard, int64_t globalCount) const;
   bool generatorStep(double& loss);
   double generatorLearningRate() const;
   int64_t stepsPerEpoch() const;

@@ -6,9 +6,7 @@
 // a message naming it, leaving a save that resumes, and Ctrl+C on one rank stops them all. The ranks synchronise on each other; the tests
 // synchronise on what the programs print, never on time.
 #include <gtest/gtest.h>
-#include <netinet/in.h>
 #include <signal.h>
-#include <sys/socket.h>
 #include <sys/wait.h>
 #include <torch/torch.h>
 #include <unistd.h>
@@ -20,6 +18,7 @@
 
 #include "model/training/checkpoint.h"
 #include "tests/app/cli_runner.h"
+#include "tests/model/distributed/free_port.h"
 #include "tests/model/training/training_fixtures.h"
 
 namespace {
@@ -27,23 +26,7 @@ namespace {
 using n3dmm::testing::Result;
 using n3dmm::testing::run;
 using n3dmm::testing::RunningCli;
-
-// A port no one listens on now (the kernel's pick for an ephemeral bind), for one run's rendezvous.
-int freePort() {
-  const int socket = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  address.sin_port = 0;
-  socklen_t length = sizeof address;
-  if (::bind(socket, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0 ||
-      ::getsockname(socket, reinterpret_cast<sockaddr*>(&address), &length) != 0) {
-    ::close(socket);
-    throw std::runtime_error("no free port on 127.0.0.1");
-  }
-  ::close(socket);
-  return ntohs(address.sin_port);
-}
+using n3dmm::testing::freePort;
 
 class DistributedCliTest : public n3dmm::testing::CliFolderTest {
  protected:

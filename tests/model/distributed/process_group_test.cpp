@@ -4,14 +4,13 @@
 #include "model/distributed/process_group.h"
 
 #include <gtest/gtest.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <future>
 #include <map>
 #include <string>
 #include <thread>
+
+#include "tests/model/distributed/free_port.h"
 
 namespace n3dmm {
 namespace {
@@ -122,22 +121,10 @@ TEST(BatchShard, ShardsCoverTheBatchInOrderWithSizesDifferingByAtMostOne) {
   }
 }
 
-int freePort() {
-  const int socket = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t length = sizeof address;
-  EXPECT_EQ(::bind(socket, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
-  EXPECT_EQ(::getsockname(socket, reinterpret_cast<sockaddr*>(&address), &length), 0);
-  ::close(socket);
-  return ntohs(address.sin_port);
-}
-
 // Runs body(rank, group) on `ranks` threads joined as one run; returns what each body returned.
 template <typename Body>
 auto onRanks(int ranks, Body body) {
-  const int port = freePort();
+  const int port = testing::freePort();
   std::vector<std::future<decltype(body(0, std::declval<ProcessGroup&>()))>> results;
   for (int rank = 0; rank < ranks; ++rank) {
     results.push_back(std::async(std::launch::async, [=] {
@@ -156,7 +143,8 @@ auto onRanks(int ranks, Body body) {
 }
 
 TEST(DataParallel, GradientsAreSummedInSeveralBucketsWithTheValues) {
-  // Buckets of 64 bytes: the 5 + 7 + 20 + 1 floats go in buckets [5, 7], [20] and [1 + the 2 values].
+  // Buckets of 64 bytes: the 5 + 7 + 20 + 1 floats go in buckets [5, 7], [20] and [1 + the 2 values + the
+  // stop flag]. Only rank 1 asks to stop; every rank hears it.
   const auto sums = onRanks(3, [](int rank, ProcessGroup& group) {
     DataParallel parallel(&group, 64);
     std::vector<torch::Tensor> parameters;
@@ -168,10 +156,11 @@ TEST(DataParallel, GradientsAreSummedInSeveralBucketsWithTheValues) {
       parameters.push_back(parameter);
     }
     std::vector<double> values{0.5 * rank, 1.0};
-    parallel.sumGradients(parameters, values, "a test step");
+    EXPECT_TRUE(parallel.sumGradients(parameters, values, rank == 1, "a test step"));
     EXPECT_EQ(values, (std::vector<double>{1.5, 3.0}));
     std::vector<torch::Tensor> gradients;
     for (const auto& parameter : parameters) gradients.push_back(parameter.grad().clone());
+    EXPECT_FALSE(parallel.sumGradients(parameters, values, false, "a step no rank stops"));
     return gradients;
   });
   for (const auto& gradients : sums) {
