@@ -11,6 +11,7 @@
 #include "model/io/export_mesh.h"
 #include "model/io/gltf_export.h"
 #include "model/io/latent_walk.h"
+#include "model/training/latent_gan.h"
 #include "model/training/latent_mixture.h"
 #include "model/training/reconstruction_error.h"
 
@@ -535,6 +536,17 @@ void Explorer::sampleFromMixture(float truncation) {
   const torch::Tensor code =
       mixtureSamples(*model_->checkpoint().autoencoder->latentMixture, 1, random_.nextU64(), truncation)
           .contiguous();
+  setCode(std::vector<float>(code.data_ptr<float>(), code.data_ptr<float>() + code.numel()));
+}
+
+bool Explorer::hasLatentGan() const {
+  return model_ && model_->checkpoint().autoencoder && model_->checkpoint().autoencoder->latentGan;
+}
+
+void Explorer::sampleFromLatentGan(float truncation) {
+  if (!hasLatentGan()) throw std::runtime_error("this model file has no latent GAN");
+  const torch::Tensor code =
+      latentGanSamples(*model_->checkpoint().autoencoder->latentGan, 1, random_.nextU64(), truncation);
   setCode(std::vector<float>(code.data_ptr<float>(), code.data_ptr<float>() + code.numel()));
 }
 

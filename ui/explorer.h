@@ -182,6 +182,9 @@ class Explorer {
   // A code drawn from the file's Gaussian mixture of the training codes (when it has one), into the sliders.
   int64_t mixtureComponents() const;  // 0: the file has no mixture
   void sampleFromMixture(float truncation = 1.0f);
+  // A code from the file's latent GAN on the training codes (when it has one), into the sliders.
+  bool hasLatentGan() const;
+  void sampleFromLatentGan(float truncation = 1.0f);
   // GAN samples: the file's generator draws a mesh from its prior (scaled by truncation); it joins the
   // Generated split and is selected, so its code (the encoder's) goes into the sliders.
   bool hasGenerator() const { return generator_ != nullptr; }

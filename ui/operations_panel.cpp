@@ -80,8 +80,14 @@ void drawOperationsPanel(PanelContext& context) {
                         static_cast<long long>(components));
     }
   }
+  // The generators' buttons on a row of their own: four do not fit the panel's width.
+  if (explorer.hasLatentGan()) {
+    if (ImGui::Button("Sample the latent GAN")) explorer.sampleFromLatentGan(truncation);
+    context.items.note("operations/sample-latent-gan");
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("A WGAN-GP generator trained on the training codes");
+  }
   if (explorer.hasGenerator()) {
-    ImGui::SameLine();
+    if (explorer.hasLatentGan()) ImGui::SameLine();
     if (ImGui::Button("Sample the GAN")) {
       try {
         explorer.sampleFromGenerator(truncation);

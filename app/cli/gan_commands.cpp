@@ -66,8 +66,8 @@ const std::vector<OptionSpec> kSampleOptions = {
     {"count", "K", "meshes to write", "16"},
     {"out", "DIR", "output folder (created if missing): sample-000.obj, ...", ""},
     {"source", "NAME",
-     "gan, gmm (Gaussian mixture of the training codes), autoencoder (their Gaussian) or pca; default: the "
-     "first of gan and gmm the file has",
+     "gan, latent-gan (a GAN on the training codes), gmm (their Gaussian mixture), autoencoder (their "
+     "Gaussian) or pca; default: the first of gan and gmm the file has",
      ""},
     {"seed", "S", "random seed", "1"},
     {"truncation", "T", "scale of the standard normal draws", "1"},
@@ -324,8 +324,9 @@ int runTrainGan(const std::vector<std::string>& words) {
 int runSample(const std::vector<std::string>& words) {
   if (printHelpIfAsked(
           words, "sample",
-          "Writes new meshes drawn from a model file: from the GAN's prior, from the Gaussian fitted\n"
-          "to the autoencoder's training codes, or from the PCA Gaussian (the 3DMM way).",
+          "Writes new meshes drawn from a model file: from the mesh GAN, from the latent GAN, Gaussian\n"
+          "mixture or Gaussian fitted to the autoencoder's training codes, or from the PCA Gaussian (the\n"
+          "3DMM way).",
           kSampleOptions)) {
     return 0;
   }
@@ -340,7 +341,7 @@ int runSample(const std::vector<std::string>& words) {
     try {
       source = sampleSourceFromName(arguments.text("source"));
     } catch (const std::invalid_argument&) {
-      throw UsageError("n3dmm sample: --source: expected gan, gmm, autoencoder or pca, got '" +
+      throw UsageError("n3dmm sample: --source: expected gan, latent-gan, gmm, autoencoder or pca, got '" +
                        arguments.text("source") + "'");
     }
   }

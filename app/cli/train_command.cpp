@@ -37,6 +37,8 @@ const std::vector<OptionSpec> kTrainOptions = joinedOptions(datasetOptionSpecs()
     {"threads", "N", "CPU threads (0: all cores)", "0"},
     {"save-every", "K", "also save the model every K epochs (0: only at the end)", "10"},
     {"samples", "N", "test meshes stored in the model file for the explorer", "32"},
+    {"latent-gan-steps", "N", "generator updates of the latent GAN trained on the codes once training ends "
+                              "(0: none)", "4000"},
     {"resume", "", "continue the run saved in --out (optimiser and schedule included)", ""},
     {"units", "NAME", "unit of the data's coordinates, shown beside errors (default: the data folder's units.txt)", ""},
 }));
@@ -76,6 +78,8 @@ int runTrain(const std::vector<std::string>& words) {
   const double validationFraction = arguments.number("validation", 0.0, 0.5);
   const auto saveEvery = arguments.integer("save-every", 0, 100000);
   const auto sampleCount = static_cast<size_t>(arguments.integer("samples", 0, 1000));
+  LatentGanOptions latentGan;
+  latentGan.steps = static_cast<int>(arguments.integer("latent-gan-steps", 0, 10000000));
 
   std::optional<Checkpoint> previous;
   Architecture architecture;
@@ -147,11 +151,19 @@ int runTrain(const std::vector<std::string>& words) {
   if (const std::string units = dataUnits(arguments); !units.empty()) extra.emplace_back("units", units);
   if (distributed.group) trainer.distribute(*distributed.group);
   // Rank 0 alone writes the file (and evaluates it); the others only train.
-  auto save = [&] {
+  // The latent GAN is trained only for the file of a finished run: interim saves and Ctrl+C stay quick.
+  auto save = [&](bool withLatentGan) {
     if (!distributed.isRoot()) return ModelEvaluation{};
     std::vector<std::pair<std::string, std::string>> metadata = extra;
     if (trainer.finished()) metadata.emplace_back("stop_reason", trainer.stopReason());
     auto [checkpoint, evaluation] = exportModel(trainer, dataset, pca, sampleCount, metadata);
+    if (withLatentGan && latentGan.steps > 0) {
+      latentGan.seed = options.seed;
+      std::printf("latent GAN: training %d generator steps on the %zu training codes\n", latentGan.steps,
+                  dataset.train.count);
+      const LatentGanReport report = addLatentGan(checkpoint, dataset, latentGan);
+      std::printf("latent GAN: %s\n", latentGanText(*checkpoint.autoencoder->latentGan, report).c_str());
+    }
     saveCheckpoint(out, checkpoint);
     return evaluation;
   };
@@ -165,7 +177,7 @@ int runTrain(const std::vector<std::string>& words) {
     outcome = trainInStretches(
         trainer, static_cast<int>(saveEvery), interrupted, [&](const TrainingProgress& progress) { bar.update(progress); },
         [&] {
-          save();
+          save(false);
           // Said after the file is complete: a run killed from here on loses only the epochs after this one
           // (and a test of that waits for this line).
           bar.note("saved " + out.string() + " at epoch " + std::to_string(trainer.schedule().epoch) + " (" +
@@ -182,7 +194,7 @@ int runTrain(const std::vector<std::string>& words) {
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
 
-  const ModelEvaluation evaluation = save();
+  const ModelEvaluation evaluation = save(outcome == TrainingOutcome::Finished);
   std::printf("test error (mean per-vertex euclidean, data units): network %.4f (median %.4f), PCA %.4f (median %.4f)\n",
               evaluation.network.mean, evaluation.network.median, evaluation.pca.mean, evaluation.pca.median);
   if (outcome == TrainingOutcome::Cancelled) {

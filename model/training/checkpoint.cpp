@@ -53,6 +53,9 @@ std::string spiralSection(size_t level, const char* field) {
 std::string partSection(const char* part, const char* field) {
   return std::string(part) + "/" + field;
 }
+std::string latentGanLayerSection(size_t layer, const char* field) {
+  return "autoencoder/latent/gan/layer/" + std::to_string(layer) + "/" + field;
+}
 std::string weightPrefix(const char* part) {
   return std::string(part) + "/weights/";
 }
@@ -372,6 +375,10 @@ void validateCheckpoint(const Checkpoint& checkpoint, const std::string& source)
       const std::string problem = mixtureProblem(*part.latentMixture, latent);
       if (!problem.empty()) fail(source, partSection(kAutoencoder, "latent/mixture"), problem);
     }
+    if (part.latentGan) {
+      const std::string problem = latentGanProblem(*part.latentGan, latent);
+      if (!problem.empty()) fail(source, partSection(kAutoencoder, "latent/gan"), problem);
+    }
   }
   if (checkpoint.generator) {
     const GeneratorPart& part = *checkpoint.generator;
@@ -540,6 +547,15 @@ ArchiveWriter encodeCheckpoint(const Checkpoint& checkpoint, const std::string& 
       writer.addTensor(partSection(kAutoencoder, "latent/mixture/weights"), part.latentMixture->weights);
       writer.addTensor(partSection(kAutoencoder, "latent/mixture/means"), part.latentMixture->means);
       writer.addTensor(partSection(kAutoencoder, "latent/mixture/covariances"), part.latentMixture->covariances);
+    }
+    if (part.latentGan) {
+      const LatentGan& gan = *part.latentGan;
+      writer.addTensor(partSection(kAutoencoder, "latent/gan/code_mean"), gan.codeMean);
+      writer.addTensor(partSection(kAutoencoder, "latent/gan/code_scale"), gan.codeScale);
+      for (size_t layer = 0; layer < gan.weights.size(); ++layer) {
+        writer.addTensor(latentGanLayerSection(layer, "weight"), gan.weights[layer]);
+        writer.addTensor(latentGanLayerSection(layer, "bias"), gan.biases[layer]);
+      }
     }
     if (!part.semanticDirections.empty()) {
       std::vector<std::string> names;
@@ -753,6 +769,17 @@ Checkpoint decodeCheckpoint(const ArchiveReader& archive) {
       mixture.means = archive.tensor(partSection(kAutoencoder, "latent/mixture/means"));
       mixture.covariances = archive.tensor(partSection(kAutoencoder, "latent/mixture/covariances"));
       part.latentMixture = std::move(mixture);
+    }
+    // Optional: files written before latent GANs existed, or trained with --latent-gan-steps 0, have none.
+    if (archive.has(partSection(kAutoencoder, "latent/gan/code_mean"))) {
+      LatentGan gan;
+      gan.codeMean = archive.tensor(partSection(kAutoencoder, "latent/gan/code_mean"));
+      gan.codeScale = archive.tensor(partSection(kAutoencoder, "latent/gan/code_scale"));
+      for (size_t layer = 0; archive.has(latentGanLayerSection(layer, "weight")); ++layer) {
+        gan.weights.push_back(archive.tensor(latentGanLayerSection(layer, "weight")));
+        gan.biases.push_back(archive.tensor(latentGanLayerSection(layer, "bias")));
+      }
+      part.latentGan = std::move(gan);
     }
     // Optional: files written before semantic directions existed, or from data without attributes, have none.
     if (archive.has(kSemanticNames)) {

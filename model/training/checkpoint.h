@@ -18,6 +18,7 @@
 #include "model/nn/architecture.h"
 #include "model/nn/pca.h"
 #include "model/training/archive.h"
+#include "model/training/latent_gan.h"
 #include "model/training/latent_mixture.h"
 #include "model/training/semantic_directions.h"
 
@@ -54,6 +55,8 @@ struct AutoencoderPart {
   LatentStatistics latentStatistics;  // d = architecture.latentSize
   // Optional (files before it have none): a Gaussian mixture on the training codes, for sampling.
   std::optional<LatentMixture> latentMixture;
+  // Optional (files before it have none): a latent WGAN-GP generator on the training codes, for sampling.
+  std::optional<LatentGan> latentGan;
   // Optional, from the training set's attributes: unique non-empty names, d values each, all finite,
   // low <= mean <= high and r2 in [0, 1].
   std::vector<SemanticDirection> semanticDirections;

@@ -60,6 +60,18 @@ void addTrainingDataStatistics(Checkpoint& checkpoint, const Dataset& dataset, s
   if (!checkpoint.sampleMeshes.attributes.empty()) checkpoint.sampleAttributeNames = dataset.attributeNames;
 }
 
+LatentGanReport addLatentGan(Checkpoint& checkpoint, const Dataset& dataset, const LatentGanOptions& options,
+                             const std::function<bool(int, double)>& progress) {
+  const int d = checkpoint.autoencoder->architecture.latentSize;
+  MorphableModel model(checkpoint);
+  std::vector<float> codes = model.encode(dataset.train.positions.data(), dataset.train.count);
+  const torch::Tensor z = torch::from_blob(codes.data(), {static_cast<int64_t>(dataset.train.count), d});
+  LatentGanReport report;
+  checkpoint.autoencoder->latentGan = trainLatentGan(z, options, progress, &report);
+  setMetadata(checkpoint.metadata, "latent_gan", latentGanText(*checkpoint.autoencoder->latentGan, report));
+  return report;
+}
+
 std::pair<Checkpoint, ModelEvaluation> exportModel(AutoencoderTrainer& trainer, const Dataset& dataset,
                                                    const PcaModel& pca, size_t sampleCount,
                                                    const std::vector<std::pair<std::string, std::string>>& extraMetadata) {

@@ -1,6 +1,7 @@
 #pragma once
 // Turning a training run into a self-contained .n3dmm model: best weights, latent statistics of the
 // training set, the PCA baseline, test errors of both, and a handful of test meshes to show.
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -8,6 +9,7 @@
 #include "model/data/dataset.h"
 #include "model/training/autoencoder_trainer.h"
 #include "model/training/checkpoint.h"
+#include "model/training/latent_gan.h"
 #include "model/training/reconstruction_error.h"
 
 namespace n3dmm {
@@ -31,6 +33,11 @@ ModelEvaluation evaluateModel(const Checkpoint& checkpoint, const MeshSet& meshe
 // training codes (the sliders' units, the sampling Gaussian), the semantic directions of the data's
 // attributes, and sampleCount evenly spaced test meshes. The checkpoint must hold an autoencoder.
 void addTrainingDataStatistics(Checkpoint& checkpoint, const Dataset& dataset, size_t sampleCount);
+
+// Trains a latent GAN (latent_gan.h) on the codes of the training split and adds it to the checkpoint's
+// autoencoder, with a "latent_gan" metadata line. progress as trainLatentGan's; returns its report.
+LatentGanReport addLatentGan(Checkpoint& checkpoint, const Dataset& dataset, const LatentGanOptions& options,
+                             const std::function<bool(int, double)>& progress = {});
 
 // Builds the checkpoint of a run: the best weights so far (the current ones before the first validation),
 // the trainer's resume state, latent mean and covariance of the training codes, the given PCA, test errors

@@ -12,8 +12,10 @@ SampleSource sampleSourceFromName(const std::string& name) {
   if (name == "gan") return SampleSource::Generator;
   if (name == "autoencoder") return SampleSource::AutoencoderGaussian;
   if (name == "gmm") return SampleSource::AutoencoderMixture;
+  if (name == "latent-gan") return SampleSource::LatentGan;
   if (name == "pca") return SampleSource::Pca;
-  throw std::invalid_argument("sample source: expected gan, gmm, autoencoder or pca, got '" + name + "'");
+  throw std::invalid_argument("sample source: expected gan, latent-gan, gmm, autoencoder or pca, got '" + name +
+                              "'");
 }
 
 const char* sampleSourceName(SampleSource source) {
@@ -24,6 +26,8 @@ const char* sampleSourceName(SampleSource source) {
       return "autoencoder";
     case SampleSource::AutoencoderMixture:
       return "gmm";
+    case SampleSource::LatentGan:
+      return "latent-gan";
     case SampleSource::Pca:
       return "pca";
   }
@@ -38,6 +42,8 @@ const char* sampleSourceDescription(SampleSource source) {
       return "autoencoder's latent Gaussian";
     case SampleSource::AutoencoderMixture:
       return "autoencoder's latent Gaussian mixture";
+    case SampleSource::LatentGan:
+      return "latent GAN on the autoencoder's codes";
     case SampleSource::Pca:
       return "PCA Gaussian";
   }
@@ -52,6 +58,8 @@ bool canSample(const Checkpoint& checkpoint, SampleSource source) {
       return checkpoint.autoencoder.has_value();
     case SampleSource::AutoencoderMixture:
       return checkpoint.autoencoder && checkpoint.autoencoder->latentMixture;
+    case SampleSource::LatentGan:
+      return checkpoint.autoencoder && checkpoint.autoencoder->latentGan;
     case SampleSource::Pca:
       return checkpoint.pca.has_value();
   }
@@ -68,7 +76,7 @@ SampleSource defaultSampleSource(const Checkpoint& checkpoint) {
 std::vector<float> drawSamples(const Checkpoint& checkpoint, SampleSource source, int64_t count,
                                uint64_t seed, double truncation) {
   if (!canSample(checkpoint, source)) {
-    static const char* const kPart[] = {"generator", "autoencoder", "latent mixture", "PCA basis"};
+    static const char* const kPart[] = {"generator", "autoencoder", "latent mixture", "latent GAN", "PCA basis"};
     throw std::runtime_error(std::string("this model file holds no ") + kPart[static_cast<int>(source)] +
                              " to sample from (--source " + sampleSourceName(source) + ")");
   }
@@ -83,6 +91,11 @@ std::vector<float> drawSamples(const Checkpoint& checkpoint, SampleSource source
   if (source == SampleSource::AutoencoderMixture) {
     const torch::Tensor codes =
         mixtureSamples(*checkpoint.autoencoder->latentMixture, count, seed, truncation).contiguous();
+    MorphableModel model(checkpoint);
+    return model.decode(codes.data_ptr<float>(), static_cast<size_t>(count));
+  }
+  if (source == SampleSource::LatentGan) {
+    const torch::Tensor codes = latentGanSamples(*checkpoint.autoencoder->latentGan, count, seed, truncation);
     MorphableModel model(checkpoint);
     return model.decode(codes.data_ptr<float>(), static_cast<size_t>(count));
   }

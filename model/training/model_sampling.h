@@ -1,7 +1,7 @@
 #pragma once
-// New meshes from a model file, by any of its generative routes: the GAN generator's prior, the Gaussian
-// or the Gaussian mixture fitted to the autoencoder's training codes, or the PCA Gaussian (the linear
-// 3DMM's way).
+// New meshes from a model file, by any of its generative routes: the mesh GAN's generator, or codes for
+// the autoencoder's decoder from the latent GAN, the Gaussian mixture or the Gaussian fitted to its
+// training codes, or the PCA Gaussian (the linear 3DMM's way).
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -10,20 +10,22 @@
 
 namespace n3dmm {
 
-enum class SampleSource { Generator, AutoencoderGaussian, AutoencoderMixture, Pca };
+enum class SampleSource { Generator, AutoencoderGaussian, AutoencoderMixture, LatentGan, Pca };
 
 // Every route, in the order tables list them.
-inline constexpr SampleSource kSampleSources[] = {SampleSource::Generator, SampleSource::AutoencoderMixture,
+inline constexpr SampleSource kSampleSources[] = {SampleSource::Generator, SampleSource::LatentGan,
+                                                  SampleSource::AutoencoderMixture,
                                                   SampleSource::AutoencoderGaussian, SampleSource::Pca};
 
-// "gan", "autoencoder", "gmm", "pca" and back; parsing throws std::invalid_argument naming the accepted words.
+// "gan", "latent-gan", "gmm", "autoencoder", "pca" and back; parsing throws std::invalid_argument naming
+// the accepted words.
 SampleSource sampleSourceFromName(const std::string& name);
 const char* sampleSourceName(SampleSource source);
 // "GAN prior", "autoencoder's latent Gaussian mixture", ...: for sentences.
 const char* sampleSourceDescription(SampleSource source);
 
-// Whether the checkpoint holds what the source needs (a generator, an autoencoder, its mixture, a PCA
-// basis).
+// Whether the checkpoint holds what the source needs (a generator, an autoencoder, its latent GAN or
+// mixture, a PCA basis).
 bool canSample(const Checkpoint& checkpoint, SampleSource source);
 // The default route: the GAN when there is one, else the autoencoder's mixture, else its Gaussian, else
 // PCA.

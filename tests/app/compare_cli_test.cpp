@@ -30,7 +30,7 @@ std::string fileText(const std::filesystem::path& path) {
 TEST_F(ResearchCliTest, ComaPresetAndRandomOrderingsTrainAndEvaluate) {
   ASSERT_EQ(run("synth --out " + path("faces") + " --subjects 1 --frames 10 --expressions mouth_open,eyebrow,mouth_side --seed 4").status, 0);
   const std::string data = " --data " + path("faces") + " --threads 1 --epochs 1 --latent 4 --samples 2";
-  const Result coma = run("train" + data + " --arch coma --out " + path("coma.n3dmm"));
+  const Result coma = run("train" + data + " --latent-gan-steps 0 --arch coma --out " + path("coma.n3dmm"));
   ASSERT_EQ(coma.status, 0) << coma.output;
   EXPECT_NE(coma.output.find("coma preset, cheb convolutions"), std::string::npos) << coma.output;
   const n3dmm::Checkpoint checkpoint = n3dmm::loadCheckpoint(path("coma.n3dmm"));
@@ -39,7 +39,7 @@ TEST_F(ResearchCliTest, ComaPresetAndRandomOrderingsTrainAndEvaluate) {
   const Result eval = run("eval --model " + path("coma.n3dmm") + " --data " + path("faces"));
   EXPECT_EQ(eval.status, 0) << eval.output;
 
-  const Result ablation = run("train" + data + " --spiral-order random-per-mesh-and-epoch --out " + path("r.n3dmm"));
+  const Result ablation = run("train" + data + " --latent-gan-steps 0 --spiral-order random-per-mesh-and-epoch --out " + path("r.n3dmm"));
   ASSERT_EQ(ablation.status, 0) << ablation.output;
   EXPECT_NE(ablation.output.find("random-per-mesh-and-epoch spiral order"), std::string::npos) << ablation.output;
   bool recorded = false;
@@ -48,10 +48,10 @@ TEST_F(ResearchCliTest, ComaPresetAndRandomOrderingsTrainAndEvaluate) {
   }
   EXPECT_TRUE(recorded);
 
-  const Result unknown = run("train" + data + " --spiral-order random --out " + path("x.n3dmm"));
+  const Result unknown = run("train" + data + " --latent-gan-steps 0 --spiral-order random --out " + path("x.n3dmm"));
   EXPECT_NE(unknown.status, 0);
   EXPECT_NE(unknown.output.find("unknown spiral order 'random'"), std::string::npos) << unknown.output;
-  const Result mixed = run("train" + data + " --operator cheb --spiral-order random-per-mesh --out " + path("x.n3dmm"));
+  const Result mixed = run("train" + data + " --latent-gan-steps 0 --operator cheb --spiral-order random-per-mesh --out " + path("x.n3dmm"));
   EXPECT_NE(mixed.status, 0);
   EXPECT_NE(mixed.output.find("needs spiral convolutions"), std::string::npos) << mixed.output;
   EXPECT_FALSE(std::filesystem::exists(path("x.n3dmm")));

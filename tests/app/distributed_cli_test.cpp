@@ -101,7 +101,7 @@ const n3dmm::NamedTensors& autoencoderWeights(const n3dmm::Checkpoint& checkpoin
 }
 
 TEST_F(DistributedCliTest, TwoAndThreeRanksTrainTheAutoencoderWeightsOfOneProcess) {
-  const std::string train = "train" + data_ + " --epochs 3 --save-every 0 --out ";
+  const std::string train = "train" + data_ + " --latent-gan-steps 0 --epochs 3 --save-every 0 --out ";
   const Result single = run(train + path("one.n3dmm"));
   ASSERT_EQ(single.status, 0) << single.output;
   const n3dmm::Checkpoint one = n3dmm::loadCheckpoint(path("one.n3dmm"));
@@ -133,7 +133,7 @@ TEST_F(DistributedCliTest, TwoAndThreeRanksTrainTheGanWeightsOfOneProcess) {
 
 TEST_F(DistributedCliTest, TorchrunStartsRanksThatTrainTheWeightsOfOneProcess) {
   // Debian 12's torchrun (1.13 on Python 3.11) fails on its own default --redirects/--tee of 0; 1 works.
-  const std::string train = "train" + data_ + " --epochs 2 --save-every 0 --out ";
+  const std::string train = "train" + data_ + " --latent-gan-steps 0 --epochs 2 --save-every 0 --out ";
   const Result single = run(train + path("one.n3dmm"));
   ASSERT_EQ(single.status, 0) << single.output;
   RunningCli launched(train + path("torchrun.n3dmm"), "",
@@ -151,7 +151,7 @@ TEST_F(DistributedCliTest, AKilledRankEndsTheOthersWithAMessageNamingItAndTheLas
   const std::string model = path("killed.n3dmm");
   const std::string rendezvous = "WORLD_SIZE=3 MASTER_ADDR=127.0.0.1 MASTER_PORT=" + std::to_string(freePort());
   // Far more epochs than can pass before the kill: rank 0 blocks on its full output pipe long before.
-  const std::string train = "train" + data_ + " --epochs 100000 --save-every 1 --out " + model;
+  const std::string train = "train" + data_ + " --latent-gan-steps 0 --epochs 100000 --save-every 1 --out " + model;
   std::vector<std::unique_ptr<RunningCli>> ranks;
   for (int rank = 0; rank < 3; ++rank) {
     ranks.push_back(std::make_unique<RunningCli>(train, "RANK=" + std::to_string(rank) + " " + rendezvous));
@@ -178,10 +178,10 @@ TEST_F(DistributedCliTest, AKilledRankEndsTheOthersWithAMessageNamingItAndTheLas
   const int64_t savedEpoch = n3dmm::loadCheckpoint(model).autoencoder->training.epoch;
   ASSERT_GE(savedEpoch, 1);
   const std::string total = std::to_string(savedEpoch + 1);
-  const Result resumed = run("train" + data_ + " --out " + model + " --resume --epochs " + total);
+  const Result resumed = run("train" + data_ + " --latent-gan-steps 0 --out " + model + " --resume --epochs " + total);
   ASSERT_EQ(resumed.status, 0) << resumed.output;
   const Result straight =
-      run("train" + data_ + " --save-every 0 --out " + path("straight.n3dmm") + " --epochs " + total);
+      run("train" + data_ + " --latent-gan-steps 0 --save-every 0 --out " + path("straight.n3dmm") + " --epochs " + total);
   ASSERT_EQ(straight.status, 0) << straight.output;
   EXPECT_LT(largestDifference(autoencoderWeights(n3dmm::loadCheckpoint(model)),
                               autoencoderWeights(n3dmm::loadCheckpoint(path("straight.n3dmm")))),
@@ -191,7 +191,7 @@ TEST_F(DistributedCliTest, AKilledRankEndsTheOthersWithAMessageNamingItAndTheLas
 TEST_F(DistributedCliTest, CtrlCOnOneRankStopsEveryRankAfterTheSameStepAndRankZeroSaves) {
   const std::string model = path("interrupted.n3dmm");
   const std::string rendezvous = "WORLD_SIZE=2 MASTER_ADDR=127.0.0.1 MASTER_PORT=" + std::to_string(freePort());
-  const std::string train = "train" + data_ + " --epochs 100000 --save-every 1 --out " + model;
+  const std::string train = "train" + data_ + " --latent-gan-steps 0 --epochs 100000 --save-every 1 --out " + model;
   RunningCli rank0(train, "RANK=0 " + rendezvous);
   RunningCli rank1(train, "RANK=1 " + rendezvous);
   std::string transcript;

@@ -22,8 +22,13 @@ using GanCliTest = n3dmm::testing::CliFolderTest;
 TEST_F(GanCliTest, TrainsBesideAnAutoencoderResumesSamplesAndScores) {
   ASSERT_EQ(run("synth --out " + path("faces") + " --subjects 1 --frames 10 --expressions mouth_open,eyebrow,mouth_side --seed 2").status, 0);
   const std::string data = " --data " + path("faces") + " --threads 1";
-  const Result autoencoder = run("train" + data + " --out " + path("ae.n3dmm") + " --epochs 1 --samples 2");
+  const Result autoencoder =
+      run("train" + data + " --out " + path("ae.n3dmm") + " --epochs 1 --samples 2 --latent-gan-steps 200");
   ASSERT_EQ(autoencoder.status, 0) << autoencoder.output;
+  EXPECT_NE(autoencoder.output.find("latent GAN: training 200 generator steps on the "), std::string::npos)
+      << autoencoder.output;
+  EXPECT_NE(autoencoder.output.find("latent GAN: 2 x 128 ReLU MLP on 16-d noise, 200 steps in "), std::string::npos)
+      << autoencoder.output;
 
   const Result gan =
       run("train-gan" + data + " --beside " + path("ae.n3dmm") + " --out " + path("both.n3dmm") + " --keep last" +
@@ -78,6 +83,17 @@ TEST_F(GanCliTest, TrainsBesideAnAutoencoderResumesSamplesAndScores) {
                 .status,
             0);
   EXPECT_TRUE(std::filesystem::exists(path("ae/sample-000.obj")));
+  // The latent GAN's codes decode to meshes of the template, the same for the same seed.
+  for (const char* folder : {"latent-gan", "latent-gan-again"}) {
+    const Result latent = run("sample --model " + path("ae.n3dmm") + " --count 2 --out " + path(folder) +
+                              " --source latent-gan --seed 3");
+    ASSERT_EQ(latent.status, 0) << latent.output;
+    EXPECT_NE(latent.output.find("from the latent GAN on the autoencoder's codes"), std::string::npos)
+        << latent.output;
+  }
+  const n3dmm::Mesh latentMesh = n3dmm::readMesh(path("latent-gan/sample-001.obj"));
+  EXPECT_EQ(latentMesh.triangles, templateMesh.triangles);
+  EXPECT_EQ(latentMesh.positions, n3dmm::readMesh(path("latent-gan-again/sample-001.obj")).positions);
 
   const Result metrics = run("sample-metrics --model " + path("both.n3dmm") + data + " --count 4 --json");
   ASSERT_EQ(metrics.status, 0) << metrics.output;
@@ -87,7 +103,7 @@ TEST_F(GanCliTest, TrainsBesideAnAutoencoderResumesSamplesAndScores) {
   const Result table = run("sample-metrics --model " + path("ae.n3dmm") + data + " --count 3 --csv " +
                            path("metrics.csv") + " --markdown " + path("metrics.md"));
   ASSERT_EQ(table.status, 0) << table.output;
-  EXPECT_EQ(table.output.find("gan "), std::string::npos) << table.output;
+  EXPECT_EQ(table.output.find("\ngan "), std::string::npos) << table.output;
   EXPECT_NE(table.output.find("autoencoder"), std::string::npos) << table.output;
   // The same table as CSV and Markdown: one row per route the file has, and the real meshes' row.
   std::ifstream csv(path("metrics.csv"));
@@ -96,7 +112,7 @@ TEST_F(GanCliTest, TrainsBesideAnAutoencoderResumesSamplesAndScores) {
   EXPECT_EQ(header, "method,samples,mmd,cov,nna");
   std::vector<std::string> methods;
   while (std::getline(csv, line)) methods.push_back(line.substr(0, line.find(',')));
-  EXPECT_EQ(methods, (std::vector<std::string>{"gmm", "autoencoder", "pca", "train split"}));
+  EXPECT_EQ(methods, (std::vector<std::string>{"latent-gan", "gmm", "autoencoder", "pca", "train split"}));
   std::stringstream markdown;
   markdown << std::ifstream(path("metrics.md")).rdbuf();
   EXPECT_NE(markdown.str().find("| route | samples | MMD (lower is better) |"), std::string::npos) << markdown.str();

@@ -49,7 +49,7 @@ class TrainLengthCliTest : public TrainCliTest {
 
 TEST_F(TrainLengthCliTest, TrainsUntilConvergenceByDefaultAndSaysWhyItStopped) {
   // 36 training meshes, batch 16: 3 steps an epoch; a 6-step patience is 5 epochs (the minimum).
-  const Result trained = run("train" + data_ + " --out " + path("m.n3dmm") +
+  const Result trained = run("train" + data_ + " --latent-gan-steps 0 --out " + path("m.n3dmm") +
                              " --min-steps 30 --max-steps 90 --patience 6 --save-every 0");
   ASSERT_EQ(trained.status, 0) << trained.output;
   EXPECT_NE(trained.output.find("training until convergence (at least 30 steps, at most 90; patience 6 steps"),
@@ -75,7 +75,7 @@ TEST_F(TrainLengthCliTest, TrainsUntilConvergenceByDefaultAndSaysWhyItStopped) {
   EXPECT_NE(metadataValue(model, "training_length").find("min_steps=30 max_steps=90"), std::string::npos);
 
   // A resumed run that has already stopped keeps its rule and does not train further.
-  const Result again = run("train" + data_ + " --out " + path("m.n3dmm") + " --resume");
+  const Result again = run("train" + data_ + " --latent-gan-steps 0 --out " + path("m.n3dmm") + " --resume");
   ASSERT_EQ(again.status, 0) << again.output;
   EXPECT_NE(again.output.find("training until convergence (at least 30 steps, at most 90;"), std::string::npos)
       << again.output;
@@ -83,23 +83,23 @@ TEST_F(TrainLengthCliTest, TrainsUntilConvergenceByDefaultAndSaysWhyItStopped) {
 }
 
 TEST_F(TrainLengthCliTest, FixedEpochsAndBadLengthsAreRefusedNamingTheOption) {
-  const Result fixed = run("train" + data_ + " --out " + path("f.n3dmm") + " --epochs 2");
+  const Result fixed = run("train" + data_ + " --latent-gan-steps 0 --out " + path("f.n3dmm") + " --epochs 2");
   ASSERT_EQ(fixed.status, 0) << fixed.output;
   EXPECT_NE(fixed.output.find("training 2 epochs"), std::string::npos) << fixed.output;
   EXPECT_NE(fixed.output.find("stopped after 2 epochs (6 steps): finished the 2 epochs asked for"), std::string::npos)
       << fixed.output;
   // --resume with a new total continues the fixed run.
-  const Result more = run("train" + data_ + " --out " + path("f.n3dmm") + " --resume --epochs 3");
+  const Result more = run("train" + data_ + " --latent-gan-steps 0 --out " + path("f.n3dmm") + " --resume --epochs 3");
   ASSERT_EQ(more.status, 0) << more.output;
   EXPECT_EQ(n3dmm::loadCheckpoint(path("f.n3dmm")).autoencoder->training.epoch, 3);
   EXPECT_EQ(metadataValue(n3dmm::loadCheckpoint(path("f.n3dmm")), "training_length"), "epochs=3");
 
-  const Result backwards = run("train" + data_ + " --out " + path("b.n3dmm") + " --min-steps 100 --max-steps 50");
+  const Result backwards = run("train" + data_ + " --latent-gan-steps 0 --out " + path("b.n3dmm") + " --min-steps 100 --max-steps 50");
   EXPECT_EQ(backwards.status, 2);
   EXPECT_NE(backwards.output.find("n3dmm train: --max-steps: expected at least --min-steps (100), got 50"),
             std::string::npos)
       << backwards.output;
-  const Result zero = run("train" + data_ + " --out " + path("z.n3dmm") + " --epochs 0");
+  const Result zero = run("train" + data_ + " --latent-gan-steps 0 --out " + path("z.n3dmm") + " --epochs 0");
   EXPECT_EQ(zero.status, 2);
   EXPECT_NE(zero.output.find("--epochs: expected an integer in [1, 1000000]"), std::string::npos) << zero.output;
 }
@@ -122,7 +122,7 @@ TEST_F(TrainLengthCliTest, KilledWithSigkillLosesAtMostTheEpochsSinceItsLastSave
   int lastReported = -1;
   std::string transcript;
   {
-    RunningCli training("train" + data_ + " --out " + model + " --epochs 2000 --save-every 1");
+    RunningCli training("train" + data_ + " --latent-gan-steps 0 --out " + model + " --epochs 2000 --save-every 1");
     while (const std::optional<std::string> line = training.nextLine()) {
       transcript += *line + "\n";
       const int epoch = savedEpochIn(*line, model);
@@ -147,11 +147,11 @@ TEST_F(TrainLengthCliTest, KilledWithSigkillLosesAtMostTheEpochsSinceItsLastSave
 
   // --resume continues from the saved epoch to the same weights as a run never killed.
   const int total = static_cast<int>(savedEpoch) + 2;
-  const Result resumed = run("train" + data_ + " --out " + model + " --resume --epochs " + std::to_string(total));
+  const Result resumed = run("train" + data_ + " --latent-gan-steps 0 --out " + model + " --resume --epochs " + std::to_string(total));
   ASSERT_EQ(resumed.status, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("resuming at epoch " + std::to_string(savedEpoch + 1)), std::string::npos)
       << resumed.output;
-  const Result straight = run("train" + data_ + " --out " + path("straight.n3dmm") + " --epochs " +
+  const Result straight = run("train" + data_ + " --latent-gan-steps 0 --out " + path("straight.n3dmm") + " --epochs " +
                               std::to_string(total) + " --save-every 1");
   ASSERT_EQ(straight.status, 0) << straight.output;
   const n3dmm::Checkpoint a = n3dmm::loadCheckpoint(model);

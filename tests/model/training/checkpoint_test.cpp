@@ -920,5 +920,34 @@ TEST(Checkpoint, ALatentMixtureRoundTripsAndABadOneIsNamed) {
             "bad.n3dmm: section 'autoencoder/latent/mixture': expected means of shape (2, " + std::to_string(d) + ")");
 }
 
+TEST(Checkpoint, ALatentGanRoundTripsAndABadOneIsNamed) {
+  Checkpoint checkpoint = makeCheckpoint(smallRecipe());
+  const int64_t d = checkpoint.autoencoder->architecture.latentSize;
+  EXPECT_FALSE(checkpoint.autoencoder->latentGan) << "files before latent GANs have none";
+  torch::manual_seed(4);
+  LatentGanOptions options;
+  options.width = 16;
+  options.steps = 20;
+  checkpoint.autoencoder->latentGan = trainLatentGan(torch::randn({40, d}, torch::kFloat64), options);
+  const Checkpoint loaded =
+      decodeCheckpoint(ArchiveReader::fromBytes(encodeCheckpoint(checkpoint, "gan").toBytes(), "gan"));
+  ASSERT_TRUE(loaded.autoencoder->latentGan);
+  const LatentGan& gan = *loaded.autoencoder->latentGan;
+  ASSERT_EQ(gan.weights.size(), 3u);
+  EXPECT_TRUE(torch::equal(latentGanSamples(gan, 5, 9), latentGanSamples(*checkpoint.autoencoder->latentGan, 5, 9)));
+
+  Checkpoint broken = checkpoint;
+  broken.autoencoder->latentGan->weights[2] = torch::zeros({d + 1, 16});
+  broken.autoencoder->latentGan->biases[2] = torch::zeros({d + 1});
+  try {
+    encodeCheckpoint(broken, "bad.n3dmm");
+    ADD_FAILURE() << "a generator giving d + 1 values was written";
+  } catch (const std::runtime_error& error) {
+    EXPECT_EQ(std::string(error.what()), "bad.n3dmm: section 'autoencoder/latent/gan': the last layer gives " +
+                                             std::to_string(d + 1) + " values, the latent size is " +
+                                             std::to_string(d));
+  }
+}
+
 }  // namespace
 }  // namespace n3dmm
