@@ -38,7 +38,7 @@ const std::vector<OptionSpec> kTrainOptions = joinedOptions(datasetOptionSpecs()
     {"save-every", "K", "also save the model every K epochs (0: only at the end)", "10"},
     {"samples", "N", "test meshes stored in the model file for the explorer", "32"},
     {"latent-gan-steps", "N", "generator updates of the latent GAN trained on the codes once training ends "
-                              "(0: none)", "4000"},
+                              "(0: none)", "12000"},
     {"resume", "", "continue the run saved in --out (optimiser and schedule included)", ""},
     {"units", "NAME", "unit of the data's coordinates, shown beside errors (default: the data folder's units.txt)", ""},
 }));

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "model/core/random.h"
+#include "model/nn/cpu_parallel.h"
 #include "model/training/latent_sampling.h"
 
 namespace n3dmm {
@@ -88,6 +89,9 @@ void checkOptions(const LatentGanOptions& options) {
 LatentGan trainLatentGan(const torch::Tensor& codes, const LatentGanOptions& options,
                          const std::function<bool(int, double)>& progress, LatentGanReport* report) {
   checkOptions(options);
+  // OpenBLAS's own threads fight torch's and other processes' for the cores: the ring test took 166 s
+  // instead of 25 s in a loaded test suite with them.
+  useSingleThreadedBlas();
   if (!codes.defined() || codes.dim() != 2 || codes.size(0) < 2 || codes.size(1) < 1) {
     throw std::invalid_argument("latent GAN: expected at least 2 codes of shape (N, d)");
   }
@@ -170,6 +174,7 @@ LatentGan trainLatentGan(const torch::Tensor& codes, const LatentGanOptions& opt
 
 torch::Tensor latentGanSamples(const LatentGan& gan, int64_t count, uint64_t seed, double truncation) {
   if (gan.empty()) throw std::invalid_argument("latent GAN: no generator layers");
+  useSingleThreadedBlas();
   torch::NoGradGuard noGrad;
   torch::Tensor x = standardNormals(count, gan.noiseSize(), seed, truncation).to(torch::kFloat32);
   for (size_t i = 0; i < gan.weights.size(); ++i) {

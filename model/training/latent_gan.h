@@ -31,7 +31,7 @@ struct LatentGanOptions {
   // time-scale rule) covered every mode soonest.
   int width = 128;          // hidden units per layer, both networks
   int hiddenLayers = 2;     // per network
-  int steps = 4000;         // generator updates
+  int steps = 12000;        // generator updates
   int criticSteps = 5;      // critic updates per generator update
   int batchSize = 64;
   double learningRate = 1e-4;        // generator's

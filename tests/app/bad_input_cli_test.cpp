@@ -101,7 +101,7 @@ class BadInputCliTest : public n3dmm::testing::CliFolderTest {
                                   fs::perms::others_read | fs::perms::others_exec);
     const n3dmm::Dataset dataset = n3dmm::testing::smallDataset(20, 4, 21);
     n3dmm::writeNeural3dmmDataset(*shared_ / "spheres", dataset.templateMesh, {}, dataset.train, dataset.test);
-    const Result trained = run("train --data " + (*shared_ / "spheres").string() + " --threads 1 --latent 4 --samples 2" +
+    const Result trained = run("train --data " + (*shared_ / "spheres").string() + " --threads 1 --latent 4 --samples 2 --latent-gan-steps 0" +
                                " --epochs 1 --out " + (*shared_ / "model.n3dmm").string());
     ASSERT_EQ(trained.status, 0) << trained.output;
   }
@@ -159,7 +159,7 @@ TEST_F(BadInputCliTest, FullDiskDuringASaveFailsClearlyKeepsTheOldModelAndLeaves
   std::ofstream(path("full-disk.sh"))
       << "mount -t tmpfs -o size=" << oldSize * 3 / 2 / 1024 + 8 << "k tmpfs " << disk << " || exit 99\n"
       << "cp " << model() << " " << disk << "/model.n3dmm || exit 98\n"
-      << N3DMM_CLI << " train --data " << spheres() << " --threads 1 --latent 4 --samples 2 --epochs 1 --out "
+      << N3DMM_CLI << " train --data " << spheres() << " --threads 1 --latent 4 --samples 2 --latent-gan-steps 0 --epochs 1 --out "
       << disk << "/model.n3dmm\n"
       << "echo \"exit $?\"\n"
       << "cmp " << model() << " " << disk << "/model.n3dmm && echo 'old file intact'\n"

@@ -14,6 +14,9 @@
 
 #include "app/explorer/explorer_app.h"
 #include "model/data/synthetic_dataset.h"
+#include "model/training/checkpoint.h"
+#include "model/training/latent_gan.h"
+#include "model/training/latent_sampling.h"
 #include "tests/model/io/export_test_support.h"
 
 // The explorer test translation unit implementing stb_image, to read the window's PNGs back independently.
@@ -248,6 +251,30 @@ TEST_F(ExplorerWindowGLTest, TheMixtureButtonDrawsANewHeadIntoTheSliders) {
   const Image image = app_->screenshot();
   reveal("operations/sample-mixture");
   click("operations/sample-mixture");
+  frame();
+  EXPECT_NE(app_->explorer().code(), before);
+  EXPECT_GT(differingPixels(image, app_->screenshot()), 500u);
+}
+
+TEST_F(ExplorerWindowGLTest, TheLatentGanButtonAppearsForAFileWithOneAndDrawsANewHead) {
+  open();
+  reveal("operations/sample-mixture");
+  EXPECT_FALSE(app_->ui().items().find("operations/sample-latent-gan")) << "the bundled model has no latent GAN";
+  // The bundled model with a latent GAN trained briefly on draws of its codes' Gaussian.
+  Checkpoint checkpoint = app_->explorer().model().checkpoint();
+  const LatentStatistics& statistics = checkpoint.autoencoder->latentStatistics;
+  LatentGanOptions options;
+  options.steps = 100;
+  checkpoint.autoencoder->latentGan =
+      trainLatentGan(gaussianSamples(statistics.mean, statistics.covariance, 256, 5), options);
+  const std::filesystem::path file = std::filesystem::temp_directory_path() / "n3dmm-explorer-gltest-latent-gan.n3dmm";
+  saveCheckpoint(file, checkpoint);
+  ASSERT_TRUE(app_->ui().openModel(file)) << app_->ui().pendingError();
+  std::filesystem::remove(file);
+  frame();
+  const std::vector<float> before = app_->explorer().code();
+  const Image image = app_->screenshot();
+  click("operations/sample-latent-gan");
   frame();
   EXPECT_NE(app_->explorer().code(), before);
   EXPECT_GT(differingPixels(image, app_->screenshot()), 500u);
