@@ -161,8 +161,16 @@ int runTrain(const std::vector<std::string>& words) {
       latentGan.seed = options.seed;
       std::printf("latent GAN: training %d generator steps on the %zu training codes\n", latentGan.steps,
                   dataset.train.count);
-      const LatentGanReport report = addLatentGan(checkpoint, dataset, latentGan);
-      std::printf("latent GAN: %s\n", latentGanText(*checkpoint.autoencoder->latentGan, report).c_str());
+      const int total = latentGan.steps;
+      const LatentGanReport report = addLatentGan(checkpoint, dataset, latentGan, [total](int step, double distance) {
+        if (step % 2000 == 0 && step < total) {
+          std::printf("latent GAN: step %d/%d, Wasserstein estimate %.3g\n", step, total, distance);
+          std::fflush(stdout);
+        }
+        return !interrupted.load();
+      });
+      std::printf("latent GAN: %s%s\n", latentGanText(*checkpoint.autoencoder->latentGan, report).c_str(),
+                  report.steps < total ? " (stopped early by Ctrl+C; the generator so far is kept)" : "");
     }
     saveCheckpoint(out, checkpoint);
     return evaluation;
@@ -191,10 +199,11 @@ int runTrain(const std::vector<std::string>& words) {
     std::printf("stopped after %lld epochs (%lld steps): %s\n", static_cast<long long>(trainer.schedule().epoch),
                 static_cast<long long>(trainer.schedule().globalStep), trainer.stopReason().c_str());
   }
+  // The handlers stay for the final save: Ctrl+C during its latent GAN ends that early, and the file is
+  // still written whole (with the generator trained so far).
+  const ModelEvaluation evaluation = save(outcome == TrainingOutcome::Finished);
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
-
-  const ModelEvaluation evaluation = save(outcome == TrainingOutcome::Finished);
   std::printf("test error (mean per-vertex euclidean, data units): network %.4f (median %.4f), PCA %.4f (median %.4f)\n",
               evaluation.network.mean, evaluation.network.median, evaluation.pca.mean, evaluation.pca.median);
   if (outcome == TrainingOutcome::Cancelled) {

@@ -170,4 +170,28 @@ TEST_F(TrainLengthCliTest, KilledWithSigkillLosesAtMostTheEpochsSinceItsLastSave
   }
 }
 
+TEST_F(TrainLengthCliTest, CtrlCDuringTheLatentGanKeepsItsGeneratorSoFarAndWritesTheFile) {
+  // 50,000 steps would take minutes: Ctrl+C comes right after the first progress report.
+  const std::string model = path("latent.n3dmm");
+  std::string transcript;
+  RunningCli training("train" + data_ + " --epochs 1 --latent-gan-steps 50000 --out " + model);
+  bool interrupted = false;
+  while (const std::optional<std::string> line = training.nextLine()) {
+    transcript += *line + "\n";
+    if (!interrupted && line->rfind("latent GAN: step 2000/50000", 0) == 0) {
+      training.kill(SIGINT);
+      interrupted = true;
+    }
+  }
+  const int status = training.wait();
+  ASSERT_TRUE(interrupted) << transcript;
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << transcript;
+  EXPECT_NE(transcript.find("(stopped early by Ctrl+C; the generator so far is kept)"), std::string::npos)
+      << transcript;
+  EXPECT_NE(transcript.find("saved " + model), std::string::npos) << transcript;
+  const n3dmm::Checkpoint saved = n3dmm::loadCheckpoint(model);
+  ASSERT_TRUE(saved.autoencoder && saved.autoencoder->latentGan);
+  EXPECT_EQ(saved.autoencoder->training.epoch, 1);
+}
+
 }  // namespace
