@@ -11,7 +11,7 @@
 #include "model/io/export_mesh.h"
 #include "model/io/gltf_export.h"
 #include "model/io/latent_walk.h"
-#include "model/training/latent_gan.h"
+#include "model/training/model_sampling.h"
 #include "model/training/latent_mixture.h"
 #include "model/training/reconstruction_error.h"
 
@@ -534,8 +534,7 @@ int64_t Explorer::mixtureComponents() const {
 void Explorer::sampleFromMixture(float truncation) {
   if (mixtureComponents() == 0) throw std::runtime_error("this model file has no latent Gaussian mixture");
   const torch::Tensor code =
-      mixtureSamples(*model_->checkpoint().autoencoder->latentMixture, 1, random_.nextU64(), truncation)
-          .contiguous();
+      latentCodes(model_->checkpoint(), SampleSource::AutoencoderMixture, 1, random_.nextU64(), truncation);
   setCode(std::vector<float>(code.data_ptr<float>(), code.data_ptr<float>() + code.numel()));
 }
 
@@ -546,7 +545,7 @@ bool Explorer::hasLatentGan() const {
 void Explorer::sampleFromLatentGan(float truncation) {
   if (!hasLatentGan()) throw std::runtime_error("this model file has no latent GAN");
   const torch::Tensor code =
-      latentGanSamples(*model_->checkpoint().autoencoder->latentGan, 1, random_.nextU64(), truncation);
+      latentCodes(model_->checkpoint(), SampleSource::LatentGan, 1, random_.nextU64(), truncation);
   setCode(std::vector<float>(code.data_ptr<float>(), code.data_ptr<float>() + code.numel()));
 }
 

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <optional>
+#include <sstream>
 
 #include "app/cli/arguments.h"
 #include "app/cli/commands.h"
@@ -341,7 +342,7 @@ int runSample(const std::vector<std::string>& words) {
     try {
       source = sampleSourceFromName(arguments.text("source"));
     } catch (const std::invalid_argument&) {
-      throw UsageError("n3dmm sample: --source: expected gan, latent-gan, gmm, autoencoder or pca, got '" +
+      throw UsageError("n3dmm sample: --source: expected " + sampleSourceChoices() + ", got '" +
                        arguments.text("source") + "'");
     }
   }
@@ -438,34 +439,28 @@ int runSampleMetrics(const std::vector<std::string>& words) {
   }
 
   // The files first, each written whole or not at all, so that a table the user asked for is never lost
-  // to a later printing error.
-  if (arguments.has("csv")) {
-    writeFileAtomically(arguments.text("csv"), [&](std::ostream& out) {
-      out << "method,samples,mmd,cov,nna\n";
-      char line[160];
-      for (const Row& row : rows) {
-        std::snprintf(line, sizeof line, "%s,%lld,%.6f,%.6f,%.6f\n", row.name.c_str(),
-                      static_cast<long long>(row.samples), row.metrics.minimumMatchingDistance, row.metrics.coverage,
-                      row.metrics.nearestNeighbourAccuracy);
-        out << line;
-      }
-    });
-  }
-  if (arguments.has("markdown")) {
-    writeFileAtomically(arguments.text("markdown"), [&](std::ostream& out) {
-      out << "Samples of " << modelPath << " against " << testCount << " test meshes of " << dataset.description
-          << " (truncation " << truncation << "); distances are mean per-vertex euclidean, data units.\n\n"
-          << "| route | samples | MMD (lower is better) | COV (higher is better) | 1-NNA (0.5 is ideal) |\n"
-          << "| --- | ---: | ---: | ---: | ---: |\n";
+  // to a later printing error. Each has its own row format over the same fields: name, samples, MMD, COV,
+  // 1-NNA.
+  const auto writeTable = [&](const std::string& option, const std::string& preamble, const char* rowFormat) {
+    if (!arguments.has(option)) return;
+    writeFileAtomically(arguments.text(option), [&](std::ostream& out) {
+      out << preamble;
       char line[200];
       for (const Row& row : rows) {
-        std::snprintf(line, sizeof line, "| %s | %lld | %.4f | %.3f | %.3f |\n", row.name.c_str(),
-                      static_cast<long long>(row.samples), row.metrics.minimumMatchingDistance, row.metrics.coverage,
-                      row.metrics.nearestNeighbourAccuracy);
+        std::snprintf(line, sizeof line, rowFormat, row.name.c_str(), static_cast<long long>(row.samples),
+                      row.metrics.minimumMatchingDistance, row.metrics.coverage, row.metrics.nearestNeighbourAccuracy);
         out << line;
       }
     });
-  }
+  };
+  writeTable("csv", "method,samples,mmd,cov,nna\n", "%s,%lld,%.6f,%.6f,%.6f\n");
+  std::ostringstream markdownPreamble;
+  markdownPreamble << "Samples of " << modelPath << " against " << testCount << " test meshes of "
+                   << dataset.description << " (truncation " << truncation
+                   << "); distances are mean per-vertex euclidean, data units.\n\n"
+                   << "| route | samples | MMD (lower is better) | COV (higher is better) | 1-NNA (0.5 is ideal) |\n"
+                   << "| --- | ---: | ---: | ---: | ---: |\n";
+  writeTable("markdown", markdownPreamble.str(), "| %s | %lld | %.4f | %.3f | %.3f |\n");
 
   if (arguments.has("json")) {
     std::printf(

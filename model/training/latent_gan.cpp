@@ -118,6 +118,11 @@ LatentGan trainLatentGan(const torch::Tensor& codes, const LatentGanOptions& opt
 
   const int64_t batch = options.batchSize;
   std::deque<double> recentDistances;
+  const auto recentMean = [&recentDistances] {
+    double sum = 0;
+    for (double value : recentDistances) sum += value;
+    return recentDistances.empty() ? 0.0 : sum / static_cast<double>(recentDistances.size());
+  };
   int step = 0;
   for (; step < options.steps; ++step) {
     for (int k = 0; k < options.criticSteps; ++k) {
@@ -149,9 +154,7 @@ LatentGan trainLatentGan(const torch::Tensor& codes, const LatentGanOptions& opt
     generatorLoss.backward();
     generatorOptimiser.step();
     if (progress && (step + 1) % kProgressInterval == 0) {
-      double sum = 0;
-      for (double value : recentDistances) sum += value;
-      if (!progress(step + 1, sum / static_cast<double>(recentDistances.size()))) {
+      if (!progress(step + 1, recentMean())) {
         ++step;
         break;
       }
@@ -164,9 +167,7 @@ LatentGan trainLatentGan(const torch::Tensor& codes, const LatentGanOptions& opt
   }
   if (report) {
     report->steps = step;
-    double sum = 0;
-    for (double value : recentDistances) sum += value;
-    report->wassersteinEstimate = recentDistances.empty() ? 0.0 : sum / static_cast<double>(recentDistances.size());
+    report->wassersteinEstimate = recentMean();
     report->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   }
   return gan;

@@ -1,5 +1,6 @@
 #include "model/training/model_sampling.h"
 
+#include <iterator>
 #include <stdexcept>
 
 #include "model/training/latent_sampling.h"
@@ -14,8 +15,17 @@ SampleSource sampleSourceFromName(const std::string& name) {
   if (name == "gmm") return SampleSource::AutoencoderMixture;
   if (name == "latent-gan") return SampleSource::LatentGan;
   if (name == "pca") return SampleSource::Pca;
-  throw std::invalid_argument("sample source: expected gan, latent-gan, gmm, autoencoder or pca, got '" + name +
-                              "'");
+  throw std::invalid_argument("sample source: expected " + sampleSourceChoices() + ", got '" + name + "'");
+}
+
+std::string sampleSourceChoices() {
+  std::string text;
+  const size_t count = std::size(kSampleSources);
+  for (size_t i = 0; i < count; ++i) {
+    if (i > 0) text += i + 1 == count ? " or " : ", ";
+    text += sampleSourceName(kSampleSources[i]);
+  }
+  return text;
 }
 
 const char* sampleSourceName(SampleSource source) {
@@ -73,6 +83,25 @@ SampleSource defaultSampleSource(const Checkpoint& checkpoint) {
   return SampleSource::Pca;
 }
 
+torch::Tensor latentCodes(const Checkpoint& checkpoint, SampleSource source, int64_t count, uint64_t seed,
+                          double truncation) {
+  switch (source) {
+    case SampleSource::AutoencoderGaussian: {
+      const LatentStatistics& statistics = checkpoint.autoencoder->latentStatistics;
+      return gaussianSamples(statistics.mean, statistics.covariance, count, seed, truncation).contiguous();
+    }
+    case SampleSource::AutoencoderMixture:
+      return mixtureSamples(*checkpoint.autoencoder->latentMixture, count, seed, truncation).contiguous();
+    case SampleSource::LatentGan:
+      return latentGanSamples(*checkpoint.autoencoder->latentGan, count, seed, truncation);
+    case SampleSource::Generator:
+    case SampleSource::Pca:
+      break;
+  }
+  throw std::invalid_argument(std::string("latentCodes: the ") + sampleSourceDescription(source) +
+                              " gives meshes, not codes for the autoencoder");
+}
+
 std::vector<float> drawSamples(const Checkpoint& checkpoint, SampleSource source, int64_t count,
                                uint64_t seed, double truncation) {
   if (!canSample(checkpoint, source)) {
@@ -81,23 +110,9 @@ std::vector<float> drawSamples(const Checkpoint& checkpoint, SampleSource source
                              " to sample from (--source " + sampleSourceName(source) + ")");
   }
   if (source == SampleSource::Generator) return MeshGenerator(checkpoint).sample(count, seed, truncation);
-  if (source == SampleSource::AutoencoderGaussian) {
-    const LatentStatistics& statistics = checkpoint.autoencoder->latentStatistics;
-    const torch::Tensor codes =
-        gaussianSamples(statistics.mean, statistics.covariance, count, seed, truncation).contiguous();
-    MorphableModel model(checkpoint);
-    return model.decode(codes.data_ptr<float>(), static_cast<size_t>(count));
-  }
-  if (source == SampleSource::AutoencoderMixture) {
-    const torch::Tensor codes =
-        mixtureSamples(*checkpoint.autoencoder->latentMixture, count, seed, truncation).contiguous();
-    MorphableModel model(checkpoint);
-    return model.decode(codes.data_ptr<float>(), static_cast<size_t>(count));
-  }
-  if (source == SampleSource::LatentGan) {
-    const torch::Tensor codes = latentGanSamples(*checkpoint.autoencoder->latentGan, count, seed, truncation);
-    MorphableModel model(checkpoint);
-    return model.decode(codes.data_ptr<float>(), static_cast<size_t>(count));
+  if (source != SampleSource::Pca) {
+    const torch::Tensor codes = latentCodes(checkpoint, source, count, seed, truncation);
+    return MorphableModel(checkpoint).decode(codes.data_ptr<float>(), static_cast<size_t>(count));
   }
   const torch::Tensor normalised = pcaSamples(*checkpoint.pca, count, seed, truncation).contiguous();
   std::vector<float> positions(normalised.data_ptr<float>(),
