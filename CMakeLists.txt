@@ -49,6 +49,20 @@ find_package(Torch REQUIRED)
 # ATen's parallel_for is a header template: without OpenMP in our own code it runs on one thread.
 find_package(OpenMP REQUIRED)
 
+# The folders' order (cmake/layers.cmake): before anything compiles, every include is checked against it.
+include(cmake/layers.cmake)
+set(N3DMM_LAYERED_SOURCES)
+foreach(layer IN LISTS N3DMM_LAYERS)
+  file(GLOB_RECURSE layerSources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${layer}/*.h ${PROJECT_SOURCE_DIR}/${layer}/*.cpp)
+  list(APPEND N3DMM_LAYERED_SOURCES ${layerSources})
+endforeach()
+add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/layer_check.stamp
+  COMMAND ${CMAKE_COMMAND} -DN3DMM_SOURCE_DIR=${PROJECT_SOURCE_DIR} -DN3DMM_STAMP=${PROJECT_BINARY_DIR}/layer_check.stamp
+    -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake
+  DEPENDS ${N3DMM_LAYERED_SOURCES} ${PROJECT_SOURCE_DIR}/cmake/layers.cmake ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake
+  COMMENT "Checking every include against the layers of cmake/layers.cmake")
+add_custom_target(n3dmm_layer_check DEPENDS ${PROJECT_BINARY_DIR}/layer_check.stamp)
+
 add_subdirectory(model)
 if(N3DMM_BUILD_GUI)
   # Debian's libimgui-dev: imgui and its GLFW/OpenGL3 backends in one static library (renderer and ui).

@@ -1,6 +1,7 @@
 # Thin executables over the libraries.
 file(GLOB N3DMM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(n3dmm ${N3DMM_CLI_SOURCES})
+add_dependencies(n3dmm n3dmm_layer_check)
 target_link_libraries(n3dmm PRIVATE n3dmm::model n3dmm_warnings)
 target_compile_definitions(n3dmm PRIVATE N3DMM_VERSION="${PROJECT_VERSION}" N3DMM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

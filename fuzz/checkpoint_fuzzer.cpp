@@ -8,8 +8,8 @@
 #include <exception>
 #include <string>
 
-#include "model/training/archive.h"
-#include "model/training/checkpoint.h"
+#include "model/format/archive.h"
+#include "model/format/checkpoint.h"
 
 namespace {
 

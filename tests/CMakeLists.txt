@@ -97,3 +97,14 @@ add_test(NAME Neural3dmmUntrustedFilesTest
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/neural3dmm_untrusted_files_test.py $<TARGET_FILE:n3dmm>
     ${PROJECT_SOURCE_DIR})
 set_tests_properties(Neural3dmmUntrustedFilesTest PROPERTIES TIMEOUT 600)
+
+# The include check of cmake/check_layers.cmake: the sources follow the layers, and a tree that does not
+# (tests/layers/against_the_order) fails with each include against the order named, and only those.
+add_test(NAME LayerCheck.TheSourcesFollowTheLayers
+  COMMAND ${CMAKE_COMMAND} -DN3DMM_SOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake)
+add_test(NAME LayerCheck.IncludesAgainstTheOrderAreNamed
+  COMMAND ${CMAKE_COMMAND} -DN3DMM_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/layers/against_the_order
+    -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake)
+set_tests_properties(LayerCheck.IncludesAgainstTheOrderAreNamed PROPERTIES
+  PASS_REGULAR_EXPRESSION "model/core/clock.h includes model/training/trainer.h: model/core builds on no other layer.*model/nn/layer.h includes imgui.h: model/ never includes GL, windowing or ImGui.*ui/panel.h includes app/cli/command.h: ui builds only on model/core"
+  FAIL_REGULAR_EXPRESSION "includes model/core/clock.h|includes model/nn/layer.h")

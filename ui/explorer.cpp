@@ -11,9 +11,9 @@
 #include "model/io/export_mesh.h"
 #include "model/io/gltf_export.h"
 #include "model/io/latent_walk.h"
-#include "model/training/model_sampling.h"
-#include "model/training/latent_mixture.h"
-#include "model/training/reconstruction_error.h"
+#include "model/inference/model_sampling.h"
+#include "model/latent/latent_mixture.h"
+#include "model/metrics/reconstruction_error.h"
 
 namespace n3dmm {
 namespace {

@@ -13,10 +13,10 @@
 #include "model/core/colour_map.h"
 #include "model/core/random.h"
 #include "model/data/dataset.h"
-#include "model/training/latent_space.h"
-#include "model/training/morphable_model.h"
-#include "model/training/mesh_generator.h"
-#include "model/training/semantic_directions.h"
+#include "model/inference/latent_space.h"
+#include "model/inference/morphable_model.h"
+#include "model/inference/mesh_generator.h"
+#include "model/latent/semantic_directions.h"
 #include "ui/latent_history.h"
 
 namespace n3dmm {

@@ -10,7 +10,7 @@
 #include "model/geometry/mesh_hierarchy.h"
 #include "model/nn/mesh_operators.h"
 #include "model/nn/network_timings.h"
-#include "model/training/morphable_model.h"
+#include "model/inference/morphable_model.h"
 
 namespace n3dmm::cli {
 namespace {

@@ -13,11 +13,11 @@
 #include "model/core/atomic_file.h"
 #include "model/data/dataset.h"
 #include "model/training/autoencoder_trainer.h"
-#include "model/training/checkpoint.h"
-#include "model/training/comparison.h"
+#include "model/format/checkpoint.h"
+#include "model/io/comparison.h"
 #include "model/training/model_export.h"
-#include "model/training/morphable_model.h"
-#include "model/training/reconstruction_error.h"
+#include "model/inference/morphable_model.h"
+#include "model/metrics/reconstruction_error.h"
 #include "model/training/training_stretches.h"
 
 namespace n3dmm::cli {

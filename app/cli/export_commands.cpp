@@ -20,9 +20,9 @@
 #include "model/io/gltf_export.h"
 #include "model/io/latent_walk.h"
 #include "model/io/reconstruction_heatmap.h"
-#include "model/training/checkpoint.h"
-#include "model/training/latent_space.h"
-#include "model/training/morphable_model.h"
+#include "model/format/checkpoint.h"
+#include "model/inference/latent_space.h"
+#include "model/inference/morphable_model.h"
 
 namespace n3dmm::cli {
 namespace {

@@ -15,12 +15,12 @@
 #include "model/core/random.h"
 #include "model/data/dataset.h"
 #include "model/geometry/mesh_io.h"
-#include "model/training/checkpoint.h"
+#include "model/format/checkpoint.h"
 #include "model/training/gan_export.h"
 #include "model/training/gan_trainer.h"
 #include "model/training/model_export.h"
-#include "model/training/model_sampling.h"
-#include "model/training/sample_metrics.h"
+#include "model/inference/model_sampling.h"
+#include "model/metrics/sample_metrics.h"
 #include "model/training/training_stretches.h"
 
 namespace n3dmm::cli {

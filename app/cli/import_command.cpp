@@ -18,9 +18,9 @@
 #include "app/cli/commands.h"
 #include "model/core/installed_files.h"
 #include "model/data/dataset.h"
-#include "model/training/checkpoint.h"
+#include "model/format/checkpoint.h"
 #include "model/training/model_export.h"
-#include "model/training/neural3dmm_import.h"
+#include "model/interop/neural3dmm_import.h"
 
 extern char** environ;
 

@@ -9,7 +9,7 @@
 #include "model/data/dataset.h"
 #include "model/geometry/mesh_io.h"
 #include "model/training/model_export.h"
-#include "model/training/morphable_model.h"
+#include "model/inference/morphable_model.h"
 
 namespace n3dmm::cli {
 namespace {

@@ -12,7 +12,7 @@
 #include "app/cli/training_length.h"
 #include "model/data/dataset.h"
 #include "model/training/autoencoder_trainer.h"
-#include "model/training/checkpoint.h"
+#include "model/format/checkpoint.h"
 #include "model/training/model_export.h"
 #include "model/training/training_stretches.h"
 

@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "model/io/gltf_export.h"
-#include "model/training/latent_space.h"
-#include "model/training/morphable_model.h"
+#include "model/inference/latent_space.h"
+#include "model/inference/morphable_model.h"
 
 namespace n3dmm {
 

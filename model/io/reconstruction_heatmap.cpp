@@ -1,6 +1,6 @@
 #include "model/io/reconstruction_heatmap.h"
 
-#include "model/training/reconstruction_error.h"
+#include "model/metrics/reconstruction_error.h"
 
 namespace n3dmm {
 

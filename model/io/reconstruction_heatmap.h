@@ -3,7 +3,7 @@
 // write it: the network's reconstruction (encode then decode) against the ground truth.
 #include <vector>
 
-#include "model/training/morphable_model.h"
+#include "model/inference/morphable_model.h"
 
 namespace n3dmm {
 

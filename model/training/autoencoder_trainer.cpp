@@ -9,7 +9,7 @@
 #include "model/core/random.h"
 #include "model/geometry/hierarchy_spirals.h"
 #include "model/nn/memory_tuning.h"
-#include "model/training/reconstruction_error.h"
+#include "model/metrics/reconstruction_error.h"
 
 namespace n3dmm {
 namespace {

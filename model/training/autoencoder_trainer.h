@@ -19,7 +19,7 @@
 #include "model/nn/mesh_operators.h"
 #include "model/nn/spiral_autoencoder.h"
 #include "model/nn/spiral_order.h"
-#include "model/training/checkpoint.h"
+#include "model/format/checkpoint.h"
 #include "model/training/convergence.h"
 
 namespace n3dmm {

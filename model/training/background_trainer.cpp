@@ -18,7 +18,7 @@
 #include "model/training/gan_export.h"
 #include "model/training/gan_trainer.h"
 #include "model/training/model_export.h"
-#include "model/training/reconstruction_error.h"
+#include "model/metrics/reconstruction_error.h"
 #include "model/training/training_stretches.h"
 
 namespace n3dmm {

@@ -34,10 +34,10 @@
 #include "model/data/synthetic_dataset.h"
 #include "model/nn/architecture.h"
 #include "model/training/autoencoder_trainer.h"
-#include "model/training/checkpoint.h"
+#include "model/format/checkpoint.h"
 #include "model/training/convergence.h"
-#include "model/training/morphable_model.h"
-#include "model/training/sample_metrics.h"
+#include "model/inference/morphable_model.h"
+#include "model/metrics/sample_metrics.h"
 
 namespace n3dmm {
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "model/data/dataset.h"
-#include "model/training/checkpoint.h"
+#include "model/format/checkpoint.h"
 #include "model/training/gan_trainer.h"
 
 namespace n3dmm {

@@ -9,10 +9,10 @@
 #include "model/core/random.h"
 #include "model/geometry/hierarchy_spirals.h"
 #include "model/nn/memory_tuning.h"
-#include "model/training/latent_sampling.h"
-#include "model/training/mesh_generator.h"
-#include "model/training/morphable_model.h"
-#include "model/training/sample_metrics.h"
+#include "model/latent/latent_sampling.h"
+#include "model/inference/mesh_generator.h"
+#include "model/inference/morphable_model.h"
+#include "model/metrics/sample_metrics.h"
 
 namespace n3dmm {
 namespace {

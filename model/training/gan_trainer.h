@@ -19,9 +19,9 @@
 #include "model/nn/mesh_operators.h"
 #include "model/nn/spiral_autoencoder.h"
 #include "model/training/autoencoder_trainer.h"
-#include "model/training/checkpoint.h"
+#include "model/format/checkpoint.h"
 #include "model/training/convergence.h"
-#include "model/training/sample_metrics.h"
+#include "model/metrics/sample_metrics.h"
 
 namespace n3dmm {
 

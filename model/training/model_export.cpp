@@ -1,8 +1,8 @@
 #include "model/training/model_export.h"
 
 #include "model/geometry/surface_roughness.h"
-#include "model/training/morphable_model.h"
-#include "model/training/semantic_directions.h"
+#include "model/inference/morphable_model.h"
+#include "model/latent/semantic_directions.h"
 
 namespace n3dmm {
 

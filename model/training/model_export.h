@@ -8,9 +8,9 @@
 
 #include "model/data/dataset.h"
 #include "model/training/autoencoder_trainer.h"
-#include "model/training/checkpoint.h"
-#include "model/training/latent_gan.h"
-#include "model/training/reconstruction_error.h"
+#include "model/format/checkpoint.h"
+#include "model/latent/latent_gan.h"
+#include "model/metrics/reconstruction_error.h"
 
 namespace n3dmm {
 

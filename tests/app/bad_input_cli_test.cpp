@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "model/core/atomic_file.h"
-#include "model/training/checkpoint.h"
+#include "model/format/checkpoint.h"
 #include "tests/app/cli_runner.h"
 #include "tests/model/training/training_fixtures.h"
 

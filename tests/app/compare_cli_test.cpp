@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "model/training/checkpoint.h"
-#include "model/training/comparison.h"
+#include "model/format/checkpoint.h"
+#include "model/io/comparison.h"
 #include "tests/app/cli_runner.h"
 
 namespace {

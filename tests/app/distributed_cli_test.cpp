@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "model/training/checkpoint.h"
+#include "model/format/checkpoint.h"
 #include "tests/app/cli_runner.h"
 #include "tests/model/distributed/free_port.h"
 #include "tests/model/training/training_fixtures.h"

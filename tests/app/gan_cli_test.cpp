@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "model/geometry/mesh_io.h"
-#include "model/training/checkpoint.h"
+#include "model/format/checkpoint.h"
 #include "tests/app/cli_runner.h"
 
 namespace {

@@ -17,7 +17,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "model/training/checkpoint.h"
+#include "model/format/checkpoint.h"
 #include "tests/app/cli_runner.h"
 #include "tests/model/training/training_fixtures.h"
 

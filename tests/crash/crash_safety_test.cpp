@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "model/training/checkpoint.h"
+#include "model/format/checkpoint.h"
 
 namespace {
 

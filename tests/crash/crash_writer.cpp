@@ -16,8 +16,8 @@
 
 #include "model/core/atomic_file.h"
 #include "model/io/export_mesh.h"
-#include "model/training/checkpoint.h"
-#include "model/training/morphable_model.h"
+#include "model/format/checkpoint.h"
+#include "model/inference/morphable_model.h"
 
 namespace {
 

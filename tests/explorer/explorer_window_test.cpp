@@ -14,9 +14,9 @@
 
 #include "app/explorer/explorer_app.h"
 #include "model/data/synthetic_dataset.h"
-#include "model/training/checkpoint.h"
-#include "model/training/latent_gan.h"
-#include "model/training/latent_sampling.h"
+#include "model/format/checkpoint.h"
+#include "model/latent/latent_gan.h"
+#include "model/latent/latent_sampling.h"
 #include "tests/model/io/export_test_support.h"
 
 // The explorer test translation unit implementing stb_image, to read the window's PNGs back independently.

@@ -17,7 +17,7 @@
 #include <thread>
 
 #include "model/data/synthetic_dataset.h"
-#include "model/training/checkpoint.h"
+#include "model/format/checkpoint.h"
 
 namespace n3dmm {
 namespace {

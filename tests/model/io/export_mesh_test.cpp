@@ -26,7 +26,7 @@
 #include "model/geometry/vertex_normals.h"
 #include "model/io/obj_export.h"
 #include "model/io/ply_export.h"
-#include "model/training/checkpoint.h"
+#include "model/format/checkpoint.h"
 #include "tests/model/geometry/test_meshes.h"
 #include "tests/model/io/export_test_support.h"
 

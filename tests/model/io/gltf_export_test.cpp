@@ -15,7 +15,7 @@
 #include "model/core/atomic_file.h"
 #include "model/geometry/vertex_normals.h"
 #include "model/io/latent_walk.h"
-#include "model/training/morphable_model.h"
+#include "model/inference/morphable_model.h"
 #include "tests/model/io/export_test_support.h"
 #include "tests/model/core/cpu_time.h"
 

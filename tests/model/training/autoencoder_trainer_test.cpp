@@ -11,7 +11,7 @@
 
 #include "model/core/random.h"
 #include "model/training/model_export.h"
-#include "model/training/morphable_model.h"
+#include "model/inference/morphable_model.h"
 #include "tests/model/training/training_fixtures.h"
 
 namespace n3dmm {

@@ -20,7 +20,7 @@
 
 #include "model/core/atomic_file.h"
 #include "model/core/random.h"
-#include "model/training/mesh_generator.h"
+#include "model/inference/mesh_generator.h"
 #include "model/training/model_export.h"
 #include "tests/model/training/training_fixtures.h"
 

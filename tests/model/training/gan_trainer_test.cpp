@@ -13,10 +13,10 @@
 
 #include "model/core/random.h"
 #include "model/training/gan_export.h"
-#include "model/training/mesh_generator.h"
+#include "model/inference/mesh_generator.h"
 #include "model/training/model_export.h"
-#include "model/training/model_sampling.h"
-#include "model/training/sample_metrics.h"
+#include "model/inference/model_sampling.h"
+#include "model/metrics/sample_metrics.h"
 #include "tests/model/training/training_fixtures.h"
 
 namespace n3dmm {

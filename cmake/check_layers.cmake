@@ -1,0 +1,53 @@
+# cmake -DN3DMM_SOURCE_DIR=<tree> [-DN3DMM_STAMP=<file>] -P check_layers.cmake
+# Fails, naming each file and include, when a layer of cmake/layers.cmake includes a layer it does not
+# build on, or when model/ includes GL, windowing or ImGui headers. Writes the stamp when all is well.
+cmake_minimum_required(VERSION 3.22)
+include(${CMAKE_CURRENT_LIST_DIR}/layers.cmake)
+
+# The layer a path inside the tree belongs to ("model/format/checkpoint.h" -> model/format), or "".
+function(n3dmm_layer_of path result)
+  set(found "")
+  foreach(layer IN LISTS N3DMM_LAYERS)
+    if(path MATCHES "^${layer}/")
+      set(found ${layer})
+    endif()
+  endforeach()
+  set(${result} "${found}" PARENT_SCOPE)
+endfunction()
+
+set(violations "")
+foreach(layer IN LISTS N3DMM_LAYERS)
+  file(GLOB_RECURSE files RELATIVE ${N3DMM_SOURCE_DIR} ${N3DMM_SOURCE_DIR}/${layer}/*.h
+    ${N3DMM_SOURCE_DIR}/${layer}/*.cpp)
+  foreach(file IN LISTS files)
+    n3dmm_layer_of(${file} owner)
+    if(NOT owner STREQUAL layer)
+      continue()  # a file of a nested layer is checked under that layer
+    endif()
+    file(STRINGS ${N3DMM_SOURCE_DIR}/${file} includes REGEX "^[ \t]*#[ \t]*include[ \t]*[\"<]")
+    foreach(line IN LISTS includes)
+      string(REGEX REPLACE "^[ \t]*#[ \t]*include[ \t]*[\"<]([^\">]+)[\">].*$" "\\1" included "${line}")
+      if(layer MATCHES "^model/" AND included MATCHES "^(${N3DMM_FORBIDDEN_INCLUDES_model})")
+        string(APPEND violations "  ${file} includes ${included}: model/ never includes GL, windowing or ImGui\n")
+        continue()
+      endif()
+      n3dmm_layer_of(${included} target)
+      if(target STREQUAL "" OR target STREQUAL layer OR target IN_LIST N3DMM_BELOW_${layer})
+        continue()
+      endif()
+      string(REPLACE ";" ", " below "${N3DMM_BELOW_${layer}}")
+      if(below STREQUAL "")
+        string(APPEND violations "  ${file} includes ${included}: ${layer} builds on no other layer\n")
+      else()
+        string(APPEND violations "  ${file} includes ${included}: ${layer} builds only on ${below}\n")
+      endif()
+    endforeach()
+  endforeach()
+endforeach()
+
+if(NOT violations STREQUAL "")
+  message(FATAL_ERROR "includes against the layers of cmake/layers.cmake:\n${violations}")
+endif()
+if(N3DMM_STAMP)
+  file(TOUCH ${N3DMM_STAMP})
+endif()

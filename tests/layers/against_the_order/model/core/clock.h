@@ -1,0 +1,3 @@
+#pragma once
+// A fixture of LayerCheck.*: core reaches up into training.
+#include "model/training/trainer.h"
