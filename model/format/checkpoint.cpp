@@ -1,3 +1,20 @@
+// The model file's sections, by group. Index:
+// [SECTION] Section names
+// [SECTION] Validation helpers
+// [SECTION] Writing helpers
+// [SECTION] Reading helpers
+// [SECTION] The template mesh
+// [SECTION] The hierarchy: levels, kept vertices, up-sampling
+// [SECTION] The spirals of every level
+// [SECTION] The per-vertex normalisation
+// [SECTION] The autoencoder: network, latent statistics, mixture, latent GAN, semantic directions
+// [SECTION] The generator: network and prior
+// [SECTION] The PCA baseline
+// [SECTION] Metadata
+// [SECTION] The sample meshes (labels, attributes)
+// [SECTION] The table of section groups
+// [SECTION] Public functions
+// [SECTION] Metadata helpers
 #include "model/format/checkpoint.h"
 
 #include <climits>
@@ -13,7 +30,8 @@ static_assert(sizeof(n3dmm::Triangle) == 3 * sizeof(int32_t), "Triangle must be 
 namespace n3dmm {
 namespace {
 
-// Section names: one place for the writer, the reader and the validator's messages.
+// [SECTION] Section names
+// One place for the writer, the reader and the validator's messages.
 constexpr char kTemplatePositions[] = "template/positions";
 constexpr char kTemplateTriangles[] = "template/triangles";
 constexpr char kLevelCount[] = "hierarchy/level_count";
@@ -65,7 +83,7 @@ std::string weightPrefix(const char* part) {
 }
 
 // -----------------------------------------------------------------------------------------------------------
-// Validation
+// [SECTION] Validation helpers
 
 void checkIndexRange(const std::string& source, const std::string& section, const int32_t* values,
                      size_t count, int64_t bound, const char* what) {
@@ -243,209 +261,8 @@ void checkSemanticDirections(const std::string& source, const std::vector<Semant
   }
 }
 
-}  // namespace
-
-void validateCheckpoint(const Checkpoint& checkpoint, const std::string& source) {
-  const Mesh& templateMesh = checkpoint.templateMesh;
-  checkMesh(source, kTemplatePositions, kTemplateTriangles, templateMesh);
-  const size_t vertexCount = templateMesh.vertexCount();
-
-  const MeshHierarchy& hierarchy = checkpoint.hierarchy;
-  const size_t levelCount = hierarchy.levels.size();
-  if (levelCount == 0) fail(source, kLevelCount, "the hierarchy has no levels");
-  if (hierarchy.levels[0].mesh.positions != templateMesh.positions ||
-      hierarchy.levels[0].mesh.triangles != templateMesh.triangles) {
-    fail(source, kTemplatePositions, "hierarchy level 0 is not the template mesh");
-  }
-  if (hierarchy.componentCount < 1 || static_cast<size_t>(hierarchy.componentCount) > vertexCount) {
-    fail(source, kComponentCount,
-         std::to_string(hierarchy.componentCount) + " components, expected 1 to " +
-             std::to_string(vertexCount));
-  }
-  if (hierarchy.keptVertices.size() != levelCount - 1 || hierarchy.down.size() != levelCount - 1 ||
-      hierarchy.up.size() != levelCount - 1) {
-    fail(source, kLevelCount,
-         std::to_string(levelCount) + " levels need " + std::to_string(levelCount - 1) +
-             " kept-vertex lists and sampling matrices, found " +
-             std::to_string(hierarchy.keptVertices.size()) + ", " + std::to_string(hierarchy.down.size()) +
-             " down and " + std::to_string(hierarchy.up.size()) + " up");
-  }
-  for (size_t level = 0; level < levelCount; ++level) {
-    const HierarchyLevel& current = hierarchy.levels[level];
-    if (level > 0) {
-      checkMesh(source, levelSection(level, "positions"), levelSection(level, "triangles"), current.mesh);
-    }
-    const std::string componentSection = levelSection(level, "component_of_vertex");
-    if (current.componentOfVertex.size() != current.mesh.vertexCount()) {
-      fail(source, componentSection,
-           std::to_string(current.componentOfVertex.size()) + " labels for " +
-               std::to_string(current.mesh.vertexCount()) + " vertices");
-    }
-    checkIndexRange(source, componentSection, current.componentOfVertex.data(),
-                    current.componentOfVertex.size(), hierarchy.componentCount, "label");
-  }
-  for (size_t i = 0; i + 1 < levelCount; ++i) {
-    const size_t fineCount = hierarchy.levels[i].mesh.vertexCount();
-    const size_t coarseCount = hierarchy.levels[i + 1].mesh.vertexCount();
-    const std::vector<int32_t>& kept = hierarchy.keptVertices[i];
-    if (kept.size() != coarseCount) {
-      fail(source, keptSection(i),
-           std::to_string(kept.size()) + " kept vertices, level " + std::to_string(i + 1) + " has " +
-               std::to_string(coarseCount));
-    }
-    checkIndexRange(source, keptSection(i), kept.data(), kept.size(), static_cast<int64_t>(fineCount),
-                    "entry");
-    // Down-sampling is not stored but rebuilt from the kept vertices, so it must be exactly that selection.
-    const SparseMatrix& down = hierarchy.down[i];
-    bool selects = down.rows == coarseCount && down.cols == fineCount && down.columns == kept &&
-                   down.rowStart.size() == coarseCount + 1 && down.values.size() == coarseCount;
-    for (size_t r = 0; selects && r <= coarseCount; ++r)
-      selects = down.rowStart[r] == static_cast<int32_t>(r);
-    for (size_t r = 0; selects && r < coarseCount; ++r) selects = down.values[r] == 1.0f;
-    if (!selects)
-      fail(source, keptSection(i), "the down-sampling matrix does not select exactly the kept vertices");
-    checkSparse(source, i, hierarchy.up[i], fineCount, coarseCount);
-  }
-
-  if (checkpoint.spirals.size() != levelCount) {
-    fail(source, kLevelCount,
-         std::to_string(levelCount) + " levels but " + std::to_string(checkpoint.spirals.size()) +
-             " spiral sets");
-  }
-  for (size_t level = 0; level < levelCount; ++level) {
-    const SpiralSet& spirals = checkpoint.spirals[level];
-    const size_t levelVertices = hierarchy.levels[level].mesh.vertexCount();
-    const std::string indices = spiralSection(level, "indices");
-    if (spirals.vertexCount != levelVertices) {
-      fail(source, indices,
-           "spirals for " + std::to_string(spirals.vertexCount) + " vertices, the level has " +
-               std::to_string(levelVertices));
-    }
-    if (spirals.length < 1)
-      fail(source, indices, "spiral length " + std::to_string(spirals.length) + ", expected >= 1");
-    if (spirals.indices.size() != levelVertices * static_cast<size_t>(spirals.length)) {
-      fail(source, indices,
-           std::to_string(spirals.indices.size()) + " indices, expected " + std::to_string(levelVertices) +
-               " x " + std::to_string(spirals.length));
-    }
-    // The value V is the dummy zero vertex that pads short spirals.
-    checkIndexRange(source, indices, spirals.indices.data(), spirals.indices.size(),
-                    static_cast<int64_t>(levelVertices) + 1, "index");
-    checkIndexRange(source, spiralSection(level, "references"), spirals.references.data(),
-                    spirals.references.size(), static_cast<int64_t>(levelVertices), "reference");
-    if (spirals.paddedCount > levelVertices || spirals.truncatedCount > levelVertices) {
-      fail(source, spiralSection(level, "padded_count"), "more padded or truncated spirals than vertices");
-    }
-  }
-
-  const Normalisation& normalisation = checkpoint.normalisation;
-  if (normalisation.mean.size() != vertexCount * 3) {
-    fail(source, kNormalisationMean,
-         std::to_string(normalisation.mean.size()) + " values, expected " + std::to_string(vertexCount * 3));
-  }
-  if (normalisation.std.size() != vertexCount * 3) {
-    fail(source, kNormalisationStd,
-         std::to_string(normalisation.std.size()) + " values, expected " + std::to_string(vertexCount * 3));
-  }
-  for (size_t i = 0; i < vertexCount * 3; ++i) {
-    if (!std::isfinite(normalisation.mean[i]))
-      fail(source, kNormalisationMean, "value " + std::to_string(i) + " is not finite");
-    if (!(normalisation.std[i] > 0) || !std::isfinite(normalisation.std[i])) {
-      fail(source, kNormalisationStd,
-           "value " + std::to_string(i) + " is " + std::to_string(normalisation.std[i]) +
-               ", expected a finite value > 0");
-    }
-  }
-
-  if (!checkpoint.autoencoder && !checkpoint.generator) {
-    throw std::runtime_error(source +
-                             ": holds neither an autoencoder (section 'autoencoder/architecture') nor a "
-                             "generator (section 'generator/architecture')");
-  }
-  if (checkpoint.autoencoder) {
-    const AutoencoderPart& part = *checkpoint.autoencoder;
-    checkArchitecture(source, kAutoencoder, part.architecture, levelCount);
-    checkWeights(source, kAutoencoder, part.weights);
-    const int64_t latent = part.architecture.latentSize;
-    checkFloatTensor(source, partSection(kAutoencoder, "latent/mean"), part.latentStatistics.mean, {latent});
-    checkFloatTensor(source, partSection(kAutoencoder, "latent/covariance"), part.latentStatistics.covariance,
-                     {latent, latent});
-    checkSemanticDirections(source, part.semanticDirections, latent);
-    if (part.latentMixture) {
-      const std::string problem = mixtureProblem(*part.latentMixture, latent);
-      if (!problem.empty()) fail(source, partSection(kAutoencoder, "latent/mixture"), problem);
-    }
-    if (part.latentGan) {
-      const std::string problem = latentGanProblem(*part.latentGan, latent);
-      if (!problem.empty()) fail(source, partSection(kAutoencoder, "latent/gan"), problem);
-    }
-  }
-  if (checkpoint.generator) {
-    const GeneratorPart& part = *checkpoint.generator;
-    checkArchitecture(source, kGenerator, part.architecture, levelCount);
-    checkWeights(source, kGenerator, part.weights);
-    const int64_t latent = part.architecture.latentSize;
-    if (part.prior.kind.empty()) fail(source, partSection(kGenerator, "prior/kind"), "empty prior kind");
-    checkFloatTensor(source, partSection(kGenerator, "prior/mean"), part.prior.mean, {latent});
-    const std::string scaleSection = partSection(kGenerator, "prior/scale");
-    checkFloatTensor(source, scaleSection, part.prior.scale, {latent});
-    const torch::Tensor scale = part.prior.scale.detach().to(torch::kCPU);
-    if (!(scale > 0).all().item<bool>() || !torch::isfinite(scale).all().item<bool>()) {
-      fail(source, scaleSection, "every scale must be finite and > 0");
-    }
-  }
-  if (checkpoint.pca) {
-    const PcaModel& pca = *checkpoint.pca;
-    const auto dimension = static_cast<int64_t>(vertexCount * 3);
-    checkFloatTensor(source, kPcaMean, pca.mean, {dimension});
-    if (!pca.components.defined() || pca.components.dim() != 2 || pca.components.size(0) < 1) {
-      fail(source, kPcaComponents,
-           "expected shape (d, " + std::to_string(dimension) + ") with d >= 1, found " +
-               (pca.components.defined() ? sizesText(pca.components) : "nothing"));
-    }
-    const int64_t componentCount = pca.components.size(0);
-    checkFloatTensor(source, kPcaComponents, pca.components, {componentCount, dimension});
-    checkFloatTensor(source, kPcaVariances, pca.variances, {componentCount});
-  }
-
-  std::unordered_set<std::string> keys;
-  for (const auto& entry : checkpoint.metadata) {
-    const std::string section = kMetadataPrefix + entry.first;
-    if (entry.first.empty()) fail(source, section, "empty metadata key");
-    if (section.size() > kArchiveMaxNameLength || !isValidUtf8(entry.first)) {
-      fail(source, section,
-           "metadata keys must be valid UTF-8 of at most " +
-               std::to_string(kArchiveMaxNameLength - std::strlen(kMetadataPrefix)) + " bytes");
-    }
-    if (!keys.insert(entry.first).second) fail(source, section, "duplicate metadata key");
-  }
-
-  const MeshSet& samples = checkpoint.sampleMeshes;
-  const std::vector<std::string>& attributeNames = checkpoint.sampleAttributeNames;
-  if (samples.positions.size() != samples.count * vertexCount * 3) {
-    fail(source, kSamplePositions,
-         std::to_string(samples.positions.size()) + " coordinates for " + std::to_string(samples.count) +
-             " meshes of " + std::to_string(vertexCount) + " vertices");
-  }
-  if (samples.labels.size() != samples.count) {
-    fail(source, kSampleLabels,
-         std::to_string(samples.labels.size()) + " labels for " + std::to_string(samples.count) + " meshes");
-  }
-  checkStringList(source, kSampleLabels, samples.labels);
-  checkStringList(source, kSampleAttributeNames, attributeNames);
-  if (samples.count == 0 && !attributeNames.empty())
-    fail(source, kSampleAttributeNames, "attribute names without meshes");
-  if (samples.attributes.size() != samples.count * attributeNames.size()) {
-    fail(source, kSampleAttributes,
-         std::to_string(samples.attributes.size()) + " values for " + std::to_string(samples.count) +
-             " meshes and " + std::to_string(attributeNames.size()) + " attribute names");
-  }
-}
-
 // -----------------------------------------------------------------------------------------------------------
-// Writing
-
-namespace {
+// [SECTION] Writing helpers
 
 void addInt64(ArchiveWriter& writer, const std::string& name, int64_t value) {
   writer.addInt64s(name, {}, {value});
@@ -497,121 +314,8 @@ void addNetwork(ArchiveWriter& writer, const char* part, const Architecture& arc
   addTraining(writer, part, training);
 }
 
-}  // namespace
-
-ArchiveWriter encodeCheckpoint(const Checkpoint& checkpoint, const std::string& sourceName) {
-  validateCheckpoint(checkpoint, sourceName);
-  ArchiveWriter writer;
-  const Mesh& templateMesh = checkpoint.templateMesh;
-  const size_t vertexCount = templateMesh.vertexCount();
-  addMesh(writer, kTemplatePositions, kTemplateTriangles, templateMesh);
-
-  const MeshHierarchy& hierarchy = checkpoint.hierarchy;
-  addInt64(writer, kLevelCount, static_cast<int64_t>(hierarchy.levels.size()));
-  writer.addInt32s(kComponentCount, {}, {hierarchy.componentCount});
-  for (size_t level = 0; level < hierarchy.levels.size(); ++level) {
-    const HierarchyLevel& current = hierarchy.levels[level];
-    if (level > 0)
-      addMesh(writer, levelSection(level, "positions"), levelSection(level, "triangles"), current.mesh);
-    writer.addInt32s(levelSection(level, "component_of_vertex"), {current.componentOfVertex.size()},
-                     current.componentOfVertex);
-  }
-  for (size_t i = 0; i < hierarchy.keptVertices.size(); ++i) {
-    writer.addInt32s(keptSection(i), {hierarchy.keptVertices[i].size()}, hierarchy.keptVertices[i]);
-    const SparseMatrix& up = hierarchy.up[i];
-    writer.addInt32s(upSection(i, "row_start"), {up.rowStart.size()}, up.rowStart);
-    writer.addInt32s(upSection(i, "columns"), {up.columns.size()}, up.columns);
-    writer.addFloats(upSection(i, "values"), {up.values.size()}, up.values);
-  }
-
-  for (size_t level = 0; level < checkpoint.spirals.size(); ++level) {
-    const SpiralSet& spirals = checkpoint.spirals[level];
-    writer.addInt32s(spiralSection(level, "indices"),
-                     {spirals.vertexCount, static_cast<uint64_t>(spirals.length)}, spirals.indices);
-    writer.addInt32s(spiralSection(level, "references"), {spirals.references.size()}, spirals.references);
-    addDouble(writer, spiralSection(level, "natural_length_mean"), spirals.meanNaturalLength);
-    addDouble(writer, spiralSection(level, "natural_length_std"), spirals.stdNaturalLength);
-    addInt64(writer, spiralSection(level, "padded_count"), static_cast<int64_t>(spirals.paddedCount));
-    addInt64(writer, spiralSection(level, "truncated_count"), static_cast<int64_t>(spirals.truncatedCount));
-  }
-
-  writer.addFloats(kNormalisationMean, {vertexCount, 3}, checkpoint.normalisation.mean);
-  writer.addFloats(kNormalisationStd, {vertexCount, 3}, checkpoint.normalisation.std);
-
-  if (checkpoint.autoencoder) {
-    const AutoencoderPart& part = *checkpoint.autoencoder;
-    addNetwork(writer, kAutoencoder, part.architecture, part.weights, part.training);
-    writer.addTensor(partSection(kAutoencoder, "latent/mean"), part.latentStatistics.mean);
-    writer.addTensor(partSection(kAutoencoder, "latent/covariance"), part.latentStatistics.covariance);
-    if (part.latentMixture) {
-      writer.addTensor(partSection(kAutoencoder, "latent/mixture/weights"), part.latentMixture->weights);
-      writer.addTensor(partSection(kAutoencoder, "latent/mixture/means"), part.latentMixture->means);
-      writer.addTensor(partSection(kAutoencoder, "latent/mixture/covariances"), part.latentMixture->covariances);
-    }
-    if (part.latentGan) {
-      const LatentGan& gan = *part.latentGan;
-      writer.addTensor(partSection(kAutoencoder, "latent/gan/code_mean"), gan.codeMean);
-      writer.addTensor(partSection(kAutoencoder, "latent/gan/code_scale"), gan.codeScale);
-      for (size_t layer = 0; layer < gan.weights.size(); ++layer) {
-        writer.addTensor(latentGanLayerSection(layer, "weight"), gan.weights[layer]);
-        writer.addTensor(latentGanLayerSection(layer, "bias"), gan.biases[layer]);
-      }
-    }
-    if (!part.semanticDirections.empty()) {
-      std::vector<std::string> names;
-      std::vector<float> directions, statistics, readouts;
-      for (const SemanticDirection& direction : part.semanticDirections) {
-        names.push_back(direction.name);
-        directions.insert(directions.end(), direction.direction.begin(), direction.direction.end());
-        statistics.insert(statistics.end(), {direction.mean, direction.low, direction.high, direction.r2});
-        readouts.insert(readouts.end(), direction.readout.begin(), direction.readout.end());
-        readouts.push_back(direction.readoutIntercept);
-      }
-      const size_t count = part.semanticDirections.size();
-      writer.addText(kSemanticNames, joinedStrings(names));
-      writer.addFloats(kSemanticDirections, {count, static_cast<uint64_t>(part.architecture.latentSize)},
-                       directions);
-      writer.addFloats(kSemanticStatistics, {count, 4}, statistics);
-      writer.addFloats(kSemanticReadout, {count, static_cast<uint64_t>(part.architecture.latentSize) + 1},
-                       readouts);
-    }
-  }
-  if (checkpoint.generator) {
-    const GeneratorPart& part = *checkpoint.generator;
-    addNetwork(writer, kGenerator, part.architecture, part.weights, part.training);
-    writer.addText(partSection(kGenerator, "prior/kind"), part.prior.kind);
-    writer.addTensor(partSection(kGenerator, "prior/mean"), part.prior.mean);
-    writer.addTensor(partSection(kGenerator, "prior/scale"), part.prior.scale);
-  }
-  if (checkpoint.pca) {
-    writer.addTensor(kPcaMean, checkpoint.pca->mean);
-    writer.addTensor(kPcaComponents, checkpoint.pca->components);
-    writer.addTensor(kPcaVariances, checkpoint.pca->variances);
-    writer.addDoubles(kPcaTotalVariance, {1}, {checkpoint.pca->totalVariance});
-  }
-  for (const auto& [key, value] : checkpoint.metadata) writer.addText(kMetadataPrefix + key, value);
-
-  const MeshSet& samples = checkpoint.sampleMeshes;
-  if (samples.count > 0) {
-    writer.addFloats(kSamplePositions, {samples.count, vertexCount, 3}, samples.positions);
-    writer.addText(kSampleLabels, joinedStrings(samples.labels));
-    if (!checkpoint.sampleAttributeNames.empty()) {
-      writer.addFloats(kSampleAttributes, {samples.count, checkpoint.sampleAttributeNames.size()},
-                       samples.attributes);
-      writer.addText(kSampleAttributeNames, joinedStrings(checkpoint.sampleAttributeNames));
-    }
-  }
-  return writer;
-}
-
-void saveCheckpoint(const std::filesystem::path& path, const Checkpoint& checkpoint) {
-  encodeCheckpoint(checkpoint, path.string()).save(path);
-}
-
 // -----------------------------------------------------------------------------------------------------------
-// Reading
-
-namespace {
+// [SECTION] Reading helpers
 
 int64_t readInt64(const ArchiveReader& archive, const std::string& name) {
   return archive.int64s(name, Shape{}).front();
@@ -688,18 +392,129 @@ TrainingState readTraining(const ArchiveReader& archive, const char* part) {
   return training;
 }
 
-}  // namespace
+// -----------------------------------------------------------------------------------------------------------
+// [SECTION] The template mesh
 
-Checkpoint decodeCheckpoint(const ArchiveReader& archive) {
-  const std::string& source = archive.sourceName();
-  Checkpoint checkpoint;
+void validateTemplate(const Checkpoint& checkpoint, const std::string& source) {
+  checkMesh(source, kTemplatePositions, kTemplateTriangles, checkpoint.templateMesh);
+}
+
+void encodeTemplate(const Checkpoint& checkpoint, ArchiveWriter& writer) {
+  addMesh(writer, kTemplatePositions, kTemplateTriangles, checkpoint.templateMesh);
+}
+
+void decodeTemplate(const ArchiveReader& archive, Checkpoint& checkpoint) {
   checkpoint.templateMesh = readMesh(archive, kTemplatePositions, kTemplateTriangles);
-  const uint64_t vertexCount = checkpoint.templateMesh.vertexCount();
+}
 
+// -----------------------------------------------------------------------------------------------------------
+// [SECTION] The hierarchy: levels, kept vertices, up-sampling
+
+void validateLevels(const Checkpoint& checkpoint, const std::string& source) {
+  const MeshHierarchy& hierarchy = checkpoint.hierarchy;
+  const size_t vertexCount = checkpoint.templateMesh.vertexCount(), levelCount = hierarchy.levels.size();
+  if (levelCount == 0) fail(source, kLevelCount, "the hierarchy has no levels");
+  if (hierarchy.levels[0].mesh.positions != checkpoint.templateMesh.positions ||
+      hierarchy.levels[0].mesh.triangles != checkpoint.templateMesh.triangles) {
+    fail(source, kTemplatePositions, "hierarchy level 0 is not the template mesh");
+  }
+  if (hierarchy.componentCount < 1 || static_cast<size_t>(hierarchy.componentCount) > vertexCount) {
+    fail(source, kComponentCount,
+         std::to_string(hierarchy.componentCount) + " components, expected 1 to " +
+             std::to_string(vertexCount));
+  }
+  if (hierarchy.keptVertices.size() != levelCount - 1 || hierarchy.down.size() != levelCount - 1 ||
+      hierarchy.up.size() != levelCount - 1) {
+    fail(source, kLevelCount,
+         std::to_string(levelCount) + " levels need " + std::to_string(levelCount - 1) +
+             " kept-vertex lists and sampling matrices, found " +
+             std::to_string(hierarchy.keptVertices.size()) + ", " + std::to_string(hierarchy.down.size()) +
+             " down and " + std::to_string(hierarchy.up.size()) + " up");
+  }
+  for (size_t level = 0; level < levelCount; ++level) {
+    const HierarchyLevel& current = hierarchy.levels[level];
+    if (level > 0) {
+      checkMesh(source, levelSection(level, "positions"), levelSection(level, "triangles"), current.mesh);
+    }
+    const std::string componentSection = levelSection(level, "component_of_vertex");
+    if (current.componentOfVertex.size() != current.mesh.vertexCount()) {
+      fail(source, componentSection,
+           std::to_string(current.componentOfVertex.size()) + " labels for " +
+               std::to_string(current.mesh.vertexCount()) + " vertices");
+    }
+    checkIndexRange(source, componentSection, current.componentOfVertex.data(),
+                    current.componentOfVertex.size(), hierarchy.componentCount, "label");
+  }
+}
+
+void validateSampling(const Checkpoint& checkpoint, const std::string& source) {
+  const MeshHierarchy& hierarchy = checkpoint.hierarchy;
+  for (size_t i = 0; i + 1 < hierarchy.levels.size(); ++i) {
+    const size_t fineCount = hierarchy.levels[i].mesh.vertexCount();
+    const size_t coarseCount = hierarchy.levels[i + 1].mesh.vertexCount();
+    const std::vector<int32_t>& kept = hierarchy.keptVertices[i];
+    if (kept.size() != coarseCount) {
+      fail(source, keptSection(i),
+           std::to_string(kept.size()) + " kept vertices, level " + std::to_string(i + 1) + " has " +
+               std::to_string(coarseCount));
+    }
+    checkIndexRange(source, keptSection(i), kept.data(), kept.size(), static_cast<int64_t>(fineCount),
+                    "entry");
+    // Down-sampling is not stored but rebuilt from the kept vertices, so it must be exactly that selection.
+    const SparseMatrix& down = hierarchy.down[i];
+    bool selects = down.rows == coarseCount && down.cols == fineCount && down.columns == kept &&
+                   down.rowStart.size() == coarseCount + 1 && down.values.size() == coarseCount;
+    for (size_t r = 0; selects && r <= coarseCount; ++r)
+      selects = down.rowStart[r] == static_cast<int32_t>(r);
+    for (size_t r = 0; selects && r < coarseCount; ++r) selects = down.values[r] == 1.0f;
+    if (!selects)
+      fail(source, keptSection(i), "the down-sampling matrix does not select exactly the kept vertices");
+    checkSparse(source, i, hierarchy.up[i], fineCount, coarseCount);
+  }
+}
+
+void validateHierarchy(const Checkpoint& checkpoint, const std::string& source) {
+  validateLevels(checkpoint, source);
+  validateSampling(checkpoint, source);
+}
+
+void encodeHierarchy(const Checkpoint& checkpoint, ArchiveWriter& writer) {
+  const MeshHierarchy& hierarchy = checkpoint.hierarchy;
+  addInt64(writer, kLevelCount, static_cast<int64_t>(hierarchy.levels.size()));
+  writer.addInt32s(kComponentCount, {}, {hierarchy.componentCount});
+  for (size_t level = 0; level < hierarchy.levels.size(); ++level) {
+    const HierarchyLevel& current = hierarchy.levels[level];
+    if (level > 0)
+      addMesh(writer, levelSection(level, "positions"), levelSection(level, "triangles"), current.mesh);
+    writer.addInt32s(levelSection(level, "component_of_vertex"), {current.componentOfVertex.size()},
+                     current.componentOfVertex);
+  }
+  for (size_t i = 0; i < hierarchy.keptVertices.size(); ++i) {
+    writer.addInt32s(keptSection(i), {hierarchy.keptVertices[i].size()}, hierarchy.keptVertices[i]);
+    const SparseMatrix& up = hierarchy.up[i];
+    writer.addInt32s(upSection(i, "row_start"), {up.rowStart.size()}, up.rowStart);
+    writer.addInt32s(upSection(i, "columns"), {up.columns.size()}, up.columns);
+    writer.addFloats(upSection(i, "values"), {up.values.size()}, up.values);
+  }
+}
+
+// The selection of the kept vertices as a coarse x fine matrix.
+SparseMatrix selectionMatrix(const std::vector<int32_t>& kept, size_t fineCount) {
+  SparseMatrix down;
+  down.rows = kept.size();
+  down.cols = fineCount;
+  down.columns = kept;
+  down.values.assign(kept.size(), 1.0f);
+  down.rowStart.resize(kept.size() + 1);
+  for (size_t r = 0; r <= kept.size(); ++r) down.rowStart[r] = static_cast<int32_t>(r);
+  return down;
+}
+
+void decodeHierarchy(const ArchiveReader& archive, Checkpoint& checkpoint) {
   // Every level has sections of its own, so a count beyond the section count is refused before any loop.
   const int64_t levelCount = readInt64(archive, kLevelCount);
   if (levelCount < 1 || static_cast<uint64_t>(levelCount) > archive.sectionCount()) {
-    fail(source, kLevelCount,
+    fail(archive.sourceName(), kLevelCount,
          std::to_string(levelCount) + " levels, expected 1 to " + std::to_string(archive.sectionCount()));
   }
   const auto levels = static_cast<size_t>(levelCount);
@@ -718,14 +533,7 @@ Checkpoint decodeCheckpoint(const ArchiveReader& archive) {
     const size_t fineCount = hierarchy.levels[i].mesh.vertexCount();
     const size_t coarseCount = hierarchy.levels[i + 1].mesh.vertexCount();
     hierarchy.keptVertices.push_back(archive.int32s(keptSection(i), Shape{coarseCount}));
-    SparseMatrix down;
-    down.rows = coarseCount;
-    down.cols = fineCount;
-    down.columns = hierarchy.keptVertices.back();
-    down.values.assign(coarseCount, 1.0f);
-    down.rowStart.resize(coarseCount + 1);
-    for (size_t r = 0; r <= coarseCount; ++r) down.rowStart[r] = static_cast<int32_t>(r);
-    hierarchy.down.push_back(std::move(down));
+    hierarchy.down.push_back(selectionMatrix(hierarchy.keptVertices.back(), fineCount));
     SparseMatrix up;
     up.rows = fineCount;
     up.cols = coarseCount;
@@ -734,136 +542,473 @@ Checkpoint decodeCheckpoint(const ArchiveReader& archive) {
     up.values = archive.floats(upSection(i, "values"), Shape{up.columns.size()});
     hierarchy.up.push_back(std::move(up));
   }
+}
 
-  for (size_t level = 0; level < levels; ++level) {
-    SpiralSet spirals;
+// -----------------------------------------------------------------------------------------------------------
+// [SECTION] The spirals of every level
+
+void validateSpirals(const Checkpoint& checkpoint, const std::string& source) {
+  const size_t levelCount = checkpoint.hierarchy.levels.size();
+  if (checkpoint.spirals.size() != levelCount) {
+    fail(source, kLevelCount,
+         std::to_string(levelCount) + " levels but " + std::to_string(checkpoint.spirals.size()) +
+             " spiral sets");
+  }
+  for (size_t level = 0; level < levelCount; ++level) {
+    const SpiralSet& spirals = checkpoint.spirals[level];
+    const size_t levelVertices = checkpoint.hierarchy.levels[level].mesh.vertexCount();
     const std::string indices = spiralSection(level, "indices");
-    spirals.vertexCount = hierarchy.levels[level].mesh.vertexCount();
+    if (spirals.vertexCount != levelVertices) {
+      fail(source, indices,
+           "spirals for " + std::to_string(spirals.vertexCount) + " vertices, the level has " +
+               std::to_string(levelVertices));
+    }
+    if (spirals.length < 1)
+      fail(source, indices, "spiral length " + std::to_string(spirals.length) + ", expected >= 1");
+    if (spirals.indices.size() != levelVertices * static_cast<size_t>(spirals.length)) {
+      fail(source, indices,
+           std::to_string(spirals.indices.size()) + " indices, expected " + std::to_string(levelVertices) +
+               " x " + std::to_string(spirals.length));
+    }
+    // The value V is the dummy zero vertex that pads short spirals.
+    checkIndexRange(source, indices, spirals.indices.data(), spirals.indices.size(),
+                    static_cast<int64_t>(levelVertices) + 1, "index");
+    checkIndexRange(source, spiralSection(level, "references"), spirals.references.data(),
+                    spirals.references.size(), static_cast<int64_t>(levelVertices), "reference");
+    if (spirals.paddedCount > levelVertices || spirals.truncatedCount > levelVertices) {
+      fail(source, spiralSection(level, "padded_count"), "more padded or truncated spirals than vertices");
+    }
+  }
+}
+
+void encodeSpirals(const Checkpoint& checkpoint, ArchiveWriter& writer) {
+  for (size_t level = 0; level < checkpoint.spirals.size(); ++level) {
+    const SpiralSet& spirals = checkpoint.spirals[level];
+    writer.addInt32s(spiralSection(level, "indices"),
+                     {spirals.vertexCount, static_cast<uint64_t>(spirals.length)}, spirals.indices);
+    writer.addInt32s(spiralSection(level, "references"), {spirals.references.size()}, spirals.references);
+    addDouble(writer, spiralSection(level, "natural_length_mean"), spirals.meanNaturalLength);
+    addDouble(writer, spiralSection(level, "natural_length_std"), spirals.stdNaturalLength);
+    addInt64(writer, spiralSection(level, "padded_count"), static_cast<int64_t>(spirals.paddedCount));
+    addInt64(writer, spiralSection(level, "truncated_count"), static_cast<int64_t>(spirals.truncatedCount));
+  }
+}
+
+void decodeSpirals(const ArchiveReader& archive, Checkpoint& checkpoint) {
+  for (const HierarchyLevel& level : checkpoint.hierarchy.levels) {
+    const size_t index = checkpoint.spirals.size();
+    SpiralSet spirals;
+    const std::string indices = spiralSection(index, "indices");
+    spirals.vertexCount = level.mesh.vertexCount();
     spirals.indices = archive.int32s(indices, Shape{spirals.vertexCount, kAnyExtent});
     const uint64_t length = archive.shape(indices)[1];
     if (length > static_cast<uint64_t>(INT_MAX))
-      fail(source, indices, "spiral length " + std::to_string(length) + " is too large");
+      fail(archive.sourceName(), indices, "spiral length " + std::to_string(length) + " is too large");
     spirals.length = static_cast<int>(length);
-    spirals.references = archive.int32s(spiralSection(level, "references"), Shape{kAnyExtent});
-    spirals.meanNaturalLength = readDouble(archive, spiralSection(level, "natural_length_mean"));
-    spirals.stdNaturalLength = readDouble(archive, spiralSection(level, "natural_length_std"));
-    spirals.paddedCount = readCount(archive, spiralSection(level, "padded_count"));
-    spirals.truncatedCount = readCount(archive, spiralSection(level, "truncated_count"));
+    spirals.references = archive.int32s(spiralSection(index, "references"), Shape{kAnyExtent});
+    spirals.meanNaturalLength = readDouble(archive, spiralSection(index, "natural_length_mean"));
+    spirals.stdNaturalLength = readDouble(archive, spiralSection(index, "natural_length_std"));
+    spirals.paddedCount = readCount(archive, spiralSection(index, "padded_count"));
+    spirals.truncatedCount = readCount(archive, spiralSection(index, "truncated_count"));
     checkpoint.spirals.push_back(std::move(spirals));
   }
+}
 
+// -----------------------------------------------------------------------------------------------------------
+// [SECTION] The per-vertex normalisation
+
+void validateNormalisation(const Checkpoint& checkpoint, const std::string& source) {
+  const Normalisation& normalisation = checkpoint.normalisation;
+  const size_t values = checkpoint.templateMesh.vertexCount() * 3;
+  if (normalisation.mean.size() != values) {
+    fail(source, kNormalisationMean,
+         std::to_string(normalisation.mean.size()) + " values, expected " + std::to_string(values));
+  }
+  if (normalisation.std.size() != values) {
+    fail(source, kNormalisationStd,
+         std::to_string(normalisation.std.size()) + " values, expected " + std::to_string(values));
+  }
+  for (size_t i = 0; i < values; ++i) {
+    if (!std::isfinite(normalisation.mean[i]))
+      fail(source, kNormalisationMean, "value " + std::to_string(i) + " is not finite");
+    if (!(normalisation.std[i] > 0) || !std::isfinite(normalisation.std[i])) {
+      fail(source, kNormalisationStd,
+           "value " + std::to_string(i) + " is " + std::to_string(normalisation.std[i]) +
+               ", expected a finite value > 0");
+    }
+  }
+}
+
+void encodeNormalisation(const Checkpoint& checkpoint, ArchiveWriter& writer) {
+  const size_t vertexCount = checkpoint.templateMesh.vertexCount();
+  writer.addFloats(kNormalisationMean, {vertexCount, 3}, checkpoint.normalisation.mean);
+  writer.addFloats(kNormalisationStd, {vertexCount, 3}, checkpoint.normalisation.std);
+}
+
+void decodeNormalisation(const ArchiveReader& archive, Checkpoint& checkpoint) {
+  const uint64_t vertexCount = checkpoint.templateMesh.vertexCount();
   checkpoint.normalisation.mean = archive.floats(kNormalisationMean, Shape{vertexCount, 3});
   checkpoint.normalisation.std = archive.floats(kNormalisationStd, Shape{vertexCount, 3});
+}
 
-  if (archive.has(partSection(kAutoencoder, "architecture"))) {
-    AutoencoderPart part;
-    part.architecture = readArchitecture(archive, kAutoencoder);
-    part.weights = readWeights(archive, kAutoencoder);
-    part.training = readTraining(archive, kAutoencoder);
-    part.latentStatistics.mean = archive.tensor(partSection(kAutoencoder, "latent/mean"));
-    part.latentStatistics.covariance = archive.tensor(partSection(kAutoencoder, "latent/covariance"));
-    // Optional: files written before latent mixtures existed have none.
-    if (archive.has(partSection(kAutoencoder, "latent/mixture/weights"))) {
-      LatentMixture mixture;
-      mixture.weights = archive.tensor(partSection(kAutoencoder, "latent/mixture/weights"));
-      mixture.means = archive.tensor(partSection(kAutoencoder, "latent/mixture/means"));
-      mixture.covariances = archive.tensor(partSection(kAutoencoder, "latent/mixture/covariances"));
-      part.latentMixture = std::move(mixture);
-    }
-    // Optional: files written before latent GANs existed, or trained with --latent-gan-steps 0, have none.
-    if (archive.has(partSection(kAutoencoder, "latent/gan/code_mean"))) {
-      LatentGan gan;
-      gan.codeMean = archive.tensor(partSection(kAutoencoder, "latent/gan/code_mean"));
-      gan.codeScale = archive.tensor(partSection(kAutoencoder, "latent/gan/code_scale"));
-      for (size_t layer = 0; archive.has(latentGanLayerSection(layer, "weight")); ++layer) {
-        gan.weights.push_back(archive.tensor(latentGanLayerSection(layer, "weight")));
-        gan.biases.push_back(archive.tensor(latentGanLayerSection(layer, "bias")));
-      }
-      part.latentGan = std::move(gan);
-    }
-    // Optional: files written before semantic directions existed, or from data without attributes, have none.
-    if (archive.has(kSemanticNames)) {
-      const std::vector<std::string> names = readStrings(archive, kSemanticNames);
-      if (names.empty()) fail(source, kSemanticNames, "no names (the section is written only for some)");
-      const size_t count = names.size();
-      const std::vector<float> directions = archive.floats(kSemanticDirections, Shape{count, kAnyExtent});
-      const std::vector<float> statistics = archive.floats(kSemanticStatistics, Shape{count, 4});
-      const size_t width = static_cast<size_t>(archive.shape(kSemanticDirections)[1]);
-      for (size_t k = 0; k < count; ++k) {
-        SemanticDirection direction;
-        direction.name = names[k];
-        const auto begin = directions.begin() + static_cast<std::ptrdiff_t>(k * width);
-        direction.direction.assign(begin, begin + static_cast<std::ptrdiff_t>(width));
-        direction.mean = statistics[4 * k];
-        direction.low = statistics[4 * k + 1];
-        direction.high = statistics[4 * k + 2];
-        direction.r2 = statistics[4 * k + 3];
-        part.semanticDirections.push_back(std::move(direction));
-      }
-      // Optional too: files written before readouts were stored read one unit per step along the direction.
-      if (archive.has(kSemanticReadout)) {
-        // Sized by the latent code, as the validation after decoding expects of every direction.
-        const auto latent = static_cast<size_t>(std::max(0, part.architecture.latentSize));
-        const std::vector<float> readouts = archive.floats(kSemanticReadout, Shape{count, latent + 1});
-        for (size_t k = 0; k < count; ++k) {
-          const auto begin = readouts.begin() + static_cast<std::ptrdiff_t>(k * (latent + 1));
-          part.semanticDirections[k].readout.assign(begin, begin + static_cast<std::ptrdiff_t>(latent));
-          part.semanticDirections[k].readoutIntercept = readouts[k * (latent + 1) + latent];
-        }
-      } else {
-        // Directions of another size than the mean code are left without one; validation names the problem.
-        const torch::Tensor meanCode = part.latentStatistics.mean.to(torch::kFloat32).contiguous().view(-1);
-        if (meanCode.numel() == static_cast<int64_t>(width)) {
-          const std::vector<float> mean(meanCode.data_ptr<float>(), meanCode.data_ptr<float>() + width);
-          for (SemanticDirection& direction : part.semanticDirections) deriveReadout(direction, mean);
-        }
-      }
-    }
-    checkpoint.autoencoder = std::move(part);
+// -----------------------------------------------------------------------------------------------------------
+// [SECTION] The autoencoder: network, latent statistics, mixture, latent GAN, semantic directions
+
+void validateAutoencoder(const Checkpoint& checkpoint, const std::string& source) {
+  // A model file is a network: an autoencoder, a generator or both.
+  if (!checkpoint.autoencoder && !checkpoint.generator) {
+    throw std::runtime_error(source +
+                             ": holds neither an autoencoder (section 'autoencoder/architecture') nor a "
+                             "generator (section 'generator/architecture')");
   }
-  if (archive.has(partSection(kGenerator, "architecture"))) {
-    GeneratorPart part;
-    part.architecture = readArchitecture(archive, kGenerator);
-    part.weights = readWeights(archive, kGenerator);
-    part.training = readTraining(archive, kGenerator);
-    part.prior.kind = archive.text(partSection(kGenerator, "prior/kind"));
-    part.prior.mean = archive.tensor(partSection(kGenerator, "prior/mean"));
-    part.prior.scale = archive.tensor(partSection(kGenerator, "prior/scale"));
-    checkpoint.generator = std::move(part);
+  if (!checkpoint.autoencoder) return;
+  const AutoencoderPart& part = *checkpoint.autoencoder;
+  checkArchitecture(source, kAutoencoder, part.architecture, checkpoint.hierarchy.levels.size());
+  checkWeights(source, kAutoencoder, part.weights);
+  const int64_t latent = part.architecture.latentSize;
+  checkFloatTensor(source, partSection(kAutoencoder, "latent/mean"), part.latentStatistics.mean, {latent});
+  checkFloatTensor(source, partSection(kAutoencoder, "latent/covariance"), part.latentStatistics.covariance,
+                   {latent, latent});
+  checkSemanticDirections(source, part.semanticDirections, latent);
+  if (part.latentMixture) {
+    const std::string problem = mixtureProblem(*part.latentMixture, latent);
+    if (!problem.empty()) fail(source, partSection(kAutoencoder, "latent/mixture"), problem);
   }
-  if (archive.has(kPcaMean)) {
-    PcaModel pca;
-    pca.mean = archive.tensor(kPcaMean);
-    pca.components = archive.tensor(kPcaComponents);
-    pca.variances = archive.tensor(kPcaVariances);
-    pca.totalVariance = archive.doubles(kPcaTotalVariance, Shape{1}).at(0);
-    checkpoint.pca = std::move(pca);
+  if (part.latentGan) {
+    const std::string problem = latentGanProblem(*part.latentGan, latent);
+    if (!problem.empty()) fail(source, partSection(kAutoencoder, "latent/gan"), problem);
   }
+}
+
+void encodeSemanticDirections(const std::vector<SemanticDirection>& semanticDirections, int64_t latentSize,
+                              ArchiveWriter& writer) {
+  std::vector<std::string> names;
+  std::vector<float> directions, statistics, readouts;
+  for (const SemanticDirection& direction : semanticDirections) {
+    names.push_back(direction.name);
+    directions.insert(directions.end(), direction.direction.begin(), direction.direction.end());
+    statistics.insert(statistics.end(), {direction.mean, direction.low, direction.high, direction.r2});
+    readouts.insert(readouts.end(), direction.readout.begin(), direction.readout.end());
+    readouts.push_back(direction.readoutIntercept);
+  }
+  const size_t count = semanticDirections.size();
+  const auto latent = static_cast<uint64_t>(latentSize);
+  writer.addText(kSemanticNames, joinedStrings(names));
+  writer.addFloats(kSemanticDirections, {count, latent}, directions);
+  writer.addFloats(kSemanticStatistics, {count, 4}, statistics);
+  writer.addFloats(kSemanticReadout, {count, latent + 1}, readouts);
+}
+
+void encodeAutoencoder(const Checkpoint& checkpoint, ArchiveWriter& writer) {
+  if (!checkpoint.autoencoder) return;
+  const AutoencoderPart& part = *checkpoint.autoencoder;
+  addNetwork(writer, kAutoencoder, part.architecture, part.weights, part.training);
+  writer.addTensor(partSection(kAutoencoder, "latent/mean"), part.latentStatistics.mean);
+  writer.addTensor(partSection(kAutoencoder, "latent/covariance"), part.latentStatistics.covariance);
+  if (part.latentMixture) {
+    writer.addTensor(partSection(kAutoencoder, "latent/mixture/weights"), part.latentMixture->weights);
+    writer.addTensor(partSection(kAutoencoder, "latent/mixture/means"), part.latentMixture->means);
+    writer.addTensor(partSection(kAutoencoder, "latent/mixture/covariances"), part.latentMixture->covariances);
+  }
+  if (part.latentGan) {
+    const LatentGan& gan = *part.latentGan;
+    writer.addTensor(partSection(kAutoencoder, "latent/gan/code_mean"), gan.codeMean);
+    writer.addTensor(partSection(kAutoencoder, "latent/gan/code_scale"), gan.codeScale);
+    for (size_t layer = 0; layer < gan.weights.size(); ++layer) {
+      writer.addTensor(latentGanLayerSection(layer, "weight"), gan.weights[layer]);
+      writer.addTensor(latentGanLayerSection(layer, "bias"), gan.biases[layer]);
+    }
+  }
+  if (!part.semanticDirections.empty()) {
+    encodeSemanticDirections(part.semanticDirections, part.architecture.latentSize, writer);
+  }
+}
+
+// Optional: files written before semantic directions existed, or from data without attributes, have none.
+void decodeSemanticDirections(const ArchiveReader& archive, AutoencoderPart& part) {
+  if (!archive.has(kSemanticNames)) return;
+  const std::vector<std::string> names = readStrings(archive, kSemanticNames);
+  if (names.empty()) fail(archive.sourceName(), kSemanticNames, "no names (the section is written only for some)");
+  const size_t count = names.size();
+  const std::vector<float> directions = archive.floats(kSemanticDirections, Shape{count, kAnyExtent});
+  const std::vector<float> statistics = archive.floats(kSemanticStatistics, Shape{count, 4});
+  const size_t width = static_cast<size_t>(archive.shape(kSemanticDirections)[1]);
+  for (size_t k = 0; k < count; ++k) {
+    SemanticDirection direction;
+    direction.name = names[k];
+    const auto begin = directions.begin() + static_cast<std::ptrdiff_t>(k * width);
+    direction.direction.assign(begin, begin + static_cast<std::ptrdiff_t>(width));
+    direction.mean = statistics[4 * k];
+    direction.low = statistics[4 * k + 1];
+    direction.high = statistics[4 * k + 2];
+    direction.r2 = statistics[4 * k + 3];
+    part.semanticDirections.push_back(std::move(direction));
+  }
+  // Optional too: files written before readouts were stored read one unit per step along the direction.
+  if (archive.has(kSemanticReadout)) {
+    // Sized by the latent code, as the validation after decoding expects of every direction.
+    const auto latent = static_cast<size_t>(std::max(0, part.architecture.latentSize));
+    const std::vector<float> readouts = archive.floats(kSemanticReadout, Shape{count, latent + 1});
+    for (size_t k = 0; k < count; ++k) {
+      const auto begin = readouts.begin() + static_cast<std::ptrdiff_t>(k * (latent + 1));
+      part.semanticDirections[k].readout.assign(begin, begin + static_cast<std::ptrdiff_t>(latent));
+      part.semanticDirections[k].readoutIntercept = readouts[k * (latent + 1) + latent];
+    }
+    return;
+  }
+  // Directions of another size than the mean code are left without one; validation names the problem.
+  const torch::Tensor meanCode = part.latentStatistics.mean.to(torch::kFloat32).contiguous().view(-1);
+  if (meanCode.numel() == static_cast<int64_t>(width)) {
+    const std::vector<float> mean(meanCode.data_ptr<float>(), meanCode.data_ptr<float>() + width);
+    for (SemanticDirection& direction : part.semanticDirections) deriveReadout(direction, mean);
+  }
+}
+
+void decodeAutoencoder(const ArchiveReader& archive, Checkpoint& checkpoint) {
+  if (!archive.has(partSection(kAutoencoder, "architecture"))) return;
+  AutoencoderPart part;
+  part.architecture = readArchitecture(archive, kAutoencoder);
+  part.weights = readWeights(archive, kAutoencoder);
+  part.training = readTraining(archive, kAutoencoder);
+  part.latentStatistics.mean = archive.tensor(partSection(kAutoencoder, "latent/mean"));
+  part.latentStatistics.covariance = archive.tensor(partSection(kAutoencoder, "latent/covariance"));
+  // Optional: files written before latent mixtures existed have none.
+  if (archive.has(partSection(kAutoencoder, "latent/mixture/weights"))) {
+    LatentMixture mixture;
+    mixture.weights = archive.tensor(partSection(kAutoencoder, "latent/mixture/weights"));
+    mixture.means = archive.tensor(partSection(kAutoencoder, "latent/mixture/means"));
+    mixture.covariances = archive.tensor(partSection(kAutoencoder, "latent/mixture/covariances"));
+    part.latentMixture = std::move(mixture);
+  }
+  // Optional: files written before latent GANs existed, or trained with --latent-gan-steps 0, have none.
+  if (archive.has(partSection(kAutoencoder, "latent/gan/code_mean"))) {
+    LatentGan gan;
+    gan.codeMean = archive.tensor(partSection(kAutoencoder, "latent/gan/code_mean"));
+    gan.codeScale = archive.tensor(partSection(kAutoencoder, "latent/gan/code_scale"));
+    for (size_t layer = 0; archive.has(latentGanLayerSection(layer, "weight")); ++layer) {
+      gan.weights.push_back(archive.tensor(latentGanLayerSection(layer, "weight")));
+      gan.biases.push_back(archive.tensor(latentGanLayerSection(layer, "bias")));
+    }
+    part.latentGan = std::move(gan);
+  }
+  decodeSemanticDirections(archive, part);
+  checkpoint.autoencoder = std::move(part);
+}
+
+// -----------------------------------------------------------------------------------------------------------
+// [SECTION] The generator: network and prior
+
+void validateGenerator(const Checkpoint& checkpoint, const std::string& source) {
+  if (!checkpoint.generator) return;
+  const GeneratorPart& part = *checkpoint.generator;
+  checkArchitecture(source, kGenerator, part.architecture, checkpoint.hierarchy.levels.size());
+  checkWeights(source, kGenerator, part.weights);
+  const int64_t latent = part.architecture.latentSize;
+  if (part.prior.kind.empty()) fail(source, partSection(kGenerator, "prior/kind"), "empty prior kind");
+  checkFloatTensor(source, partSection(kGenerator, "prior/mean"), part.prior.mean, {latent});
+  const std::string scaleSection = partSection(kGenerator, "prior/scale");
+  checkFloatTensor(source, scaleSection, part.prior.scale, {latent});
+  const torch::Tensor scale = part.prior.scale.detach().to(torch::kCPU);
+  if (!(scale > 0).all().item<bool>() || !torch::isfinite(scale).all().item<bool>()) {
+    fail(source, scaleSection, "every scale must be finite and > 0");
+  }
+}
+
+void encodeGenerator(const Checkpoint& checkpoint, ArchiveWriter& writer) {
+  if (!checkpoint.generator) return;
+  const GeneratorPart& part = *checkpoint.generator;
+  addNetwork(writer, kGenerator, part.architecture, part.weights, part.training);
+  writer.addText(partSection(kGenerator, "prior/kind"), part.prior.kind);
+  writer.addTensor(partSection(kGenerator, "prior/mean"), part.prior.mean);
+  writer.addTensor(partSection(kGenerator, "prior/scale"), part.prior.scale);
+}
+
+void decodeGenerator(const ArchiveReader& archive, Checkpoint& checkpoint) {
+  if (!archive.has(partSection(kGenerator, "architecture"))) return;
+  GeneratorPart part;
+  part.architecture = readArchitecture(archive, kGenerator);
+  part.weights = readWeights(archive, kGenerator);
+  part.training = readTraining(archive, kGenerator);
+  part.prior.kind = archive.text(partSection(kGenerator, "prior/kind"));
+  part.prior.mean = archive.tensor(partSection(kGenerator, "prior/mean"));
+  part.prior.scale = archive.tensor(partSection(kGenerator, "prior/scale"));
+  checkpoint.generator = std::move(part);
+}
+
+// -----------------------------------------------------------------------------------------------------------
+// [SECTION] The PCA baseline
+
+void validatePca(const Checkpoint& checkpoint, const std::string& source) {
+  if (!checkpoint.pca) return;
+  const PcaModel& pca = *checkpoint.pca;
+  const auto dimension = static_cast<int64_t>(checkpoint.templateMesh.vertexCount() * 3);
+  checkFloatTensor(source, kPcaMean, pca.mean, {dimension});
+  if (!pca.components.defined() || pca.components.dim() != 2 || pca.components.size(0) < 1) {
+    fail(source, kPcaComponents,
+         "expected shape (d, " + std::to_string(dimension) + ") with d >= 1, found " +
+             (pca.components.defined() ? sizesText(pca.components) : "nothing"));
+  }
+  const int64_t componentCount = pca.components.size(0);
+  checkFloatTensor(source, kPcaComponents, pca.components, {componentCount, dimension});
+  checkFloatTensor(source, kPcaVariances, pca.variances, {componentCount});
+}
+
+void encodePca(const Checkpoint& checkpoint, ArchiveWriter& writer) {
+  if (!checkpoint.pca) return;
+  writer.addTensor(kPcaMean, checkpoint.pca->mean);
+  writer.addTensor(kPcaComponents, checkpoint.pca->components);
+  writer.addTensor(kPcaVariances, checkpoint.pca->variances);
+  writer.addDoubles(kPcaTotalVariance, {1}, {checkpoint.pca->totalVariance});
+}
+
+void decodePca(const ArchiveReader& archive, Checkpoint& checkpoint) {
+  if (!archive.has(kPcaMean)) return;
+  PcaModel pca;
+  pca.mean = archive.tensor(kPcaMean);
+  pca.components = archive.tensor(kPcaComponents);
+  pca.variances = archive.tensor(kPcaVariances);
+  pca.totalVariance = archive.doubles(kPcaTotalVariance, Shape{1}).at(0);
+  checkpoint.pca = std::move(pca);
+}
+
+// -----------------------------------------------------------------------------------------------------------
+// [SECTION] Metadata
+
+void validateMetadata(const Checkpoint& checkpoint, const std::string& source) {
+  std::unordered_set<std::string> keys;
+  for (const auto& entry : checkpoint.metadata) {
+    const std::string section = kMetadataPrefix + entry.first;
+    if (entry.first.empty()) fail(source, section, "empty metadata key");
+    if (section.size() > kArchiveMaxNameLength || !isValidUtf8(entry.first)) {
+      fail(source, section,
+           "metadata keys must be valid UTF-8 of at most " +
+               std::to_string(kArchiveMaxNameLength - std::strlen(kMetadataPrefix)) + " bytes");
+    }
+    if (!keys.insert(entry.first).second) fail(source, section, "duplicate metadata key");
+  }
+}
+
+void encodeMetadata(const Checkpoint& checkpoint, ArchiveWriter& writer) {
+  for (const auto& [key, value] : checkpoint.metadata) writer.addText(kMetadataPrefix + key, value);
+}
+
+void decodeMetadata(const ArchiveReader& archive, Checkpoint& checkpoint) {
   const size_t metadataPrefixLength = std::strlen(kMetadataPrefix);
   for (const std::string& name : archive.sectionNames()) {
     if (name.compare(0, metadataPrefixLength, kMetadataPrefix) == 0) {
       checkpoint.metadata.emplace_back(name.substr(metadataPrefixLength), archive.text(name));
     }
   }
+}
 
-  if (archive.has(kSamplePositions)) {
-    MeshSet& samples = checkpoint.sampleMeshes;
-    samples.positions = archive.floats(kSamplePositions, Shape{kAnyExtent, vertexCount, 3});
-    samples.count = static_cast<size_t>(archive.shape(kSamplePositions)[0]);
-    if (samples.count == 0)
-      fail(source, kSamplePositions, "no meshes (the section is written only for some)");
-    samples.labels = readStrings(archive, kSampleLabels);
-    if (archive.has(kSampleAttributeNames)) {
-      checkpoint.sampleAttributeNames = readStrings(archive, kSampleAttributeNames);
-      if (checkpoint.sampleAttributeNames.empty()) fail(source, kSampleAttributeNames, "no attribute names");
-      samples.attributes =
-          archive.floats(kSampleAttributes, Shape{samples.count, checkpoint.sampleAttributeNames.size()});
-    }
+// -----------------------------------------------------------------------------------------------------------
+// [SECTION] The sample meshes (labels, attributes)
+
+void validateSamples(const Checkpoint& checkpoint, const std::string& source) {
+  const MeshSet& samples = checkpoint.sampleMeshes;
+  const std::vector<std::string>& attributeNames = checkpoint.sampleAttributeNames;
+  const size_t vertexCount = checkpoint.templateMesh.vertexCount();
+  if (samples.positions.size() != samples.count * vertexCount * 3) {
+    fail(source, kSamplePositions,
+         std::to_string(samples.positions.size()) + " coordinates for " + std::to_string(samples.count) +
+             " meshes of " + std::to_string(vertexCount) + " vertices");
   }
+  if (samples.labels.size() != samples.count) {
+    fail(source, kSampleLabels,
+         std::to_string(samples.labels.size()) + " labels for " + std::to_string(samples.count) + " meshes");
+  }
+  checkStringList(source, kSampleLabels, samples.labels);
+  checkStringList(source, kSampleAttributeNames, attributeNames);
+  if (samples.count == 0 && !attributeNames.empty())
+    fail(source, kSampleAttributeNames, "attribute names without meshes");
+  if (samples.attributes.size() != samples.count * attributeNames.size()) {
+    fail(source, kSampleAttributes,
+         std::to_string(samples.attributes.size()) + " values for " + std::to_string(samples.count) +
+             " meshes and " + std::to_string(attributeNames.size()) + " attribute names");
+  }
+}
 
-  validateCheckpoint(checkpoint, source);
+void encodeSamples(const Checkpoint& checkpoint, ArchiveWriter& writer) {
+  const MeshSet& samples = checkpoint.sampleMeshes;
+  if (samples.count == 0) return;
+  writer.addFloats(kSamplePositions, {samples.count, checkpoint.templateMesh.vertexCount(), 3}, samples.positions);
+  writer.addText(kSampleLabels, joinedStrings(samples.labels));
+  if (!checkpoint.sampleAttributeNames.empty()) {
+    writer.addFloats(kSampleAttributes, {samples.count, checkpoint.sampleAttributeNames.size()}, samples.attributes);
+    writer.addText(kSampleAttributeNames, joinedStrings(checkpoint.sampleAttributeNames));
+  }
+}
+
+void decodeSamples(const ArchiveReader& archive, Checkpoint& checkpoint) {
+  if (!archive.has(kSamplePositions)) return;
+  MeshSet& samples = checkpoint.sampleMeshes;
+  const uint64_t vertexCount = checkpoint.templateMesh.vertexCount();
+  samples.positions = archive.floats(kSamplePositions, Shape{kAnyExtent, vertexCount, 3});
+  samples.count = static_cast<size_t>(archive.shape(kSamplePositions)[0]);
+  if (samples.count == 0)
+    fail(archive.sourceName(), kSamplePositions, "no meshes (the section is written only for some)");
+  samples.labels = readStrings(archive, kSampleLabels);
+  if (archive.has(kSampleAttributeNames)) {
+    checkpoint.sampleAttributeNames = readStrings(archive, kSampleAttributeNames);
+    if (checkpoint.sampleAttributeNames.empty())
+      fail(archive.sourceName(), kSampleAttributeNames, "no attribute names");
+    samples.attributes =
+        archive.floats(kSampleAttributes, Shape{samples.count, checkpoint.sampleAttributeNames.size()});
+  }
+}
+
+// -----------------------------------------------------------------------------------------------------------
+// [SECTION] The table of section groups
+
+// One row per group of sections, in file order; each later row may rely on the earlier ones (the levels
+// on the template, the spirals on the levels). Adding a field to the format is an edit of one group.
+struct SectionGroup {
+  void (*validate)(const Checkpoint&, const std::string& source);
+  void (*encode)(const Checkpoint&, ArchiveWriter&);
+  void (*decode)(const ArchiveReader&, Checkpoint&);
+};
+
+constexpr SectionGroup kSectionGroups[] = {
+    {validateTemplate, encodeTemplate, decodeTemplate},
+    {validateHierarchy, encodeHierarchy, decodeHierarchy},
+    {validateSpirals, encodeSpirals, decodeSpirals},
+    {validateNormalisation, encodeNormalisation, decodeNormalisation},
+    {validateAutoencoder, encodeAutoencoder, decodeAutoencoder},
+    {validateGenerator, encodeGenerator, decodeGenerator},
+    {validatePca, encodePca, decodePca},
+    {validateMetadata, encodeMetadata, decodeMetadata},
+    {validateSamples, encodeSamples, decodeSamples},
+};
+
+}  // namespace
+
+// -----------------------------------------------------------------------------------------------------------
+// [SECTION] Public functions
+
+void validateCheckpoint(const Checkpoint& checkpoint, const std::string& source) {
+  for (const SectionGroup& group : kSectionGroups) group.validate(checkpoint, source);
+}
+
+ArchiveWriter encodeCheckpoint(const Checkpoint& checkpoint, const std::string& sourceName) {
+  validateCheckpoint(checkpoint, sourceName);
+  ArchiveWriter writer;
+  for (const SectionGroup& group : kSectionGroups) group.encode(checkpoint, writer);
+  return writer;
+}
+
+void saveCheckpoint(const std::filesystem::path& path, const Checkpoint& checkpoint) {
+  encodeCheckpoint(checkpoint, path.string()).save(path);
+}
+
+Checkpoint decodeCheckpoint(const ArchiveReader& archive) {
+  Checkpoint checkpoint;
+  for (const SectionGroup& group : kSectionGroups) group.decode(archive, checkpoint);
+  validateCheckpoint(checkpoint, archive.sourceName());
   return checkpoint;
 }
+
+// -----------------------------------------------------------------------------------------------------------
+// [SECTION] Metadata helpers
 
 void setMetadata(std::vector<std::pair<std::string, std::string>>& metadata, const std::string& key,
                  const std::string& value) {
