@@ -75,9 +75,13 @@ NetworkTimings measureNetworkTimings(SpiralAutoencoder& network, const NetworkTi
     torch::optim::Adam optimiser(network->parameters(), torch::optim::AdamOptions(1e-4));
     const torch::Tensor input = torch::randn({options.batchSize, vertices, 3});
     timings.trainStepMs = medianMs(options.secondsPerFigure, [&] {
+      // As the trainer steps: in groups of samples, their gradients summed (sampleGroups).
       optimiser.zero_grad();
-      torch::Tensor loss = torch::l1_loss(network->forward(input), input);
-      loss.backward();
+      for (const auto& [begin, end] : sampleGroups(0, options.batchSize, network->samplesPerGroup())) {
+        const torch::Tensor group = input.slice(0, begin, end);
+        const double share = static_cast<double>(end - begin) / static_cast<double>(options.batchSize);
+        (torch::l1_loss(network->forward(group), group) * share).backward();
+      }
       optimiser.step();
     });
   }

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "model/nn/architecture.h"
@@ -58,7 +59,8 @@ class SpiralAutoencoderImpl : public torch::nn::Module {
   SpiralAutoencoderImpl(const Architecture& architecture, const MeshOperators& operators);
 
   torch::Tensor encode(const torch::Tensor& x) { return encoder_->forward(x); }  // [B, V, 3] -> [B, d]
-  torch::Tensor decode(const torch::Tensor& z) { return decoder_->forward(z); }  // [B, d] -> [B, V, 3]
+  // [B, d] -> [B, V, 3]. Without autograd, in groups of samples spread over the threads (see the .cpp).
+  torch::Tensor decode(const torch::Tensor& z);
   torch::Tensor forward(const torch::Tensor& x) { return decode(encode(x)); }
   // Training with per-sample orderings: the same sample's orderings in the encoder and the decoder.
   torch::Tensor forward(const torch::Tensor& x, const SampleSpirals& spirals) {
@@ -67,6 +69,9 @@ class SpiralAutoencoderImpl : public torch::nn::Module {
 
   const Architecture& architecture() const { return architecture_; }
   int64_t vertexCount() const { return vertexCount_; }
+  // How many samples go through together for speed: their widest activations stay below a few MB.
+  // Decoding without autograd and the trainers' steps work in groups of at most this many.
+  int64_t samplesPerGroup() const;
   SpiralEncoder& encoder() { return encoder_; }
   SpiralDecoder& decoder() { return decoder_; }
 
@@ -77,6 +82,9 @@ class SpiralAutoencoderImpl : public torch::nn::Module {
   SpiralDecoder decoder_{nullptr};
 };
 TORCH_MODULE(SpiralAutoencoder);
+
+// [begin, end) cut into the fewest near-equal ranges of at most perGroup samples (see samplesPerGroup).
+std::vector<std::pair<int64_t, int64_t>> sampleGroups(int64_t begin, int64_t end, int64_t perGroup);
 
 // Learnable scalars of a module and its submodules (buffers excluded).
 int64_t parameterCount(const torch::nn::Module& module);

@@ -291,6 +291,59 @@ TEST(SpiralAutoencoder, SavedWeightsDecodeBitIdentically) {
   EXPECT_TRUE(torch::equal(original->decode(z), restored->decode(z)));
 }
 
+TEST(SampleGroups, CutARangeIntoTheFewestNearEqualContiguousGroups) {
+  using Groups = std::vector<std::pair<int64_t, int64_t>>;
+  EXPECT_EQ(sampleGroups(3, 19, 10), (Groups{{3, 11}, {11, 19}}));
+  EXPECT_EQ(sampleGroups(0, 16, 4), (Groups{{0, 4}, {4, 8}, {8, 12}, {12, 16}}));
+  EXPECT_EQ(sampleGroups(0, 7, 3), (Groups{{0, 2}, {2, 4}, {4, 7}}));
+  EXPECT_EQ(sampleGroups(5, 9, 100), (Groups{{5, 9}}));
+  EXPECT_TRUE(sampleGroups(4, 4, 3).empty());
+}
+
+TEST(SpiralAutoencoder, ABatchDecodedInGroupsOnTwoThreadsMatchesTheWholeBatchAndEachCodeAlone) {
+  const TinySetup setup;
+  torch::manual_seed(9);
+  SpiralAutoencoder network(setup.architecture, setup.operators);
+  const int64_t group = network->samplesPerGroup();
+  ASSERT_GE(group, 1);
+  const torch::Tensor z = torch::randn({2 * group + 3, setup.architecture.latentSize});
+  torch::Tensor whole;
+  {
+    torch::NoGradGuard noGrad;
+    whole = network->decoder()->forward(z);
+  }
+  const int threadsBefore = at::get_num_threads();
+  at::set_num_threads(2);
+  c10::InferenceMode inference;
+  const torch::Tensor grouped = network->decode(z);
+  at::set_num_threads(threadsBefore);
+  ASSERT_EQ(sizesOf(grouped), sizesOf(whole));
+  EXPECT_TRUE(torch::allclose(grouped, whole, 1e-5, 1e-6));
+  for (int64_t row : {int64_t{0}, group, 2 * group + 2}) {
+    EXPECT_TRUE(torch::allclose(grouped[row], network->decode(z.slice(0, row, row + 1))[0], 1e-5, 1e-6)) << row;
+  }
+}
+
+TEST(SpiralAutoencoder, GroupGradientsWeightedByTheirShareSumToTheBatchGradient) {
+  const TinySetup setup;
+  torch::manual_seed(10);
+  SpiralAutoencoder network(setup.architecture, setup.operators);
+  const int64_t batch = 8;
+  const torch::Tensor x = torch::randn({batch, setup.operators.vertexCounts[0], 3});
+  torch::l1_loss(network->forward(x), x).backward();
+  std::vector<torch::Tensor> whole;
+  for (const torch::Tensor& parameter : network->parameters()) whole.push_back(parameter.grad().clone());
+  network->zero_grad();
+  for (const auto& [begin, end] : sampleGroups(0, batch, 3)) {
+    const torch::Tensor part = x.slice(0, begin, end);
+    (torch::l1_loss(network->forward(part), part) * (static_cast<double>(end - begin) / batch)).backward();
+  }
+  const std::vector<torch::Tensor> parameters = network->parameters();
+  for (size_t i = 0; i < parameters.size(); ++i) {
+    EXPECT_TRUE(torch::allclose(parameters[i].grad(), whole[i], 1e-4, 1e-6)) << i;
+  }
+}
+
 TEST(SpiralAutoencoder, RejectsOperatorsOfAnotherArchitectureAndWrongInputs) {
   const TinySetup setup;
   EXPECT_THROW(SpiralAutoencoder(Architecture::fromPreset("simple", 16), setup.operators),
