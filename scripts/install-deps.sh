@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs every build and test dependency of n3dmm from Debian 12 packages (Python with numpy, scipy and
 # torch reads the reference PyTorch code's checkpoints for `n3dmm import-neural3dmm`), then the pinned glTF
-# validator the export tests run (npm ci in tools/gltf-validator). Idempotent. With the argument
+# validator the export tests run (npm ci in tools/gltf-validator); universal-ctags measures the functions for
+# FunctionLength.NoFunctionGrowsPastEightyLines. Idempotent. With the argument
 # `fuzz`, also clang and libFuzzer (scripts/fuzz.sh).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -11,7 +12,7 @@ packages=(
   libtorch-dev libopenblas0-pthread libgloo-dev
   libglfw3-dev libimgui-dev libglm-dev libgl-dev libepoxy-dev
   libopenmesh-dev libtinygltf-dev libstb-dev nlohmann-json3-dev
-  googletest libgtest-dev
+  googletest libgtest-dev universal-ctags
   xvfb xauth libgl1-mesa-dri
   assimp-testmodels
   nodejs npm

@@ -108,3 +108,20 @@ add_test(NAME LayerCheck.IncludesAgainstTheOrderAreNamed
 set_tests_properties(LayerCheck.IncludesAgainstTheOrderAreNamed PROPERTIES
   PASS_REGULAR_EXPRESSION "model/core/clock.h includes model/training/trainer.h: model/core builds on no other layer.*model/nn/layer.h includes imgui.h: model/ never includes GL, windowing or ImGui.*ui/panel.h includes app/cli/command.h: ui builds only on model/core"
   FAIL_REGULAR_EXPRESSION "includes model/core/clock.h|includes model/nn/layer.h")
+
+# Function lengths (cmake/check_function_lengths.cmake, universal-ctags): no function of model/, ui/ or app/
+# grows past 80 lines beyond those cmake/long_functions.txt still lists, and the check names a fixture's
+# long function and a listed function that is no longer long.
+find_program(N3DMM_CTAGS ctags)
+if(NOT N3DMM_CTAGS)
+  set(N3DMM_CTAGS "")
+endif()
+add_test(NAME FunctionLength.NoFunctionGrowsPastEightyLines
+  COMMAND ${CMAKE_COMMAND} -DN3DMM_SOURCE_DIR=${PROJECT_SOURCE_DIR} -DN3DMM_CTAGS=${N3DMM_CTAGS}
+    -P ${PROJECT_SOURCE_DIR}/cmake/check_function_lengths.cmake)
+add_test(NAME FunctionLength.TheCheckNamesLongAndNoLongerLongFunctions
+  COMMAND ${CMAKE_COMMAND} -DN3DMM_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/function_lengths
+    -DN3DMM_CTAGS=${N3DMM_CTAGS} -DN3DMM_LONG_FUNCTIONS=${CMAKE_CURRENT_SOURCE_DIR}/function_lengths/long_functions.txt
+    -P ${PROJECT_SOURCE_DIR}/cmake/check_function_lengths.cmake)
+set_tests_properties(FunctionLength.TheCheckNamesLongAndNoLongerLongFunctions PROPERTIES
+  PASS_REGULAR_EXPRESSION "model/core/lengths.cpp:2: tooLong has 89 lines \\(at most 80\\).*model/core/lengths.cpp listedButShort: listed but no longer over 80 lines")

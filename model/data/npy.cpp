@@ -8,6 +8,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "model/core/atomic_file.h"
 
@@ -188,10 +189,8 @@ uint32_t littleEndian(const unsigned char* bytes, size_t count) {
   return value;
 }
 
-}  // namespace
-
-NpyArray readNpy(const std::filesystem::path& path, const NpyReadProgress& progress) {
-  const std::string name = path.string();
+// The size of the file, refused unless it is a regular file whose size can be read.
+uintmax_t regularFileSize(const std::filesystem::path& path, const std::string& name) {
   std::error_code error;
   if (!std::filesystem::is_regular_file(path, error)) {
     throw std::runtime_error(name + ": cannot open npy file: " +
@@ -199,9 +198,17 @@ NpyArray readNpy(const std::filesystem::path& path, const NpyReadProgress& progr
   }
   const uintmax_t fileSize = std::filesystem::file_size(path, error);
   if (error) throw std::runtime_error(name + ": cannot read the file size: " + error.message());
-  std::ifstream stream(path, std::ios::binary);
-  if (!stream) throw std::runtime_error(name + ": cannot open for reading: " + std::strerror(errno));
+  return fileSize;
+}
 
+struct RawHeader {
+  std::string text;      // the header dictionary, still unparsed
+  uintmax_t dataOffset;  // where the data section starts in the file
+};
+
+// Reads the preamble and the header text after it, leaving the stream at the start of the data. Every
+// length is checked against the file size before it is read or allocated.
+RawHeader readRawHeader(std::istream& stream, const std::string& name, uintmax_t fileSize) {
   // Magic (6), version (2), then a 2-byte (v1) or 4-byte (v2, v3) little-endian header length.
   unsigned char preamble[12];
   const size_t fixedSize = std::min<uintmax_t>(fileSize, 8);
@@ -231,8 +238,11 @@ NpyArray readNpy(const std::filesystem::path& path, const NpyReadProgress& progr
   std::string headerText(headerLength, '\0');
   stream.read(headerText.data(), headerLength);
   if (!stream) throw std::runtime_error(name + ": read error in the npy header");
+  return {std::move(headerText), dataOffset};
+}
 
-  const HeaderParser::Header header = HeaderParser(name, headerText).parse();
+// Bytes per element of the header's dtype; only little-endian float32 and float64 in C order are read.
+size_t checkedItemSize(const std::string& name, const HeaderParser::Header& header) {
   size_t itemSize = 0;
   if (header.descr == "<f4") {
     itemSize = 4;
@@ -247,10 +257,15 @@ NpyArray readNpy(const std::filesystem::path& path, const NpyReadProgress& progr
   if (header.fortranOrder) {
     throw std::runtime_error(name + ": fortran_order is True; only C-order (row-major) arrays are supported");
   }
+  return itemSize;
+}
 
+// The element count of the header's shape, refused unless its data fills exactly the bytes `available`
+// after the header.
+uintmax_t checkedElementCount(const std::string& name, const HeaderParser::Header& header, size_t itemSize,
+                              uintmax_t available) {
   // Multiply in the byte domain against the file size so that no shape can make us allocate more
   // than the file holds.
-  const uintmax_t available = fileSize - dataOffset;
   uintmax_t count = 1;
   for (size_t dimension : header.shape) {
     if (dimension != 0 && count > std::numeric_limits<uintmax_t>::max() / itemSize / dimension) {
@@ -269,32 +284,58 @@ NpyArray readNpy(const std::filesystem::path& path, const NpyReadProgress& progr
     throw std::runtime_error(name + ": " + std::to_string(available - expectedBytes) +
                              " unexpected bytes after the data of shape " + shapeText(header.shape));
   }
+  return count;
+}
+
+// In blocks, so that a listener hears how far a large file has got.
+void readFloat32Data(std::istream& stream, std::vector<float>& values, const NpyReadProgress& progress) {
+  constexpr uintmax_t kBlockBytes = uintmax_t{8} << 20;
+  const uintmax_t totalBytes = uintmax_t{values.size()} * sizeof(float);
+  auto* bytes = reinterpret_cast<char*>(values.data());
+  for (uintmax_t done = 0; done < totalBytes && stream;) {
+    const uintmax_t todo = std::min(kBlockBytes, totalBytes - done);
+    stream.read(bytes + done, static_cast<std::streamsize>(todo));
+    done += todo;
+    if (progress && stream) progress(done, totalBytes);
+  }
+}
+
+// Converted in blocks so that a large float64 file needs only a small extra buffer.
+void readFloat64Data(std::istream& stream, std::vector<float>& values, const NpyReadProgress& progress) {
+  const size_t count = values.size();
+  const uintmax_t totalBytes = uintmax_t{count} * sizeof(double);
+  std::vector<double> block(std::min<size_t>(count, size_t{1} << 16));
+  for (size_t done = 0; done < count && stream;) {
+    const size_t todo = std::min(block.size(), count - done);
+    stream.read(reinterpret_cast<char*>(block.data()), static_cast<std::streamsize>(todo * sizeof(double)));
+    std::transform(block.begin(), block.begin() + static_cast<std::ptrdiff_t>(todo),
+                   values.begin() + static_cast<std::ptrdiff_t>(done),
+                   [](double value) { return static_cast<float>(value); });
+    done += todo;
+    if (progress && stream) progress(done * sizeof(double), totalBytes);
+  }
+}
+
+}  // namespace
+
+NpyArray readNpy(const std::filesystem::path& path, const NpyReadProgress& progress) {
+  const std::string name = path.string();
+  const uintmax_t fileSize = regularFileSize(path, name);
+  std::ifstream stream(path, std::ios::binary);
+  if (!stream) throw std::runtime_error(name + ": cannot open for reading: " + std::strerror(errno));
+
+  const RawHeader rawHeader = readRawHeader(stream, name, fileSize);
+  const HeaderParser::Header header = HeaderParser(name, rawHeader.text).parse();
+  const size_t itemSize = checkedItemSize(name, header);
+  const uintmax_t count = checkedElementCount(name, header, itemSize, fileSize - rawHeader.dataOffset);
 
   NpyArray array;
   array.shape = header.shape;
   array.values.resize(static_cast<size_t>(count));
   if (itemSize == 4) {
-    // In blocks, so that a listener hears how far a large file has got.
-    constexpr uintmax_t kBlockBytes = uintmax_t{8} << 20;
-    auto* bytes = reinterpret_cast<char*>(array.values.data());
-    for (uintmax_t done = 0; done < expectedBytes && stream;) {
-      const uintmax_t todo = std::min(kBlockBytes, expectedBytes - done);
-      stream.read(bytes + done, static_cast<std::streamsize>(todo));
-      done += todo;
-      if (progress && stream) progress(done, expectedBytes);
-    }
+    readFloat32Data(stream, array.values, progress);
   } else {
-    // Converted in blocks so that a large float64 file needs only a small extra buffer.
-    std::vector<double> block(std::min<size_t>(static_cast<size_t>(count), size_t{1} << 16));
-    for (size_t done = 0; done < count && stream;) {
-      const size_t todo = std::min(block.size(), static_cast<size_t>(count) - done);
-      stream.read(reinterpret_cast<char*>(block.data()), static_cast<std::streamsize>(todo * sizeof(double)));
-      std::transform(block.begin(), block.begin() + static_cast<std::ptrdiff_t>(todo),
-                     array.values.begin() + static_cast<std::ptrdiff_t>(done),
-                     [](double value) { return static_cast<float>(value); });
-      done += todo;
-      if (progress && stream) progress(done * sizeof(double), expectedBytes);
-    }
+    readFloat64Data(stream, array.values, progress);
   }
   if (!stream) throw std::runtime_error(name + ": read error in the npy data");
   return array;

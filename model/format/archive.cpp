@@ -202,6 +202,128 @@ class PayloadCursor {
   size_t position_ = 0;
 };
 
+std::runtime_error parseError(const std::string& source, const std::string& message) {
+  return std::runtime_error(source + ": " + message);
+}
+
+struct CheckedPayload {
+  const char* data;
+  size_t size;
+  uint64_t sectionCount;
+};
+
+// Checks the header against the file (magic, version, flags, payload size and checksum) and the declared
+// section count against what the payload can hold, so that nothing is reserved from an unchecked field.
+CheckedPayload checkedPayload(const std::string& bytes, const std::string& source) {
+  const size_t fileSize = bytes.size();
+  if (fileSize == 0) throw parseError(source, "empty file, not an n3dmm checkpoint");
+  // A short file that starts like the magic is a cut-off checkpoint, anything else a foreign file.
+  if (std::memcmp(bytes.data(), kMagic, std::min(fileSize, sizeof(kMagic))) != 0) {
+    throw parseError(source, "not an n3dmm checkpoint (bad magic)");
+  }
+  if (fileSize < kArchiveHeaderSize) {
+    throw parseError(source, "truncated: the header needs " + std::to_string(kArchiveHeaderSize) +
+                                 " bytes, the file has " + std::to_string(fileSize) + " (" +
+                                 std::to_string(kArchiveHeaderSize - fileSize) + " bytes missing)");
+  }
+  const char* head = bytes.data();
+  const auto version = load<uint32_t>(head + 8);
+  const auto flags = load<uint32_t>(head + 12);
+  const auto sectionCount = load<uint64_t>(head + 16);
+  const auto payloadSize = load<uint64_t>(head + 24);
+  const auto checksum = load<uint64_t>(head + 32);
+  if (version == 0) throw parseError(source, "invalid format version 0");
+  if (version > kArchiveFormatVersion) {
+    throw parseError(source, "written by a newer n3dmm (format version " + std::to_string(version) +
+                                 ", this build reads up to " + std::to_string(kArchiveFormatVersion) + ")");
+  }
+  if (flags != 0)
+    throw parseError(source, "unsupported flags " + std::to_string(flags) + " (this build knows none)");
+  const size_t available = fileSize - kArchiveHeaderSize;
+  if (payloadSize > available) {
+    throw parseError(source, "truncated: the header declares a payload of " + std::to_string(payloadSize) +
+                                 " bytes, the file has " + std::to_string(available) + " after the header (" +
+                                 std::to_string(payloadSize - available) + " bytes missing)");
+  }
+  if (payloadSize < available) {
+    throw parseError(source, std::to_string(available - payloadSize) +
+                                 " unexpected bytes after the declared payload of " +
+                                 std::to_string(payloadSize) + " bytes");
+  }
+  const char* payload = head + kArchiveHeaderSize;
+  if (archiveChecksum(payload, available) != checksum) {
+    throw parseError(source, "checksum mismatch: the file is corrupt");
+  }
+  if (sectionCount > available / kMinSectionSize) {
+    throw parseError(source, "the header declares " + std::to_string(sectionCount) +
+                                 " sections, but a payload of " + std::to_string(available) +
+                                 " bytes holds at most " + std::to_string(available / kMinSectionSize));
+  }
+  return {payload, available, sectionCount};
+}
+
+std::string readSectionName(PayloadCursor& cursor, const std::string& where, const std::string& source) {
+  const auto nameLength = cursor.read<uint32_t>(where, "the name length");
+  if (nameLength == 0 || nameLength > kArchiveMaxNameLength) {
+    throw parseError(source, where + ": name length " + std::to_string(nameLength) + " is outside [1, " +
+                                 std::to_string(kArchiveMaxNameLength) + "]");
+  }
+  const char* nameBytes = cursor.take(nameLength, where, "the name");
+  if (!isValidUtf8Bytes(nameBytes, nameLength))
+    throw parseError(source, where + ": the name is not valid UTF-8");
+  return std::string(nameBytes, nameLength);
+}
+
+SectionKind readSectionKind(PayloadCursor& cursor, const std::string& where, const std::string& source) {
+  const auto kindCode = cursor.read<uint8_t>(where, "the kind");
+  if (kindCode > static_cast<uint8_t>(SectionKind::Int64)) {
+    throw parseError(source, where + ": unknown kind " + std::to_string(kindCode) + " (expected 0 to 5)");
+  }
+  return static_cast<SectionKind>(kindCode);
+}
+
+// The rank and the extents; all extents are checked to be present before the first is read.
+Shape readSectionShape(PayloadCursor& cursor, const std::string& where, const std::string& source) {
+  const auto rank = cursor.read<uint32_t>(where, "the rank");
+  if (rank > kArchiveMaxRank) {
+    throw parseError(
+        source, where + ": rank " + std::to_string(rank) + " exceeds " + std::to_string(kArchiveMaxRank));
+  }
+  cursor.need(uint64_t{rank} * 8, where, "the extents");
+  Shape shape;
+  for (uint32_t d = 0; d < rank; ++d) shape.push_back(cursor.read<uint64_t>(where, "an extent"));
+  return shape;
+}
+
+// The padding that aligns a section's content to 8 bytes from the file start must be zeros.
+void skipAlignmentPadding(PayloadCursor& cursor, const std::string& where, const std::string& source) {
+  const size_t padding = paddingAfter(cursor.fileOffset());
+  const char* paddingBytes = cursor.take(padding, where, "the alignment padding");
+  for (size_t p = 0; p < padding; ++p) {
+    if (paddingBytes[p] != '\0') throw parseError(source, where + ": non-zero alignment padding");
+  }
+}
+
+// Bytes and text need the rank-1 shape of their byte count, arrays exactly the bytes their shape implies.
+void checkContentSize(SectionKind kind, const Shape& shape, uint64_t byteCount, const std::string& where,
+                      const std::string& source) {
+  if (!isArray(kind)) {
+    if (shape.size() != 1 || shape[0] != byteCount) {
+      throw parseError(source, where + ": " + sectionKindName(kind) + " needs shape (" +
+                                   std::to_string(byteCount) + ") for its " + std::to_string(byteCount) +
+                                   " bytes, found " + shapeText(shape));
+    }
+    return;
+  }
+  const std::optional<uint64_t> count = elementCount(shape);
+  if (!count) throw parseError(source, where + ": shape " + shapeText(shape) + " is too large");
+  if (*count * elementSize(kind) != byteCount) {
+    throw parseError(source, where + ": shape " + shapeText(shape) + " of " + sectionKindName(kind) +
+                                 " needs " + std::to_string(*count * elementSize(kind)) + " bytes, found " +
+                                 std::to_string(byteCount));
+  }
+}
+
 }  // namespace
 
 const char* sectionKindName(SectionKind kind) {
@@ -370,107 +492,31 @@ ArchiveReader ArchiveReader::fromBytes(std::string bytes, std::string sourceName
 
 void ArchiveReader::parse() {
   const std::string& source = sourceName_;
-  auto fail = [&](const std::string& message) { return std::runtime_error(source + ": " + message); };
-  const size_t fileSize = bytes_.size();
-  if (fileSize == 0) throw fail("empty file, not an n3dmm checkpoint");
-  // A short file that starts like the magic is a cut-off checkpoint, anything else a foreign file.
-  if (std::memcmp(bytes_.data(), kMagic, std::min(fileSize, sizeof(kMagic))) != 0) {
-    throw fail("not an n3dmm checkpoint (bad magic)");
-  }
-  if (fileSize < kArchiveHeaderSize) {
-    throw fail("truncated: the header needs " + std::to_string(kArchiveHeaderSize) + " bytes, the file has " +
-               std::to_string(fileSize) + " (" + std::to_string(kArchiveHeaderSize - fileSize) +
-               " bytes missing)");
-  }
-  const char* head = bytes_.data();
-  const auto version = load<uint32_t>(head + 8);
-  const auto flags = load<uint32_t>(head + 12);
-  const auto sectionCount = load<uint64_t>(head + 16);
-  const auto payloadSize = load<uint64_t>(head + 24);
-  const auto checksum = load<uint64_t>(head + 32);
-  if (version == 0) throw fail("invalid format version 0");
-  if (version > kArchiveFormatVersion) {
-    throw fail("written by a newer n3dmm (format version " + std::to_string(version) +
-               ", this build reads up to " + std::to_string(kArchiveFormatVersion) + ")");
-  }
-  if (flags != 0) throw fail("unsupported flags " + std::to_string(flags) + " (this build knows none)");
-  const size_t available = fileSize - kArchiveHeaderSize;
-  if (payloadSize > available) {
-    throw fail("truncated: the header declares a payload of " + std::to_string(payloadSize) +
-               " bytes, the file has " + std::to_string(available) + " after the header (" +
-               std::to_string(payloadSize - available) + " bytes missing)");
-  }
-  if (payloadSize < available) {
-    throw fail(std::to_string(available - payloadSize) + " unexpected bytes after the declared payload of " +
-               std::to_string(payloadSize) + " bytes");
-  }
-  const char* payload = head + kArchiveHeaderSize;
-  if (archiveChecksum(payload, available) != checksum) throw fail("checksum mismatch: the file is corrupt");
-  if (sectionCount > available / kMinSectionSize) {
-    throw fail("the header declares " + std::to_string(sectionCount) + " sections, but a payload of " +
-               std::to_string(available) + " bytes holds at most " +
-               std::to_string(available / kMinSectionSize));
-  }
-
-  sections_.reserve(static_cast<size_t>(sectionCount));
-  PayloadCursor cursor(source, payload, available);
-  for (uint64_t i = 0; i < sectionCount; ++i) {
+  const CheckedPayload payload = checkedPayload(bytes_, source);
+  sections_.reserve(static_cast<size_t>(payload.sectionCount));
+  PayloadCursor cursor(source, payload.data, payload.size);
+  for (uint64_t i = 0; i < payload.sectionCount; ++i) {
     std::string where = "section " + std::to_string(i);
-    const auto nameLength = cursor.read<uint32_t>(where, "the name length");
-    if (nameLength == 0 || nameLength > kArchiveMaxNameLength) {
-      throw fail(where + ": name length " + std::to_string(nameLength) + " is outside [1, " +
-                 std::to_string(kArchiveMaxNameLength) + "]");
-    }
-    const char* nameBytes = cursor.take(nameLength, where, "the name");
-    if (!isValidUtf8Bytes(nameBytes, nameLength)) throw fail(where + ": the name is not valid UTF-8");
     Section section;
-    section.name.assign(nameBytes, nameLength);
+    section.name = readSectionName(cursor, where, source);
     where += " ('" + section.name + "')";
-    const auto kindCode = cursor.read<uint8_t>(where, "the kind");
-    if (kindCode > static_cast<uint8_t>(SectionKind::Int64)) {
-      throw fail(where + ": unknown kind " + std::to_string(kindCode) + " (expected 0 to 5)");
-    }
-    section.kind = static_cast<SectionKind>(kindCode);
-    const auto rank = cursor.read<uint32_t>(where, "the rank");
-    if (rank > kArchiveMaxRank) {
-      throw fail(where + ": rank " + std::to_string(rank) + " exceeds " + std::to_string(kArchiveMaxRank));
-    }
-    cursor.need(uint64_t{rank} * 8, where, "the extents");
-    for (uint32_t d = 0; d < rank; ++d) section.shape.push_back(cursor.read<uint64_t>(where, "an extent"));
+    section.kind = readSectionKind(cursor, where, source);
+    section.shape = readSectionShape(cursor, where, source);
     const auto byteCount = cursor.read<uint64_t>(where, "the byte count");
-    const size_t padding = paddingAfter(cursor.fileOffset());
-    const char* paddingBytes = cursor.take(padding, where, "the alignment padding");
-    for (size_t p = 0; p < padding; ++p) {
-      if (paddingBytes[p] != '\0') throw fail(where + ": non-zero alignment padding");
-    }
+    skipAlignmentPadding(cursor, where, source);
     cursor.need(byteCount, where, "the content");
-
-    if (!isArray(section.kind)) {
-      if (rank != 1 || section.shape[0] != byteCount) {
-        throw fail(where + ": " + sectionKindName(section.kind) + " needs shape (" +
-                   std::to_string(byteCount) + ") for its " + std::to_string(byteCount) + " bytes, found " +
-                   shapeText(section.shape));
-      }
-    } else {
-      const std::optional<uint64_t> count = elementCount(section.shape);
-      if (!count) throw fail(where + ": shape " + shapeText(section.shape) + " is too large");
-      if (*count * elementSize(section.kind) != byteCount) {
-        throw fail(where + ": shape " + shapeText(section.shape) + " of " + sectionKindName(section.kind) +
-                   " needs " + std::to_string(*count * elementSize(section.kind)) + " bytes, found " +
-                   std::to_string(byteCount));
-      }
-    }
+    checkContentSize(section.kind, section.shape, byteCount, where, source);
     section.offset = cursor.fileOffset();
     section.size = static_cast<size_t>(byteCount);
     cursor.take(byteCount, where, "the content");
     if (!index_.emplace(section.name, sections_.size()).second) {
-      throw fail(where + ": duplicate section name");
+      throw parseError(source, where + ": duplicate section name");
     }
     sections_.push_back(std::move(section));
   }
   if (cursor.remaining() != 0) {
-    throw fail(std::to_string(cursor.remaining()) + " unexpected bytes after the last of the " +
-               std::to_string(sectionCount) + " declared sections");
+    throw parseError(source, std::to_string(cursor.remaining()) + " unexpected bytes after the last of the " +
+                                 std::to_string(payload.sectionCount) + " declared sections");
   }
 }
 

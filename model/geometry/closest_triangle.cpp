@@ -181,19 +181,9 @@ std::string formatPoint(const float* v) {
   return "(" + std::to_string(v[0]) + ", " + std::to_string(v[1]) + ", " + std::to_string(v[2]) + ")";
 }
 
-}  // namespace
-
-ClosestPoint closestPointOnTriangle(const std::array<float, 3>& point, const std::array<float, 3>& a,
-                                    const std::array<float, 3>& b, const std::array<float, 3>& c) {
-  TrianglePoint nearest = closestOnCorners(toDouble(point.data()), a.data(), b.data(), c.data());
-  ClosestPoint result;
-  result.barycentric = nearest.barycentric;
-  result.squaredDistance = nearest.squaredDistance;
-  return result;
-}
-
-ClosestTriangleTree::ClosestTriangleTree(const float* positions, size_t vertexCount,
-                                         std::vector<Triangle> triangles) {
+// Refuses more triangles than int32 slots can index, corner indices outside the vertices and non-finite
+// corner coordinates, in triangle and corner order.
+void checkTriangles(const float* positions, size_t vertexCount, const std::vector<Triangle>& triangles) {
   if (triangles.size() > static_cast<size_t>(std::numeric_limits<int32_t>::max())) {
     throw std::runtime_error("ClosestTriangleTree: expected at most " +
                              std::to_string(std::numeric_limits<int32_t>::max()) + " triangles, got " +
@@ -217,45 +207,133 @@ ClosestTriangleTree::ClosestTriangleTree(const float* positions, size_t vertexCo
       }
     }
   }
-  if (triangles.empty()) return;
+}
 
-  auto coordinate = [&](int32_t triangle, int corner, int axis) {
+// The caller's triangles read through their vertex indices: coordinate `axis` of corner `corner`.
+struct CornerCoordinates {
+  const float* positions;
+  const std::vector<Triangle>& triangles;
+
+  float operator()(int32_t triangle, int corner, int axis) const {
     return positions[3 * static_cast<size_t>(triangles[triangle][corner]) + axis];
-  };
-  // Corner sums stand in for centroids: the factor 3 does not change the order along an axis.
-  std::vector<std::array<float, 3>> centroid(triangles.size());
+  }
+};
+
+// Corner sums stand in for centroids: the factor 3 does not change the order along an axis.
+std::vector<std::array<float, 3>> cornerSums(const CornerCoordinates& coordinate) {
+  std::vector<std::array<float, 3>> centroid(coordinate.triangles.size());
+  const int32_t triangleTotal = static_cast<int32_t>(coordinate.triangles.size());
   for (int32_t t = 0; t < triangleTotal; ++t) {
     for (int c = 0; c < 3; ++c)
       centroid[t][c] = coordinate(t, 0, c) + coordinate(t, 1, c) + coordinate(t, 2, c);
   }
+  return centroid;
+}
+
+struct RangeBounds {
+  std::array<float, 3> boxMin, boxMax;            // of the triangles' corners: the node's box
+  std::array<float, 3> centroidMin, centroidMax;  // of their centroids: these choose the split axis
+};
+
+// The bounds of the triangles order[begin, end).
+RangeBounds boundsOf(const CornerCoordinates& coordinate, const std::vector<std::array<float, 3>>& centroid,
+                     const std::vector<int32_t>& order, int32_t begin, int32_t end) {
+  RangeBounds bounds;
+  for (int c = 0; c < 3; ++c) {
+    bounds.boxMin[c] = bounds.centroidMin[c] = std::numeric_limits<float>::infinity();
+    bounds.boxMax[c] = bounds.centroidMax[c] = -std::numeric_limits<float>::infinity();
+  }
+  for (int32_t i = begin; i < end; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      for (int k = 0; k < 3; ++k) {
+        bounds.boxMin[c] = std::min(bounds.boxMin[c], coordinate(order[i], k, c));
+        bounds.boxMax[c] = std::max(bounds.boxMax[c], coordinate(order[i], k, c));
+      }
+      bounds.centroidMin[c] = std::min(bounds.centroidMin[c], centroid[order[i]][c]);
+      bounds.centroidMax[c] = std::max(bounds.centroidMax[c], centroid[order[i]][c]);
+    }
+  }
+  return bounds;
+}
+
+// The axis along which the centroids spread widest; the lowest such axis on a tie.
+int widestAxis(const RangeBounds& bounds) {
+  int axis = 0;
+  for (int c = 1; c < 3; ++c) {
+    if (bounds.centroidMax[c] - bounds.centroidMin[c] > bounds.centroidMax[axis] - bounds.centroidMin[axis])
+      axis = c;
+  }
+  return axis;
+}
+
+// Splits order[begin, end) at `middle` by centroid along `axis`: the median goes to `middle`, the lesser
+// triangles before it. The index breaks ties so that the split, and with it the whole tree, is a function of
+// the input alone and not of the standard library's selection algorithm.
+void partitionAtMedian(std::vector<int32_t>& order, int32_t begin, int32_t middle, int32_t end,
+                       const std::vector<std::array<float, 3>>& centroid, int axis) {
+  std::nth_element(order.begin() + begin, order.begin() + middle, order.begin() + end,
+                   [&](int32_t x, int32_t y) {
+                     if (centroid[x][axis] != centroid[y][axis]) return centroid[x][axis] < centroid[y][axis];
+                     return x < y;
+                   });
+}
+
+// The 9 corner coordinates of each triangle, slot by slot, so that a leaf reads its triangles contiguously.
+std::vector<float> cornersInSlotOrder(const CornerCoordinates& coordinate,
+                                      const std::vector<int32_t>& order) {
+  std::vector<float> corners(9 * order.size());
+  for (size_t slot = 0; slot < order.size(); ++slot) {
+    for (int k = 0; k < 3; ++k) {
+      for (int c = 0; c < 3; ++c) corners[9 * slot + 3 * k + c] = coordinate(order[slot], k, c);
+    }
+  }
+  return corners;
+}
+
+// A computed closest point is a convex combination rounded in double: it can leave the box of its
+// corners by a few units in the last place of the largest coordinate. 1e-12 is a wide margin over that.
+double roundingSlackFor(const std::array<float, 3>& rootMin, const std::array<float, 3>& rootMax) {
+  double largest = 0;
+  for (int c = 0; c < 3; ++c) {
+    largest = std::max(
+        {largest, std::fabs(static_cast<double>(rootMin[c])), std::fabs(static_cast<double>(rootMax[c]))});
+  }
+  return 1e-12 * largest;
+}
+
+}  // namespace
+
+ClosestPoint closestPointOnTriangle(const std::array<float, 3>& point, const std::array<float, 3>& a,
+                                    const std::array<float, 3>& b, const std::array<float, 3>& c) {
+  TrianglePoint nearest = closestOnCorners(toDouble(point.data()), a.data(), b.data(), c.data());
+  ClosestPoint result;
+  result.barycentric = nearest.barycentric;
+  result.squaredDistance = nearest.squaredDistance;
+  return result;
+}
+
+ClosestTriangleTree::ClosestTriangleTree(const float* positions, size_t vertexCount,
+                                         std::vector<Triangle> triangles) {
+  checkTriangles(positions, vertexCount, triangles);
+  if (triangles.empty()) return;
+
+  const CornerCoordinates coordinate{positions, triangles};
+  const std::vector<std::array<float, 3>> centroid = cornerSums(coordinate);
   std::vector<int32_t> order(triangles.size());
   std::iota(order.begin(), order.end(), 0);
 
   struct Range {
     int32_t node, begin, end;
   };
-  std::vector<Range> pending = {{0, 0, triangleTotal}};
+  std::vector<Range> pending = {{0, 0, static_cast<int32_t>(triangles.size())}};
   nodes_.push_back(Node{});
   while (!pending.empty()) {
     const Range range = pending.back();
     pending.pop_back();
+    const RangeBounds bounds = boundsOf(coordinate, centroid, order, range.begin, range.end);
     Node node{};
-    std::array<float, 3> centroidMin{};
-    std::array<float, 3> centroidMax{};
-    for (int c = 0; c < 3; ++c) {
-      node.boxMin[c] = centroidMin[c] = std::numeric_limits<float>::infinity();
-      node.boxMax[c] = centroidMax[c] = -std::numeric_limits<float>::infinity();
-    }
-    for (int32_t i = range.begin; i < range.end; ++i) {
-      for (int c = 0; c < 3; ++c) {
-        for (int k = 0; k < 3; ++k) {
-          node.boxMin[c] = std::min(node.boxMin[c], coordinate(order[i], k, c));
-          node.boxMax[c] = std::max(node.boxMax[c], coordinate(order[i], k, c));
-        }
-        centroidMin[c] = std::min(centroidMin[c], centroid[order[i]][c]);
-        centroidMax[c] = std::max(centroidMax[c], centroid[order[i]][c]);
-      }
-    }
+    node.boxMin = bounds.boxMin;
+    node.boxMax = bounds.boxMax;
     const int32_t count = range.end - range.begin;
     if (count <= kLeafSize) {
       node.first = range.begin;
@@ -263,19 +341,8 @@ ClosestTriangleTree::ClosestTriangleTree(const float* positions, size_t vertexCo
       nodes_[range.node] = node;
       continue;
     }
-    int axis = 0;
-    for (int c = 1; c < 3; ++c) {
-      if (centroidMax[c] - centroidMin[c] > centroidMax[axis] - centroidMin[axis]) axis = c;
-    }
-    // The index breaks ties so that the split, and with it the whole tree, is a function of the input
-    // alone and not of the standard library's selection algorithm.
     const int32_t middle = range.begin + count / 2;
-    std::nth_element(order.begin() + range.begin, order.begin() + middle, order.begin() + range.end,
-                     [&](int32_t x, int32_t y) {
-                       if (centroid[x][axis] != centroid[y][axis])
-                         return centroid[x][axis] < centroid[y][axis];
-                       return x < y;
-                     });
+    partitionAtMedian(order, range.begin, middle, range.end, centroid, widestAxis(bounds));
     node.first = static_cast<int32_t>(nodes_.size());
     node.count = 0;
     nodes_[range.node] = node;
@@ -285,21 +352,9 @@ ClosestTriangleTree::ClosestTriangleTree(const float* positions, size_t vertexCo
     pending.push_back({node.first, range.begin, middle});
   }
 
-  corners_.resize(9 * triangles.size());
-  for (size_t slot = 0; slot < order.size(); ++slot) {
-    for (int k = 0; k < 3; ++k) {
-      for (int c = 0; c < 3; ++c) corners_[9 * slot + 3 * k + c] = coordinate(order[slot], k, c);
-    }
-  }
+  corners_ = cornersInSlotOrder(coordinate, order);
   triangleOfSlot_ = std::move(order);
-  // A computed closest point is a convex combination rounded in double: it can leave the box of its
-  // corners by a few units in the last place of the largest coordinate. 1e-12 is a wide margin over that.
-  double largest = 0;
-  for (int c = 0; c < 3; ++c) {
-    largest = std::max({largest, std::fabs(static_cast<double>(nodes_[0].boxMin[c])),
-                        std::fabs(static_cast<double>(nodes_[0].boxMax[c]))});
-  }
-  roundingSlack_ = 1e-12 * largest;
+  roundingSlack_ = roundingSlackFor(nodes_[0].boxMin, nodes_[0].boxMax);
 }
 
 ClosestPoint ClosestTriangleTree::closest(const std::array<float, 3>& point) const {

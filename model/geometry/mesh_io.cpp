@@ -1,3 +1,14 @@
+// Reading and writing single meshes: OBJ, PLY and OFF.
+// Index:
+// [SECTION] Shared parsing helpers
+// [SECTION] OBJ reader
+// [SECTION] PLY header
+// [SECTION] PLY data
+// [SECTION] PLY reader
+// [SECTION] OFF reader
+// [SECTION] Writers
+// [SECTION] Format by extension
+// [SECTION] Public functions
 #include "model/geometry/mesh_io.h"
 
 #include <algorithm>
@@ -16,6 +27,9 @@
 
 namespace n3dmm {
 namespace {
+
+// -----------------------------------------------------------------------------------------------------------
+// [SECTION] Shared parsing helpers
 
 // Mesh indices are int32_t, so no format may declare more vertices than that.
 constexpr uint64_t kMaxVertexCount = static_cast<uint64_t>(std::numeric_limits<int32_t>::max());
@@ -148,121 +162,163 @@ void requireFinite(const std::filesystem::path& path, const Where& where, const 
   }
 }
 
-// ---------------------------------------------------------------------------------------------- OBJ
+// -----------------------------------------------------------------------------------------------------------
+// [SECTION] OBJ reader
 
-Mesh readObj(const std::filesystem::path& path, const std::string& bytes) {
-  Mesh mesh;
-  std::vector<int32_t> polygon;
-  std::string joined;  // only used for the rare lines continued with a trailing backslash
-  // Positive indices may legally refer to vertices declared later, so those beyond the vertices read
-  // so far are kept and checked at the end; negative ones are relative and are checked at once.
+// Yields an OBJ file's statements: a line joined with those its trailing backslashes continue, with
+// trailing blanks and the '#' comment removed.
+class ObjStatements {
+ public:
+  explicit ObjStatements(const std::string& bytes) : bytes_(bytes) {}
+
+  bool next(std::string_view& statement) {
+    if (pos_ >= bytes_.size()) return false;
+    statement = nextLine();
+    startLine_ = lineNumber_;
+    if (!statement.empty() && statement.back() == '\\') {
+      joined_.assign(statement.substr(0, statement.size() - 1));
+      bool continues = true;
+      while (continues && pos_ < bytes_.size()) {
+        const std::string_view continuation = nextLine();
+        continues = !continuation.empty() && continuation.back() == '\\';
+        joined_ += ' ';
+        joined_.append(continuation.substr(0, continuation.size() - (continues ? 1 : 0)));
+      }
+      statement = joined_;
+    }
+    const size_t hash = statement.find('#');
+    if (hash != std::string_view::npos) statement = statement.substr(0, hash);
+    return true;
+  }
+
+  // The line the last statement starts on: messages name it even when the statement continues.
+  size_t startLine() const { return startLine_; }
+
+ private:
+  std::string_view nextLine() {
+    ++lineNumber_;
+    size_t end = bytes_.find('\n', pos_);
+    if (end == std::string::npos) end = bytes_.size();
+    std::string_view line(bytes_.data() + pos_, end - pos_);
+    pos_ = end + 1;
+    while (!line.empty() && isBlank(line.back())) line.remove_suffix(1);
+    return line;
+  }
+
+  const std::string& bytes_;
+  size_t pos_ = 0;
+  size_t lineNumber_ = 0;
+  size_t startLine_ = 0;
+  std::string joined_;  // only used for the rare lines continued with a trailing backslash
+};
+
+// Builds the mesh from an OBJ file's 'v' and 'f' statements. Positive indices may legally refer to
+// vertices declared later, so those beyond the vertices read so far are kept and checked by finish();
+// negative ones are relative and are checked at once.
+class ObjMeshBuilder {
+ public:
+  explicit ObjMeshBuilder(const std::filesystem::path& path) : path_(path) {}
+
+  void addVertex(Tokens& tokens, size_t line) {
+    float xyz[3];
+    for (int axis = 0; axis < 3; ++axis) {
+      std::string_view token;
+      if (!tokens.next(token)) {
+        fail(path_, lineLabel(line), "expected 3 coordinates after 'v', found " + std::to_string(axis));
+      }
+      if (!parseFloat(token, xyz[axis])) {
+        fail(path_, lineLabel(line), "expected a number for the vertex coordinate, found " + quoted(token));
+      }
+    }
+    const auto where = [&] { return lineLabel(line); };
+    requireFinite(path_, where, xyz);
+    if (mesh_.vertexCount() >= kMaxVertexCount) {
+      fail(path_, lineLabel(line), "more than " + std::to_string(kMaxVertexCount) + " vertices");
+    }
+    mesh_.positions.insert(mesh_.positions.end(), xyz, xyz + 3);
+  }
+
+  void addFace(Tokens& tokens, size_t line) {
+    ++faceCount_;
+    polygon_.clear();
+    std::string_view token;
+    while (tokens.next(token)) polygon_.push_back(cornerVertex(token, line));
+    const auto where = [&] { return lineLabel(line) + ", face " + std::to_string(faceCount_); };
+    addPolygon(path_, where, polygon_, 1, mesh_.triangles);
+  }
+
+  // Runs the checks that need the whole file, then hands the mesh over.
+  Mesh finish() {
+    if (mesh_.positions.empty()) fail(path_, "vertices", "expected at least one 'v' line, found none");
+    for (const ForwardReference& reference : forwardReferences_) {
+      if (reference.index > static_cast<int64_t>(mesh_.vertexCount())) {
+        fail(path_, lineLabel(reference.line),
+             "vertex index " + std::to_string(reference.index) + " is out of range: the file has " +
+                 std::to_string(mesh_.vertexCount()) + " vertices");
+      }
+    }
+    return std::move(mesh_);
+  }
+
+ private:
   struct ForwardReference {
     int64_t index;
     size_t line;
   };
-  std::vector<ForwardReference> forwardReferences;
-  size_t faceCount = 0;
 
-  size_t lineNumber = 0;
-  size_t pos = 0;
-  const auto nextLine = [&] {
-    ++lineNumber;
-    size_t end = bytes.find('\n', pos);
-    if (end == std::string::npos) end = bytes.size();
-    std::string_view line(bytes.data() + pos, end - pos);
-    pos = end + 1;
-    while (!line.empty() && isBlank(line.back())) line.remove_suffix(1);
-    return line;
-  };
-  while (pos < bytes.size()) {
-    std::string_view line = nextLine();
-    const size_t statementLine = lineNumber;
-    if (!line.empty() && line.back() == '\\') {
-      joined.assign(line.substr(0, line.size() - 1));
-      bool continues = true;
-      while (continues && pos < bytes.size()) {
-        const std::string_view next = nextLine();
-        continues = !next.empty() && next.back() == '\\';
-        joined += ' ';
-        joined.append(next.substr(0, next.size() - (continues ? 1 : 0)));
-      }
-      line = joined;
+  // The 0-based vertex a face corner such as "7", "-2" or "7/3/5" names.
+  int32_t cornerVertex(std::string_view token, size_t line) {
+    // Only the position index matters; texture and normal indices after '/' are ignored.
+    const std::string_view vertexPart = token.substr(0, token.find('/'));
+    int64_t index = 0;
+    if (!parseInteger(vertexPart, index)) {
+      fail(path_, lineLabel(line), "expected a vertex index in face corner " + quoted(token));
     }
-    const size_t hash = line.find('#');
-    if (hash != std::string_view::npos) line = line.substr(0, hash);
+    const int64_t vertexCount = static_cast<int64_t>(mesh_.vertexCount());
+    if (index == 0) fail(path_, lineLabel(line), "vertex index 0 is invalid (OBJ indices start at 1)");
+    if (index < 0) {
+      if (index < -vertexCount) {
+        fail(path_, lineLabel(line),
+             "relative vertex index " + std::to_string(index) + " is out of range: only " +
+                 std::to_string(vertexCount) + " vertices so far");
+      }
+      return static_cast<int32_t>(index + vertexCount);
+    }
+    if (index > static_cast<int64_t>(kMaxVertexCount)) {
+      fail(path_, lineLabel(line),
+           "vertex index " + std::to_string(index) + " is out of range (beyond 32-bit indices)");
+    }
+    if (index > vertexCount) forwardReferences_.push_back({index, line});
+    return static_cast<int32_t>(index - 1);
+  }
 
-    Tokens tokens(line);
+  const std::filesystem::path& path_;
+  Mesh mesh_;
+  std::vector<int32_t> polygon_;
+  std::vector<ForwardReference> forwardReferences_;
+  size_t faceCount_ = 0;
+};
+
+Mesh readObj(const std::filesystem::path& path, const std::string& bytes) {
+  ObjStatements statements(bytes);
+  ObjMeshBuilder builder(path);
+  std::string_view statement;
+  while (statements.next(statement)) {
+    Tokens tokens(statement);
     std::string_view keyword;
     if (!tokens.next(keyword)) continue;
-
     if (keyword == "v") {
-      float xyz[3];
-      for (int axis = 0; axis < 3; ++axis) {
-        std::string_view token;
-        if (!tokens.next(token)) {
-          fail(path, lineLabel(statementLine),
-               "expected 3 coordinates after 'v', found " + std::to_string(axis));
-        }
-        if (!parseFloat(token, xyz[axis])) {
-          fail(path, lineLabel(statementLine),
-               "expected a number for the vertex coordinate, found " + quoted(token));
-        }
-      }
-      const auto where = [&] { return lineLabel(statementLine); };
-      requireFinite(path, where, xyz);
-      if (mesh.vertexCount() >= kMaxVertexCount) {
-        fail(path, lineLabel(statementLine), "more than " + std::to_string(kMaxVertexCount) + " vertices");
-      }
-      mesh.positions.insert(mesh.positions.end(), xyz, xyz + 3);
+      builder.addVertex(tokens, statements.startLine());
     } else if (keyword == "f") {
-      ++faceCount;
-      polygon.clear();
-      std::string_view token;
-      while (tokens.next(token)) {
-        // Only the position index matters; texture and normal indices after '/' are ignored.
-        const std::string_view vertexPart = token.substr(0, token.find('/'));
-        int64_t index = 0;
-        if (!parseInteger(vertexPart, index)) {
-          fail(path, lineLabel(statementLine), "expected a vertex index in face corner " + quoted(token));
-        }
-        const int64_t vertexCount = static_cast<int64_t>(mesh.vertexCount());
-        if (index == 0)
-          fail(path, lineLabel(statementLine), "vertex index 0 is invalid (OBJ indices start at 1)");
-        if (index < 0) {
-          if (index < -vertexCount) {
-            fail(path, lineLabel(statementLine),
-                 "relative vertex index " + std::to_string(index) + " is out of range: only " +
-                     std::to_string(vertexCount) + " vertices so far");
-          }
-          index += vertexCount;
-        } else {
-          if (index > static_cast<int64_t>(kMaxVertexCount)) {
-            fail(path, lineLabel(statementLine),
-                 "vertex index " + std::to_string(index) + " is out of range (beyond 32-bit indices)");
-          }
-          if (index > vertexCount) forwardReferences.push_back({index, statementLine});
-          index -= 1;
-        }
-        polygon.push_back(static_cast<int32_t>(index));
-      }
-      const auto where = [&] { return lineLabel(statementLine) + ", face " + std::to_string(faceCount); };
-      addPolygon(path, where, polygon, 1, mesh.triangles);
+      builder.addFace(tokens, statements.startLine());
     }
     // Every other statement (vt, vn, g, o, s, usemtl, mtllib, l, p, curves) carries nothing we keep.
   }
-
-  if (mesh.positions.empty()) fail(path, "vertices", "expected at least one 'v' line, found none");
-  for (const ForwardReference& reference : forwardReferences) {
-    if (reference.index > static_cast<int64_t>(mesh.vertexCount())) {
-      fail(path, lineLabel(reference.line),
-           "vertex index " + std::to_string(reference.index) + " is out of range: the file has " +
-               std::to_string(mesh.vertexCount()) + " vertices");
-    }
-  }
-  return mesh;
+  return builder.finish();
 }
 
-// ---------------------------------------------------------------------------------------------- PLY
+// -----------------------------------------------------------------------------------------------------------
+// [SECTION] PLY header
 
 enum class PlyFormat { ascii, binaryLittleEndian, binaryBigEndian };
 enum class PlyScalar { int8, uint8, int16, uint16, int32, uint32, float32, float64 };
@@ -326,25 +382,91 @@ bool isPlyFloat(PlyScalar type) {
   return type == PlyScalar::float32 || type == PlyScalar::float64;
 }
 
+// Returns the next header line, advancing pos past it; the file must not end before 'end_header'.
+std::string_view nextPlyHeaderLine(const std::filesystem::path& path, const std::string& bytes, size_t& pos,
+                                   size_t& lineNumber) {
+  if (pos >= bytes.size()) {
+    fail(path, "header",
+         lineNumber == 0
+             ? "expected 'ply' on line 1, found an empty file"
+             : "expected an 'end_header' line, found end of file after line " + std::to_string(lineNumber));
+  }
+  ++lineNumber;
+  size_t end = bytes.find('\n', pos);
+  const bool lastLine = end == std::string::npos;
+  if (lastLine) end = bytes.size();
+  const std::string_view line(bytes.data() + pos, end - pos);
+  pos = lastLine ? end : end + 1;
+  return line;
+}
+
+// Parses the rest of a 'format <encoding> <version>' line.
+PlyFormat parsePlyFormat(const std::filesystem::path& path, Tokens& tokens, size_t lineNumber) {
+  std::string_view name, version;
+  tokens.next(name);
+  tokens.next(version);
+  PlyFormat format = PlyFormat::ascii;
+  if (name == "binary_little_endian") {
+    format = PlyFormat::binaryLittleEndian;
+  } else if (name == "binary_big_endian") {
+    format = PlyFormat::binaryBigEndian;
+  } else if (name != "ascii") {
+    fail(path, lineLabel(lineNumber),
+         "expected format ascii, binary_little_endian or binary_big_endian, found " + quoted(name));
+  }
+  if (version != "1.0")
+    fail(path, lineLabel(lineNumber), "expected format version 1.0, found " + quoted(version));
+  return format;
+}
+
+// Parses the rest of an 'element <name> <count>' line; a malformed one is quoted whole in the message.
+PlyElement parsePlyElement(const std::filesystem::path& path, Tokens& tokens, std::string_view line,
+                           size_t lineNumber) {
+  std::string_view name, count;
+  int64_t parsedCount = -1;
+  if (!tokens.next(name) || !tokens.next(count) || !parseInteger(count, parsedCount) || parsedCount < 0) {
+    fail(path, lineLabel(lineNumber),
+         "expected 'element <name> <count>' with a count >= 0, found " + quoted(line));
+  }
+  PlyElement element;
+  element.name = std::string(name);
+  element.count = static_cast<uint64_t>(parsedCount);
+  element.headerLine = lineNumber;
+  return element;
+}
+
+// Parses the rest of a 'property <type> <name>' or 'property list <count type> <item type> <name>' line.
+PlyProperty parsePlyProperty(const std::filesystem::path& path, Tokens& tokens, size_t lineNumber) {
+  PlyProperty property;
+  std::string_view type, name;
+  tokens.next(type);
+  if (type == "list") {
+    property.isList = true;
+    std::string_view countType;
+    tokens.next(countType);
+    if (!parsePlyScalar(countType, property.countType) || isPlyFloat(property.countType)) {
+      fail(path, lineLabel(lineNumber), "expected an integer list count type, found " + quoted(countType));
+    }
+    tokens.next(type);
+  }
+  if (!parsePlyScalar(type, property.type)) {
+    fail(path, lineLabel(lineNumber),
+         "expected a property type (char, uchar, short, ushort, int, uint, float, "
+         "double or int8..float64), found " +
+             quoted(type));
+  }
+  if (!tokens.next(name)) fail(path, lineLabel(lineNumber), "expected a property name after the type");
+  property.name = std::string(name);
+  return property;
+}
+
 PlyHeader readPlyHeader(const std::filesystem::path& path, const std::string& bytes) {
   PlyHeader header;
   bool sawFormat = false;
   size_t lineNumber = 0;
   size_t pos = 0;
   while (true) {
-    if (pos >= bytes.size()) {
-      fail(path, "header",
-           lineNumber == 0
-               ? "expected 'ply' on line 1, found an empty file"
-               : "expected an 'end_header' line, found end of file after line " + std::to_string(lineNumber));
-    }
-    ++lineNumber;
-    size_t end = bytes.find('\n', pos);
-    const bool lastLine = end == std::string::npos;
-    if (lastLine) end = bytes.size();
-    std::string_view line(bytes.data() + pos, end - pos);
-    pos = lastLine ? end : end + 1;
-
+    const std::string_view line = nextPlyHeaderLine(path, bytes, pos, lineNumber);
     Tokens tokens(line);
     std::string_view keyword;
     if (lineNumber == 1) {
@@ -356,60 +478,15 @@ PlyHeader readPlyHeader(const std::filesystem::path& path, const std::string& by
     if (!tokens.next(keyword)) continue;
     if (keyword == "end_header") break;
     if (keyword == "format") {
-      std::string_view name, version;
-      tokens.next(name);
-      tokens.next(version);
-      if (name == "ascii") {
-        header.format = PlyFormat::ascii;
-      } else if (name == "binary_little_endian") {
-        header.format = PlyFormat::binaryLittleEndian;
-      } else if (name == "binary_big_endian") {
-        header.format = PlyFormat::binaryBigEndian;
-      } else {
-        fail(path, lineLabel(lineNumber),
-             "expected format ascii, binary_little_endian or binary_big_endian, found " + quoted(name));
-      }
-      if (version != "1.0")
-        fail(path, lineLabel(lineNumber), "expected format version 1.0, found " + quoted(version));
+      header.format = parsePlyFormat(path, tokens, lineNumber);
       sawFormat = true;
     } else if (keyword == "element") {
-      PlyElement element;
-      std::string_view name, count;
-      int64_t parsedCount = -1;
-      if (!tokens.next(name) || !tokens.next(count) || !parseInteger(count, parsedCount) || parsedCount < 0) {
-        fail(path, lineLabel(lineNumber),
-             "expected 'element <name> <count>' with a count >= 0, found " + quoted(line));
-      }
-      element.name = std::string(name);
-      element.count = static_cast<uint64_t>(parsedCount);
-      element.headerLine = lineNumber;
-      header.elements.push_back(std::move(element));
+      header.elements.push_back(parsePlyElement(path, tokens, line, lineNumber));
     } else if (keyword == "property") {
       if (header.elements.empty()) {
         fail(path, lineLabel(lineNumber), "expected an 'element' line before the first 'property'");
       }
-      PlyProperty property;
-      std::string_view type, name;
-      tokens.next(type);
-      if (type == "list") {
-        property.isList = true;
-        std::string_view countType;
-        tokens.next(countType);
-        if (!parsePlyScalar(countType, property.countType) || isPlyFloat(property.countType)) {
-          fail(path, lineLabel(lineNumber),
-               "expected an integer list count type, found " + quoted(countType));
-        }
-        tokens.next(type);
-      }
-      if (!parsePlyScalar(type, property.type)) {
-        fail(path, lineLabel(lineNumber),
-             "expected a property type (char, uchar, short, ushort, int, uint, float, "
-             "double or int8..float64), found " +
-                 quoted(type));
-      }
-      if (!tokens.next(name)) fail(path, lineLabel(lineNumber), "expected a property name after the type");
-      property.name = std::string(name);
-      header.elements.back().properties.push_back(std::move(property));
+      header.elements.back().properties.push_back(parsePlyProperty(path, tokens, lineNumber));
     }
     // comment, obj_info and free text (old Blender exporters wrote unprefixed lines) carry nothing we use.
   }
@@ -417,6 +494,9 @@ PlyHeader readPlyHeader(const std::filesystem::path& path, const std::string& by
   header.dataOffset = pos;
   return header;
 }
+
+// -----------------------------------------------------------------------------------------------------------
+// [SECTION] PLY data
 
 // Reads PLY element data from either encoding; every read is bounds-checked and reports the element
 // and its index when the data ends early.
@@ -571,33 +651,38 @@ class PlyData {
   const PlyProperty* property_ = nullptr;
 };
 
-Mesh readPly(const std::filesystem::path& path, const std::string& bytes) {
-  const PlyHeader header = readPlyHeader(path, bytes);
-  const PlyElement* vertexElement = nullptr;
-  const PlyElement* faceElement = nullptr;
-  for (const PlyElement& element : header.elements) {
-    const PlyElement** slot = element.name == "vertex" ? &vertexElement
-                              : element.name == "face" ? &faceElement
-                                                       : nullptr;
-    if (!slot) continue;
-    if (*slot) fail(path, lineLabel(element.headerLine), "element '" + element.name + "' is declared twice");
-    *slot = &element;
-  }
-  if (!vertexElement) fail(path, "header", "expected an 'element vertex' declaration, found none");
-  if (vertexElement->count == 0)
-    fail(path, lineLabel(vertexElement->headerLine), "expected at least one vertex, found 0");
-  if (vertexElement->count > kMaxVertexCount) {
-    fail(path, lineLabel(vertexElement->headerLine),
-         "vertex count " + std::to_string(vertexElement->count) + " exceeds the supported " +
+// -----------------------------------------------------------------------------------------------------------
+// [SECTION] PLY reader
+
+// Where a PLY file keeps the mesh: its vertex and face elements, and the positions in their property
+// lists of the x, y and z coordinates and of the face's corner index list.
+struct PlyMeshLayout {
+  const PlyElement* vertex = nullptr;
+  const PlyElement* face = nullptr;  // none in a point cloud
+  int axisProperty[3] = {-1, -1, -1};
+  int indexProperty = -1;  // -1 without a face element, or for one that declares no faces
+};
+
+// The vertex element must exist and hold at least one vertex, and no more than 32-bit indices address.
+void requireUsableVertexElement(const std::filesystem::path& path, const PlyElement* vertex) {
+  if (!vertex) fail(path, "header", "expected an 'element vertex' declaration, found none");
+  if (vertex->count == 0) fail(path, lineLabel(vertex->headerLine), "expected at least one vertex, found 0");
+  if (vertex->count > kMaxVertexCount) {
+    fail(path, lineLabel(vertex->headerLine),
+         "vertex count " + std::to_string(vertex->count) + " exceeds the supported " +
              std::to_string(kMaxVertexCount));
   }
-  int axisProperty[3] = {-1, -1, -1};
-  for (size_t p = 0; p < vertexElement->properties.size(); ++p) {
-    const PlyProperty& property = vertexElement->properties[p];
+}
+
+// Finds the scalar x, y and z properties of the vertex element.
+void findPlyAxisProperties(const std::filesystem::path& path, const PlyElement& vertex,
+                           int (&axisProperty)[3]) {
+  for (size_t p = 0; p < vertex.properties.size(); ++p) {
+    const PlyProperty& property = vertex.properties[p];
     for (int axis = 0; axis < 3; ++axis) {
       if (property.name != std::string(1, "xyz"[axis])) continue;
       if (property.isList) {
-        fail(path, lineLabel(vertexElement->headerLine),
+        fail(path, lineLabel(vertex.headerLine),
              "vertex property '" + property.name + "' must be a scalar, found a list");
       }
       axisProperty[axis] = static_cast<int>(p);
@@ -605,93 +690,163 @@ Mesh readPly(const std::filesystem::path& path, const std::string& bytes) {
   }
   for (int axis = 0; axis < 3; ++axis) {
     if (axisProperty[axis] < 0) {
-      fail(path, lineLabel(vertexElement->headerLine),
+      fail(path, lineLabel(vertex.headerLine),
            std::string("expected a vertex property '") + "xyz"[axis] + "', found none");
     }
   }
+}
+
+// Finds the face element's corner index list, which only a face element without faces may lack.
+int findPlyIndexProperty(const std::filesystem::path& path, const PlyElement& face) {
   int indexProperty = -1;
-  if (faceElement) {
-    for (size_t p = 0; p < faceElement->properties.size(); ++p) {
-      const PlyProperty& property = faceElement->properties[p];
-      if (property.isList && (property.name == "vertex_indices" || property.name == "vertex_index")) {
-        indexProperty = static_cast<int>(p);
-      }
-    }
-    if (indexProperty < 0 && faceElement->count > 0) {
-      fail(path, lineLabel(faceElement->headerLine),
-           "expected a face list property 'vertex_indices' or 'vertex_index', found none");
+  for (size_t p = 0; p < face.properties.size(); ++p) {
+    const PlyProperty& property = face.properties[p];
+    if (property.isList && (property.name == "vertex_indices" || property.name == "vertex_index")) {
+      indexProperty = static_cast<int>(p);
     }
   }
-  const std::string indexName =
-      indexProperty >= 0 ? faceElement->properties[static_cast<size_t>(indexProperty)].name : "";
+  if (indexProperty < 0 && face.count > 0) {
+    fail(path, lineLabel(face.headerLine),
+         "expected a face list property 'vertex_indices' or 'vertex_index', found none");
+  }
+  return indexProperty;
+}
+
+// Locates the mesh in the header, rejecting headers that declare no usable one.
+PlyMeshLayout findPlyMeshLayout(const std::filesystem::path& path, const PlyHeader& header) {
+  PlyMeshLayout layout;
+  for (const PlyElement& element : header.elements) {
+    const PlyElement** slot = element.name == "vertex" ? &layout.vertex
+                              : element.name == "face" ? &layout.face
+                                                       : nullptr;
+    if (!slot) continue;
+    if (*slot) fail(path, lineLabel(element.headerLine), "element '" + element.name + "' is declared twice");
+    *slot = &element;
+  }
+  requireUsableVertexElement(path, layout.vertex);
+  findPlyAxisProperties(path, *layout.vertex, layout.axisProperty);
+  if (layout.face) layout.indexProperty = findPlyIndexProperty(path, *layout.face);
+  return layout;
+}
+
+// Rejects an element count the remaining data cannot hold before anything is allocated for it.
+void requirePlyElementFits(const std::filesystem::path& path, const PlyElement& element, size_t minimumBytes,
+                           size_t remainingBytes) {
+  if (element.count > remainingBytes / minimumBytes) {
+    fail(path, lineLabel(element.headerLine),
+         "element '" + element.name + "' declares " + std::to_string(element.count) +
+             " entries of at least " + std::to_string(minimumBytes) + " bytes, but only " +
+             std::to_string(remainingBytes) + " bytes of data remain (truncated file or corrupt count)");
+  }
+}
+
+// Reads past an element that is neither vertices nor faces, entry by entry since lists vary in length.
+void skipPlyElement(PlyData& data, const PlyElement& element) {
+  for (uint64_t index = 0; index < element.count; ++index) {
+    data.beginElement(element, index);
+    for (const PlyProperty& property : element.properties) {
+      data.beginProperty(property);
+      data.skip(property);
+    }
+  }
+}
+
+// A double beyond float range would turn infinite as a float, so it is rejected like a non-finite one.
+float readPlyCoordinate(PlyData& data, PlyScalar type, int axis) {
+  const double value = data.readScalar(type);
+  if (!std::isfinite(value) || std::fabs(value) > std::numeric_limits<float>::max()) {
+    data.failHere(std::string("expected a finite ") + "xyz"[axis] + " coordinate, found " +
+                  numberText(value));
+  }
+  return static_cast<float>(value);
+}
+
+// Reads every vertex's x, y and z into positions, skipping its other properties.
+void readPlyVertices(PlyData& data, const PlyElement& element, const int (&axisProperty)[3],
+                     std::vector<float>& positions) {
+  positions.resize(static_cast<size_t>(element.count) * 3);
+  for (uint64_t index = 0; index < element.count; ++index) {
+    data.beginElement(element, index);
+    for (size_t p = 0; p < element.properties.size(); ++p) {
+      const PlyProperty& property = element.properties[p];
+      data.beginProperty(property);
+      const int axis =
+          static_cast<int>(std::find(axisProperty, axisProperty + 3, static_cast<int>(p)) - axisProperty);
+      if (axis == 3) {
+        data.skip(property);
+        continue;
+      }
+      positions[static_cast<size_t>(index) * 3 + static_cast<size_t>(axis)] =
+          readPlyCoordinate(data, property.type, axis);
+    }
+  }
+}
+
+// Reads one face's corner list; every entry must be a whole number naming one of the vertices.
+void readPlyPolygon(PlyData& data, const PlyProperty& property, int64_t vertexCount,
+                    std::vector<int32_t>& polygon) {
+  const uint64_t count = data.readCount(property);
+  polygon.clear();
+  for (uint64_t corner = 0; corner < count; ++corner) {
+    const double vertex = data.readScalar(property.type);
+    if (vertex < 0 || vertex >= static_cast<double>(vertexCount) || vertex != std::floor(vertex)) {
+      data.failHere("expected vertex indices in [0, " + std::to_string(vertexCount) + "), found " +
+                    numberText(vertex));
+    }
+    polygon.push_back(static_cast<int32_t>(vertex));
+  }
+}
+
+// Reads and triangulates every face's corner list (the property at indexProperty), skipping the rest.
+void readPlyFaces(const std::filesystem::path& path, PlyData& data, const PlyElement& element,
+                  int indexProperty, int64_t vertexCount, std::vector<Triangle>& triangles) {
+  triangles.reserve(static_cast<size_t>(element.count));
+  std::vector<int32_t> polygon;
+  for (uint64_t index = 0; index < element.count; ++index) {
+    data.beginElement(element, index);
+    for (size_t p = 0; p < element.properties.size(); ++p) {
+      const PlyProperty& property = element.properties[p];
+      data.beginProperty(property);
+      if (static_cast<int>(p) != indexProperty) {
+        data.skip(property);
+        continue;
+      }
+      readPlyPolygon(data, property, vertexCount, polygon);
+      const auto where = [&] { return "element 'face' " + std::to_string(index); };
+      addPolygon(path, where, polygon, 0, triangles);
+    }
+  }
+}
+
+Mesh readPly(const std::filesystem::path& path, const std::string& bytes) {
+  const PlyHeader header = readPlyHeader(path, bytes);
+  const PlyMeshLayout layout = findPlyMeshLayout(path, header);
+  const std::string indexName = layout.indexProperty >= 0
+                                    ? layout.face->properties[static_cast<size_t>(layout.indexProperty)].name
+                                    : "";
 
   Mesh mesh;
   PlyData data(path, bytes, header);
-  std::vector<int32_t> polygon;
-  const int64_t vertexCount = static_cast<int64_t>(vertexElement->count);
+  const int64_t vertexCount = static_cast<int64_t>(layout.vertex->count);
   for (const PlyElement& element : header.elements) {
-    const bool isVertex = &element == vertexElement;
-    const bool isFace = &element == faceElement;
+    const bool isVertex = &element == layout.vertex;
+    const bool isFace = &element == layout.face;
     const size_t minimumBytes = data.minimumElementBytes(element, isFace ? &indexName : nullptr);
     if (minimumBytes == 0) continue;  // no properties: nothing stored, whatever the count
-    if (element.count > data.remainingBytes() / minimumBytes) {
-      fail(path, lineLabel(element.headerLine),
-           "element '" + element.name + "' declares " + std::to_string(element.count) +
-               " entries of at least " + std::to_string(minimumBytes) + " bytes, but only " +
-               std::to_string(data.remainingBytes()) +
-               " bytes of data remain (truncated file or corrupt count)");
-    }
-    if (isVertex) mesh.positions.resize(static_cast<size_t>(element.count) * 3);
-    if (isFace) mesh.triangles.reserve(static_cast<size_t>(element.count));
-    for (uint64_t index = 0; index < element.count; ++index) {
-      data.beginElement(element, index);
-      if (!isVertex && !isFace) {
-        for (const PlyProperty& property : element.properties) {
-          data.beginProperty(property);
-          data.skip(property);
-        }
-        continue;
-      }
-      for (size_t p = 0; p < element.properties.size(); ++p) {
-        const PlyProperty& property = element.properties[p];
-        data.beginProperty(property);
-        if (isVertex) {
-          const int axis =
-              static_cast<int>(std::find(axisProperty, axisProperty + 3, static_cast<int>(p)) - axisProperty);
-          if (axis == 3) {
-            data.skip(property);
-            continue;
-          }
-          const double value = data.readScalar(property.type);
-          if (!std::isfinite(value) || std::fabs(value) > std::numeric_limits<float>::max()) {
-            data.failHere(std::string("expected a finite ") + "xyz"[axis] + " coordinate, found " +
-                          numberText(value));
-          }
-          mesh.positions[static_cast<size_t>(index) * 3 + static_cast<size_t>(axis)] =
-              static_cast<float>(value);
-        } else if (static_cast<int>(p) != indexProperty) {
-          data.skip(property);
-        } else {
-          const uint64_t count = data.readCount(property);
-          polygon.clear();
-          for (uint64_t corner = 0; corner < count; ++corner) {
-            const double vertex = data.readScalar(property.type);
-            if (vertex < 0 || vertex >= static_cast<double>(vertexCount) || vertex != std::floor(vertex)) {
-              data.failHere("expected vertex indices in [0, " + std::to_string(vertexCount) + "), found " +
-                            numberText(vertex));
-            }
-            polygon.push_back(static_cast<int32_t>(vertex));
-          }
-          const auto where = [&] { return "element 'face' " + std::to_string(index); };
-          addPolygon(path, where, polygon, 0, mesh.triangles);
-        }
-      }
+    requirePlyElementFits(path, element, minimumBytes, data.remainingBytes());
+    if (isVertex) {
+      readPlyVertices(data, element, layout.axisProperty, mesh.positions);
+    } else if (isFace) {
+      readPlyFaces(path, data, element, layout.indexProperty, vertexCount, mesh.triangles);
+    } else {
+      skipPlyElement(data, element);
     }
   }
   return mesh;
 }
 
-// ---------------------------------------------------------------------------------------------- OFF
+// -----------------------------------------------------------------------------------------------------------
+// [SECTION] OFF reader
 
 // Yields the significant lines of a text file: '#' comments removed, blank lines skipped.
 class TextLines {
@@ -722,47 +877,65 @@ class TextLines {
   size_t lineNumber_ = 0;
 };
 
-Mesh readOff(const std::filesystem::path& path, const std::string& bytes) {
-  TextLines lines(bytes);
+// Checks an OFF header keyword, [ST][C][N][4][n]OFF, and returns whether its vertices are homogeneous
+// ('4': x y z w). The other prefixes add values to every vertex line, which are ignored because only
+// the first coordinates of a line are read.
+bool parseOffKeyword(const std::filesystem::path& path, std::string_view keyword, size_t headerLine) {
+  std::string_view prefix = keyword;
+  if (prefix.size() < 3 || prefix.substr(prefix.size() - 3) != "OFF") {
+    fail(path, lineLabel(headerLine),
+         "expected an OFF header keyword such as 'OFF' or 'COFF', found " + quoted(keyword));
+  }
+  prefix.remove_suffix(3);
+  bool homogeneous = false;
+  for (std::string_view option : {"ST", "C", "N", "4", "n"}) {
+    if (prefix.substr(0, option.size()) == option) {
+      if (option == "n") fail(path, lineLabel(headerLine), "n-dimensional OFF ('nOFF') is not supported");
+      if (option == "4") homogeneous = true;
+      prefix.remove_prefix(option.size());
+    }
+  }
+  if (!prefix.empty()) fail(path, lineLabel(headerLine), "unknown OFF header keyword " + quoted(keyword));
+  return homogeneous;
+}
+
+struct OffHeader {
+  Tokens counts;             // the tokens holding the vertex and face counts
+  bool homogeneous = false;  // 4OFF: every vertex line is x y z w
+};
+
+// Reads the header keyword, which is optional, and finds the counts: on the keyword's line, on the line
+// after it, or in a file without a keyword on the first line.
+OffHeader readOffHeader(const std::filesystem::path& path, TextLines& lines) {
   std::string_view line;
   if (!lines.next(line))
     fail(path, "header", "expected 'OFF' and the vertex and face counts, found an empty file");
-
-  // The header keyword is [ST][C][N][4][n]OFF; each prefix adds values to every vertex line, which
-  // are ignored because only the first coordinates of a line are read. The keyword is optional.
   Tokens headerTokens(line);
   std::string_view keyword;
   headerTokens.next(keyword);
-  bool homogeneous = false;
-  Tokens countTokens(line);
   int64_t leadingCount = 0;
-  if (!parseInteger(keyword, leadingCount)) {  // a keyword, not a headerless file's vertex count
-    const size_t headerLine = lines.lineNumber();
-    std::string_view prefix = keyword;
-    if (prefix.size() < 3 || prefix.substr(prefix.size() - 3) != "OFF") {
-      fail(path, lineLabel(headerLine),
-           "expected an OFF header keyword such as 'OFF' or 'COFF', found " + quoted(keyword));
-    }
-    prefix.remove_suffix(3);
-    for (std::string_view option : {"ST", "C", "N", "4", "n"}) {
-      if (prefix.substr(0, option.size()) == option) {
-        if (option == "n") fail(path, lineLabel(headerLine), "n-dimensional OFF ('nOFF') is not supported");
-        if (option == "4") homogeneous = true;
-        prefix.remove_prefix(option.size());
-      }
-    }
-    if (!prefix.empty()) fail(path, lineLabel(headerLine), "unknown OFF header keyword " + quoted(keyword));
-    std::string_view token;
-    Tokens rest = headerTokens;
-    if (rest.next(token)) {
-      if (token == "BINARY") fail(path, lineLabel(headerLine), "binary OFF is not supported, only text");
-      countTokens = headerTokens;  // counts on the header line itself
-    } else {
-      if (!lines.next(line)) fail(path, "header", "expected the vertex and face counts, found end of file");
-      countTokens = Tokens(line);
-    }
+  if (parseInteger(keyword, leadingCount)) return {Tokens(line), false};  // a headerless file's vertex count
+  const size_t headerLine = lines.lineNumber();
+  const bool homogeneous = parseOffKeyword(path, keyword, headerLine);
+  std::string_view token;
+  Tokens rest = headerTokens;
+  if (rest.next(token)) {
+    if (token == "BINARY") fail(path, lineLabel(headerLine), "binary OFF is not supported, only text");
+    return {headerTokens, homogeneous};  // counts on the header line itself
   }
-  const size_t countLine = lines.lineNumber();
+  if (!lines.next(line)) fail(path, "header", "expected the vertex and face counts, found end of file");
+  return {Tokens(line), homogeneous};
+}
+
+struct OffCounts {
+  int64_t vertices;
+  int64_t faces;
+};
+
+// Parses '<vertices> <faces> [<edges>]' and rejects counts that 32-bit indices or the rest of the file
+// cannot hold.
+OffCounts readOffCounts(const std::filesystem::path& path, Tokens& countTokens, size_t countLine,
+                        size_t remainingBytes) {
   std::string_view vertexToken, faceToken;
   int64_t vertexCount = -1, faceCount = -1;
   if (!countTokens.next(vertexToken) || !countTokens.next(faceToken) ||
@@ -778,19 +951,24 @@ Mesh readOff(const std::filesystem::path& path, const std::string& bytes) {
   }
   // A vertex line takes at least 6 bytes ("0 0 0\n") and a face line 8 ("3 0 1 2\n"), so counts the
   // rest of the file cannot hold are rejected before anything is allocated.
-  const uint64_t available = lines.remainingBytes() + 1;
+  const uint64_t available = remainingBytes + 1;
   if (static_cast<uint64_t>(vertexCount) > available / 6 ||
       static_cast<uint64_t>(faceCount) > available / 8 ||
       static_cast<uint64_t>(vertexCount) * 6 + static_cast<uint64_t>(faceCount) * 8 > available) {
     fail(path, lineLabel(countLine),
          "declares " + std::to_string(vertexCount) + " vertices and " + std::to_string(faceCount) +
-             " faces, but only " + std::to_string(lines.remainingBytes()) +
+             " faces, but only " + std::to_string(remainingBytes) +
              " bytes follow (truncated file or corrupt counts)");
   }
+  return {vertexCount, faceCount};
+}
 
-  Mesh mesh;
-  mesh.positions.resize(static_cast<size_t>(vertexCount) * 3);
+// Reads vertexCount vertex lines into positions, dividing homogeneous coordinates by w.
+void readOffVertices(const std::filesystem::path& path, TextLines& lines, int64_t vertexCount,
+                     bool homogeneous, std::vector<float>& positions) {
+  positions.resize(static_cast<size_t>(vertexCount) * 3);
   const int components = homogeneous ? 4 : 3;
+  std::string_view line;
   for (int64_t v = 0; v < vertexCount; ++v) {
     if (!lines.next(line)) {
       fail(path, "vertex " + std::to_string(v),
@@ -811,14 +989,49 @@ Mesh readOff(const std::filesystem::path& path, const std::string& bytes) {
             "expected a number for a coordinate of vertex " + std::to_string(v) + ", found " + quoted(token));
       }
     }
-    float* xyz = &mesh.positions[static_cast<size_t>(v) * 3];
+    float* xyz = &positions[static_cast<size_t>(v) * 3];
     for (int axis = 0; axis < 3; ++axis) xyz[axis] = homogeneous ? values[axis] / values[3] : values[axis];
     const auto where = [&] { return lineLabel(lines.lineNumber()) + ", vertex " + std::to_string(v); };
     requireFinite(path, where, xyz);
   }
+}
 
-  mesh.triangles.reserve(static_cast<size_t>(faceCount));
+// Parses a face line, '<n> <index>...', into polygon. Anything after the indices is a face colour, which
+// is ignored.
+template <typename Where>
+void parseOffPolygon(const std::filesystem::path& path, const Where& where, std::string_view line,
+                     int64_t vertexCount, std::vector<int32_t>& polygon) {
+  Tokens tokens(line);
+  std::string_view token;
+  int64_t corners = -1;
+  tokens.next(token);
+  if (!parseInteger(token, corners) || corners < 0) {
+    fail(path, where(), "expected the face's vertex count, found " + quoted(token));
+  }
+  if (static_cast<uint64_t>(corners) > line.size()) {
+    fail(path, where(), "face vertex count " + std::to_string(corners) + " exceeds what the line holds");
+  }
+  polygon.clear();
+  for (int64_t c = 0; c < corners; ++c) {
+    int64_t index = -1;
+    if (!tokens.next(token)) {
+      fail(path, where(),
+           "expected " + std::to_string(corners) + " vertex indices, found " + std::to_string(c));
+    }
+    if (!parseInteger(token, index) || index < 0 || index >= vertexCount) {
+      fail(path, where(),
+           "expected vertex indices in [0, " + std::to_string(vertexCount) + "), found " + quoted(token));
+    }
+    polygon.push_back(static_cast<int32_t>(index));
+  }
+}
+
+// Reads faceCount face lines and triangulates them.
+void readOffFaces(const std::filesystem::path& path, TextLines& lines, int64_t faceCount, int64_t vertexCount,
+                  std::vector<Triangle>& triangles) {
+  triangles.reserve(static_cast<size_t>(faceCount));
   std::vector<int32_t> polygon;
+  std::string_view line;
   for (int64_t f = 0; f < faceCount; ++f) {
     if (!lines.next(line)) {
       fail(path, "face " + std::to_string(f),
@@ -826,36 +1039,23 @@ Mesh readOff(const std::filesystem::path& path, const std::string& bytes) {
     }
     const size_t faceLine = lines.lineNumber();
     const auto where = [&] { return lineLabel(faceLine) + ", face " + std::to_string(f); };
-    Tokens tokens(line);
-    std::string_view token;
-    int64_t corners = -1;
-    tokens.next(token);
-    if (!parseInteger(token, corners) || corners < 0) {
-      fail(path, where(), "expected the face's vertex count, found " + quoted(token));
-    }
-    if (static_cast<uint64_t>(corners) > line.size()) {
-      fail(path, where(), "face vertex count " + std::to_string(corners) + " exceeds what the line holds");
-    }
-    polygon.clear();
-    for (int64_t c = 0; c < corners; ++c) {
-      int64_t index = -1;
-      if (!tokens.next(token)) {
-        fail(path, where(),
-             "expected " + std::to_string(corners) + " vertex indices, found " + std::to_string(c));
-      }
-      if (!parseInteger(token, index) || index < 0 || index >= vertexCount) {
-        fail(path, where(),
-             "expected vertex indices in [0, " + std::to_string(vertexCount) + "), found " + quoted(token));
-      }
-      polygon.push_back(static_cast<int32_t>(index));
-    }
-    // Anything after the indices is a face colour, which is ignored.
-    addPolygon(path, where, polygon, 0, mesh.triangles);
+    parseOffPolygon(path, where, line, vertexCount, polygon);
+    addPolygon(path, where, polygon, 0, triangles);
   }
+}
+
+Mesh readOff(const std::filesystem::path& path, const std::string& bytes) {
+  TextLines lines(bytes);
+  OffHeader header = readOffHeader(path, lines);
+  const OffCounts counts = readOffCounts(path, header.counts, lines.lineNumber(), lines.remainingBytes());
+  Mesh mesh;
+  readOffVertices(path, lines, counts.vertices, header.homogeneous, mesh.positions);
+  readOffFaces(path, lines, counts.faces, counts.vertices, mesh.triangles);
   return mesh;
 }
 
-// --------------------------------------------------------------------------------------- writers
+// -----------------------------------------------------------------------------------------------------------
+// [SECTION] Writers
 
 void requireWritable(const std::filesystem::path& path, const Mesh& mesh) {
   if (mesh.positions.size() % 3 != 0) {
@@ -926,6 +1126,16 @@ std::string offText(const Mesh& mesh) {
   return out;
 }
 
+ObjExtras objExtrasOf(const Mesh& mesh) {
+  ObjExtras extras;
+  extras.comments = {"n3dmm mesh: " + std::to_string(mesh.vertexCount()) + " vertices, " +
+                     std::to_string(mesh.triangleCount()) + " triangles"};
+  return extras;
+}
+
+// -----------------------------------------------------------------------------------------------------------
+// [SECTION] Format by extension
+
 std::string lowercaseExtension(const std::filesystem::path& path) {
   std::string extension = path.extension().string();
   std::transform(extension.begin(), extension.end(), extension.begin(),
@@ -937,14 +1147,10 @@ std::string lowercaseExtension(const std::filesystem::path& path) {
   fail(path, "format", "unsupported mesh file extension '" + extension + "' (supported: .obj, .ply, .off)");
 }
 
-ObjExtras objExtrasOf(const Mesh& mesh) {
-  ObjExtras extras;
-  extras.comments = {"n3dmm mesh: " + std::to_string(mesh.vertexCount()) + " vertices, " +
-                     std::to_string(mesh.triangleCount()) + " triangles"};
-  return extras;
-}
-
 }  // namespace
+
+// -----------------------------------------------------------------------------------------------------------
+// [SECTION] Public functions
 
 std::string objFileText(const std::vector<float>& positions, const std::vector<Triangle>& triangles,
                         const ObjExtras& extras) {

@@ -195,19 +195,100 @@ torch::Tensor tensorFrom(const NpyArray& array) {
   return torch::from_blob(const_cast<float*>(array.values.data()), shape, torch::kFloat32).clone();
 }
 
+json readManifest(const std::filesystem::path& directory) {
+  std::ifstream file(directory / "manifest.json");
+  if (!file) throw std::runtime_error((directory / "manifest.json").string() + ": cannot be read");
+  try {
+    return json::parse(file);
+  } catch (const json::exception& error) {
+    throw std::runtime_error("manifest.json: " + std::string(error.what()));
+  }
+}
+
+Normalisation normalisationFrom(const Arrays& arrays, size_t vertexCount) {
+  const NpyArray mean = arrays.read("mean.npy", 3), std = arrays.read("std.npy", 3);
+  if (mean.shape[0] != vertexCount || std.shape[0] != vertexCount) {
+    throw std::runtime_error("mean.npy and std.npy: expected (" + std::to_string(vertexCount) + ", 3) each");
+  }
+  Normalisation normalisation;
+  normalisation.mean = mean.values;
+  normalisation.std = std.values;
+  // The reference maps 0/0 to 0 where a coordinate never varies; a tiny std decodes the same to 1e-6.
+  for (float& value : normalisation.std) value = std::isfinite(value) ? std::max(value, 1e-6f) : 1.0f;
+  return normalisation;
+}
+
+using Weights = std::map<std::string, torch::Tensor>;
+
+// The reference's weights, under its parameter names.
+Weights referenceWeights(const std::filesystem::path& directory, const json& manifest) {
+  Weights byName;
+  for (const std::string& name : manifest.at("weights").get<std::vector<std::string>>()) {
+    byName[name] = tensorFrom(readNpy(directory / ("weight." + name + ".npy")));
+  }
+  return byName;
+}
+
+// Removes the weight from those not yet taken, so that whatever remains at the end was unexpected.
+torch::Tensor take(Weights& byName, const std::string& name) {
+  auto found = byName.find(name);
+  if (found == byName.end()) throw std::runtime_error("checkpoint: missing weight '" + name + "'");
+  const torch::Tensor value = found->second;
+  byName.erase(found);
+  return value;
+}
+
+// The reference's weights under the parameter names of n3dmm's skeleton; every one must be used.
+Weights convertedWeights(Weights byName, const Architecture& architecture, int64_t coarseVertices) {
+  const int64_t coarseChannels = architecture.encoderFilters.back();
+  Weights converted;
+  const size_t convolutions = architecture.levelCount() - 1;
+  for (const char* kind : {"weight", "bias"}) {
+    for (size_t i = 0; i < convolutions; ++i) {
+      converted["encoder.convs." + std::to_string(i) + ".linear." + kind] =
+          take(byName, "conv." + std::to_string(i) + ".conv." + kind);
+      converted["decoder.convs." + std::to_string(i) + ".linear." + kind] =
+          take(byName, "dconv." + std::to_string(i) + ".conv." + kind);
+    }
+    converted[std::string("decoder.output.linear.") + kind] =
+        take(byName, "dconv." + std::to_string(convolutions) + ".conv." + kind);
+    converted[std::string("decoder.input.") + kind] = take(byName, std::string("fc_latent_dec.") + kind);
+  }
+  const torch::Tensor encoderWeight = take(byName, "fc_latent_enc.weight");
+  if (encoderWeight.dim() != 2 || encoderWeight.size(1) != (coarseVertices + 1) * coarseChannels) {
+    throw std::runtime_error("checkpoint: fc_latent_enc.weight: expected " +
+                             std::to_string((coarseVertices + 1) * coarseChannels) + " columns (" +
+                             std::to_string(coarseVertices + 1) + " vertices with the dummy x " +
+                             std::to_string(coarseChannels) + " channels), got " + c10::str(encoderWeight.sizes()));
+  }
+  // The coarsest dummy vertex is always zero: its columns are dropped.
+  converted["encoder.output.weight"] = encoderWeight.narrow(1, 0, coarseVertices * coarseChannels).contiguous();
+  converted["encoder.output.bias"] = take(byName, "fc_latent_enc.bias");
+  if (!byName.empty()) throw std::runtime_error("checkpoint: unexpected weight '" + byName.begin()->first + "'");
+  return converted;
+}
+
+// The network the model file will rebuild decides the order and the shapes of the weights.
+NamedTensors orderedWeights(const Architecture& architecture, const Checkpoint& checkpoint, const Weights& converted) {
+  const MeshOperators operators = buildMeshOperators(checkpoint.hierarchy, checkpoint.spirals);
+  SpiralAutoencoder network(architecture, operators);
+  NamedTensors weights;
+  for (const auto& item : network->named_parameters()) {
+    const torch::Tensor& value = converted.at(item.key());
+    if (value.sizes() != item.value().sizes()) {
+      throw std::runtime_error("checkpoint: " + item.key() + ": expected shape " + c10::str(item.value().sizes()) +
+                               ", got " + c10::str(value.sizes()) +
+                               " (spiral lengths or vertex counts differ from the reference's matrices)");
+    }
+    weights.emplace_back(item.key(), value);
+  }
+  return weights;
+}
+
 }  // namespace
 
 Checkpoint checkpointFromNeural3dmmArrays(const std::filesystem::path& directory, const std::string& units) {
-  json manifest;
-  {
-    std::ifstream file(directory / "manifest.json");
-    if (!file) throw std::runtime_error((directory / "manifest.json").string() + ": cannot be read");
-    try {
-      manifest = json::parse(file);
-    } catch (const json::exception& error) {
-      throw std::runtime_error("manifest.json: " + std::string(error.what()));
-    }
-  }
+  const json manifest = readManifest(directory);
   try {
     const Arrays arrays{directory};
     const Architecture architecture = architectureFrom(manifest);
@@ -219,68 +300,13 @@ Checkpoint checkpointFromNeural3dmmArrays(const std::filesystem::path& directory
       checkpoint.spirals.push_back(spiralsFrom(arrays, level, checkpoint.hierarchy.levels[level].mesh.vertexCount(),
                                                manifest.at("references").at(level)));
     }
-    const size_t vertexCount = checkpoint.templateMesh.vertexCount();
-    const NpyArray mean = arrays.read("mean.npy", 3), std = arrays.read("std.npy", 3);
-    if (mean.shape[0] != vertexCount || std.shape[0] != vertexCount) {
-      throw std::runtime_error("mean.npy and std.npy: expected (" + std::to_string(vertexCount) + ", 3) each");
-    }
-    checkpoint.normalisation.mean = mean.values;
-    checkpoint.normalisation.std = std.values;
-    // The reference maps 0/0 to 0 where a coordinate never varies; a tiny std decodes the same to 1e-6.
-    for (float& value : checkpoint.normalisation.std) value = std::isfinite(value) ? std::max(value, 1e-6f) : 1.0f;
+    checkpoint.normalisation = normalisationFrom(arrays, checkpoint.templateMesh.vertexCount());
 
-    // The reference's parameter names, in n3dmm's skeleton.
     const int64_t coarseVertices = static_cast<int64_t>(checkpoint.hierarchy.levels.back().mesh.vertexCount());
-    const int64_t coarseChannels = architecture.encoderFilters.back();
-    // Weights not yet taken: whatever remains at the end was unexpected.
-    std::map<std::string, torch::Tensor> byName;
-    for (const std::string& name : manifest.at("weights").get<std::vector<std::string>>()) {
-      byName[name] = tensorFrom(readNpy(directory / ("weight." + name + ".npy")));
-    }
-    auto take = [&](const std::string& name) {
-      auto found = byName.find(name);
-      if (found == byName.end()) throw std::runtime_error("checkpoint: missing weight '" + name + "'");
-      const torch::Tensor value = found->second;
-      byName.erase(found);
-      return value;
-    };
-    std::map<std::string, torch::Tensor> converted;
-    const size_t convolutions = levels - 1;
-    for (const char* kind : {"weight", "bias"}) {
-      for (size_t i = 0; i < convolutions; ++i) {
-        converted["encoder.convs." + std::to_string(i) + ".linear." + kind] =
-            take("conv." + std::to_string(i) + ".conv." + kind);
-        converted["decoder.convs." + std::to_string(i) + ".linear." + kind] =
-            take("dconv." + std::to_string(i) + ".conv." + kind);
-      }
-      converted[std::string("decoder.output.linear.") + kind] = take("dconv." + std::to_string(convolutions) + ".conv." + kind);
-      converted[std::string("decoder.input.") + kind] = take(std::string("fc_latent_dec.") + kind);
-    }
-    const torch::Tensor encoderWeight = take("fc_latent_enc.weight");
-    if (encoderWeight.dim() != 2 || encoderWeight.size(1) != (coarseVertices + 1) * coarseChannels) {
-      throw std::runtime_error("checkpoint: fc_latent_enc.weight: expected " +
-                               std::to_string((coarseVertices + 1) * coarseChannels) + " columns (" +
-                               std::to_string(coarseVertices + 1) + " vertices with the dummy x " +
-                               std::to_string(coarseChannels) + " channels), got " + c10::str(encoderWeight.sizes()));
-    }
-    converted["encoder.output.weight"] = encoderWeight.narrow(1, 0, coarseVertices * coarseChannels).contiguous();
-    converted["encoder.output.bias"] = take("fc_latent_enc.bias");
-    if (!byName.empty()) throw std::runtime_error("checkpoint: unexpected weight '" + byName.begin()->first + "'");
-
-    // The network the model file will rebuild decides the order and the shapes.
-    const MeshOperators operators = buildMeshOperators(checkpoint.hierarchy, checkpoint.spirals);
-    SpiralAutoencoder network(architecture, operators);
+    const Weights converted = convertedWeights(referenceWeights(directory, manifest), architecture, coarseVertices);
     AutoencoderPart part;
     part.architecture = architecture;
-    for (const auto& item : network->named_parameters()) {
-      const torch::Tensor& value = converted.at(item.key());
-      if (value.sizes() != item.value().sizes()) {
-        throw std::runtime_error("checkpoint: " + item.key() + ": expected shape " + c10::str(item.value().sizes()) +
-                                 ", got " + c10::str(value.sizes()) +
-                                 " (spiral lengths or vertex counts differ from the reference's matrices)");
-      }
-      part.weights.emplace_back(item.key(), value);
-    }
+    part.weights = orderedWeights(architecture, checkpoint, converted);
     const int d = architecture.latentSize;
     part.latentStatistics.mean = torch::zeros({d}, torch::kFloat64);
     part.latentStatistics.covariance = torch::eye(d, torch::kFloat64);

@@ -84,6 +84,81 @@ void checkOptions(const LatentGanOptions& options) {
   }
 }
 
+// Standardised codes: one learning rate suits every dimension, whatever the encoder's scale. Keeps the mean
+// and scale in gan to map the generator's output back.
+torch::Tensor standardisedCodes(const torch::Tensor& x64, LatentGan& gan) {
+  const torch::Tensor mean = x64.mean(0);
+  const torch::Tensor scale = x64.std(0).clamp_min(1e-6 * std::max(1.0, x64.std(0).max().item<double>()));
+  gan.codeMean = mean.to(torch::kFloat32);
+  gan.codeScale = scale.to(torch::kFloat32);
+  return ((x64 - mean) / scale).to(torch::kFloat32);
+}
+
+// Adam with beta1 0, which trained the GAN best (see LatentGanOptions).
+torch::optim::Adam adam(const Mlp& network, double learningRate) {
+  return torch::optim::Adam(network.parameters(), torch::optim::AdamOptions(learningRate).betas({0.0, 0.9}));
+}
+
+// The critic's distance estimates of the last kProgressInterval generator updates, which progress and the
+// report average.
+struct RecentDistances {
+  std::deque<double> values;
+
+  void add(double value) {
+    values.push_back(value);
+    if (values.size() > kProgressInterval) values.pop_front();
+  }
+
+  double mean() const {
+    double sum = 0;
+    for (double value : values) sum += value;
+    return values.empty() ? 0.0 : sum / static_cast<double>(values.size());
+  }
+};
+
+// One WGAN-GP critic update on a batch of real and generated codes; returns the critic's
+// mean(real) - mean(fake) on it.
+torch::Tensor criticUpdate(const Mlp& critic, torch::optim::Adam& optimiser, const Mlp& generator,
+                           const torch::Tensor& real, const LatentGanOptions& options, Random& random) {
+  const int64_t batch = options.batchSize;
+  const torch::Tensor realCodes = realBatch(real, batch, random);
+  torch::Tensor fakeCodes;
+  {
+    torch::NoGradGuard noGrad;
+    fakeCodes = generator.forward(noise(batch, real.size(1), random));
+  }
+  // The gradient penalty holds the critic near 1-Lipschitz on points between real and fake codes.
+  const torch::Tensor epsilon = uniformColumn(batch, random);
+  const torch::Tensor between = (epsilon * realCodes + (1 - epsilon) * fakeCodes).requires_grad_(true);
+  const torch::Tensor betweenScores = critic.forward(between);
+  const torch::Tensor gradient =
+      torch::autograd::grad({betweenScores.sum()}, {between}, {}, /*retain_graph=*/true,
+                            /*create_graph=*/true)[0];
+  const torch::Tensor penalty = (gradient.norm(2, 1) - 1).square().mean();
+  const torch::Tensor distance = critic.forward(realCodes).mean() - critic.forward(fakeCodes).mean();
+  const torch::Tensor loss = -distance + options.gradientPenalty * penalty;
+  optimiser.zero_grad();
+  loss.backward();
+  optimiser.step();
+  return distance;
+}
+
+void generatorUpdate(const Mlp& generator, torch::optim::Adam& optimiser, const Mlp& critic, int64_t batch,
+                     int64_t d, Random& random) {
+  const torch::Tensor generatorLoss = -critic.forward(generator.forward(noise(batch, d, random))).mean();
+  optimiser.zero_grad();
+  generatorLoss.backward();
+  optimiser.step();
+}
+
+// Copies of the trained generator's layers that no longer track gradients.
+void keepGenerator(const Mlp& generator, LatentGan& gan) {
+  for (size_t i = 0; i < generator.weights.size(); ++i) {
+    gan.weights.push_back(generator.weights[i].detach().clone());
+    gan.biases.push_back(generator.biases[i].detach().clone());
+  }
+}
+
 }  // namespace
 
 LatentGan trainLatentGan(const torch::Tensor& codes, const LatentGanOptions& options,
@@ -101,73 +176,34 @@ LatentGan trainLatentGan(const torch::Tensor& codes, const LatentGanOptions& opt
   const int64_t d = x64.size(1);
 
   LatentGan gan;
-  // Standardised codes: one learning rate suits every dimension, whatever the encoder's scale.
-  const torch::Tensor mean = x64.mean(0);
-  const torch::Tensor scale = x64.std(0).clamp_min(1e-6 * std::max(1.0, x64.std(0).max().item<double>()));
-  gan.codeMean = mean.to(torch::kFloat32);
-  gan.codeScale = scale.to(torch::kFloat32);
-  const torch::Tensor real = ((x64 - mean) / scale).to(torch::kFloat32);
+  const torch::Tensor real = standardisedCodes(x64, gan);
 
   Random random(options.seed * 0x9E3779B97F4A7C15ull + 0x5851F42D4C957F2Dull);
   const Mlp generator(layerSizes(d, options, d), random);
   const Mlp critic(layerSizes(d, options, 1), random);
-  torch::optim::Adam generatorOptimiser(generator.parameters(),
-                                        torch::optim::AdamOptions(options.learningRate).betas({0.0, 0.9}));
-  torch::optim::Adam criticOptimiser(critic.parameters(),
-                                     torch::optim::AdamOptions(options.criticLearningRate).betas({0.0, 0.9}));
+  torch::optim::Adam generatorOptimiser = adam(generator, options.learningRate);
+  torch::optim::Adam criticOptimiser = adam(critic, options.criticLearningRate);
 
-  const int64_t batch = options.batchSize;
-  std::deque<double> recentDistances;
-  const auto recentMean = [&recentDistances] {
-    double sum = 0;
-    for (double value : recentDistances) sum += value;
-    return recentDistances.empty() ? 0.0 : sum / static_cast<double>(recentDistances.size());
-  };
+  RecentDistances recentDistances;
   int step = 0;
   for (; step < options.steps; ++step) {
     for (int k = 0; k < options.criticSteps; ++k) {
-      const torch::Tensor realCodes = realBatch(real, batch, random);
-      torch::Tensor fakeCodes;
-      {
-        torch::NoGradGuard noGrad;
-        fakeCodes = generator.forward(noise(batch, d, random));
-      }
-      const torch::Tensor epsilon = uniformColumn(batch, random);
-      const torch::Tensor between = (epsilon * realCodes + (1 - epsilon) * fakeCodes).requires_grad_(true);
-      const torch::Tensor betweenScores = critic.forward(between);
-      const torch::Tensor gradient =
-          torch::autograd::grad({betweenScores.sum()}, {between}, {}, /*retain_graph=*/true,
-                                /*create_graph=*/true)[0];
-      const torch::Tensor penalty = (gradient.norm(2, 1) - 1).square().mean();
-      const torch::Tensor distance = critic.forward(realCodes).mean() - critic.forward(fakeCodes).mean();
-      const torch::Tensor loss = -distance + options.gradientPenalty * penalty;
-      criticOptimiser.zero_grad();
-      loss.backward();
-      criticOptimiser.step();
-      if (k + 1 == options.criticSteps) {
-        recentDistances.push_back(distance.item<double>());
-        if (recentDistances.size() > kProgressInterval) recentDistances.pop_front();
-      }
+      const torch::Tensor distance = criticUpdate(critic, criticOptimiser, generator, real, options, random);
+      if (k + 1 == options.criticSteps) recentDistances.add(distance.item<double>());
     }
-    const torch::Tensor generatorLoss = -critic.forward(generator.forward(noise(batch, d, random))).mean();
-    generatorOptimiser.zero_grad();
-    generatorLoss.backward();
-    generatorOptimiser.step();
+    generatorUpdate(generator, generatorOptimiser, critic, options.batchSize, d, random);
     if (progress && (step + 1) % kProgressInterval == 0) {
-      if (!progress(step + 1, recentMean())) {
+      if (!progress(step + 1, recentDistances.mean())) {
         ++step;
         break;
       }
     }
   }
 
-  for (size_t i = 0; i < generator.weights.size(); ++i) {
-    gan.weights.push_back(generator.weights[i].detach().clone());
-    gan.biases.push_back(generator.biases[i].detach().clone());
-  }
+  keepGenerator(generator, gan);
   if (report) {
     report->steps = step;
-    report->wassersteinEstimate = recentMean();
+    report->wassersteinEstimate = recentDistances.mean();
     report->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   }
   return gan;

@@ -45,23 +45,18 @@ void solveSymmetricPositive(std::vector<double> g, size_t k, std::vector<double>
   }
 }
 
-}  // namespace
-
-std::vector<SemanticDirection> fitSemanticDirections(const float* codes, size_t count, int latentSize,
-                                                     const float* attributes,
-                                                     const std::vector<std::string>& names) {
-  if (count < 2) fail("expected at least 2 codes, found " + std::to_string(count));
-  if (latentSize < 1) fail("latent size " + std::to_string(latentSize) + ", expected >= 1");
+// Attribute names key the sliders: each must be present and unique.
+void checkNames(const std::vector<std::string>& names) {
   std::unordered_set<std::string> seen;
   for (size_t j = 0; j < names.size(); ++j) {
     if (names[j].empty()) fail("attribute " + std::to_string(j) + " has an empty name");
     if (!seen.insert(names[j]).second) fail("attribute name '" + names[j] + "' appears twice");
   }
-  if (names.empty()) return {};
-  const auto d = static_cast<size_t>(latentSize);
-  const size_t attributeCount = names.size();
-  const auto n = static_cast<double>(count);
+}
 
+// The mean code; checks every code value before any attribute is looked at.
+std::vector<double> meanCode(const float* codes, size_t count, size_t d) {
+  const auto n = static_cast<double>(count);
   std::vector<double> codeMean(d, 0.0);
   for (size_t s = 0; s < count; ++s) {
     for (size_t i = 0; i < d; ++i) {
@@ -72,15 +67,36 @@ std::vector<SemanticDirection> fitSemanticDirections(const float* codes, size_t 
     }
   }
   for (double& value : codeMean) value /= n;
+  return codeMean;
+}
 
-  // Statistics per attribute; the constant ones carry no direction.
+// What is fitted: codes [count, d] and attributes [count, attributeCount], row-major, and the mean code.
+struct Samples {
+  const float* codes;
+  const float* attributes;
+  size_t count, d, attributeCount;
+  std::vector<double> codeMean;
+
+  double n() const { return static_cast<double>(count); }
+  float attribute(size_t s, size_t column) const { return attributes[s * attributeCount + column]; }
+  double centredCode(size_t s, size_t i) const { return codes[s * d + i] - codeMean[i]; }
+};
+
+// The attributes that vary, in the order of names; the constant ones carry no direction.
+struct VaryingAttributes {
   std::vector<SemanticDirection> directions;
-  std::vector<size_t> columns;
-  std::vector<double> attributeMean, attributeStd;
-  for (size_t j = 0; j < attributeCount; ++j) {
-    double sum = 0, low = attributes[j], high = attributes[j];
-    for (size_t s = 0; s < count; ++s) {
-      const float value = attributes[s * attributeCount + j];
+  std::vector<size_t> columns;  // each one's column in the attributes
+  std::vector<double> mean, deviation;
+};
+
+// Statistics per attribute (checking every value), and a direction with its range for each that varies.
+VaryingAttributes varyingAttributes(const Samples& samples, const std::vector<std::string>& names) {
+  const double n = samples.n();
+  VaryingAttributes varying;
+  for (size_t j = 0; j < samples.attributeCount; ++j) {
+    double sum = 0, low = samples.attributes[j], high = samples.attributes[j];
+    for (size_t s = 0; s < samples.count; ++s) {
+      const float value = samples.attribute(s, j);
       if (!std::isfinite(value))
         fail("attribute '" + names[j] + "' of code " + std::to_string(s) + " is not finite");
       sum += value;
@@ -90,8 +106,8 @@ std::vector<SemanticDirection> fitSemanticDirections(const float* codes, size_t 
     if (low == high) continue;
     const double mean = sum / n;
     double squares = 0;
-    for (size_t s = 0; s < count; ++s) {
-      const double centred = attributes[s * attributeCount + j] - mean;
+    for (size_t s = 0; s < samples.count; ++s) {
+      const double centred = samples.attribute(s, j) - mean;
       squares += centred * centred;
     }
     SemanticDirection direction;
@@ -99,23 +115,26 @@ std::vector<SemanticDirection> fitSemanticDirections(const float* codes, size_t 
     direction.mean = static_cast<float>(mean);
     direction.low = static_cast<float>(low);
     direction.high = static_cast<float>(high);
-    direction.readout.assign(d, 0.0f);  // until the codes are known to determine anything
+    direction.readout.assign(samples.d, 0.0f);  // until the codes are known to determine anything
     direction.readoutIntercept = direction.mean;
-    directions.push_back(std::move(direction));
-    columns.push_back(j);
-    attributeMean.push_back(mean);
-    attributeStd.push_back(std::sqrt(squares / n));
+    varying.directions.push_back(std::move(direction));
+    varying.columns.push_back(j);
+    varying.mean.push_back(mean);
+    varying.deviation.push_back(std::sqrt(squares / n));
   }
-  const size_t k = columns.size();
-  if (k == 0) return directions;
+  return varying;
+}
 
-  // Normal equations on standardised attributes and centred codes: (A'A / n + ridge I) B = A'Z / n.
+// Normal equations on standardised attributes and centred codes: (A'A / n + ridge I) B = A'Z / n.
+void fitDirections(const Samples& samples, VaryingAttributes& varying) {
+  const size_t k = varying.columns.size(), d = samples.d;
+  const double n = samples.n();
   std::vector<double> standardised(k), centred(d);
   std::vector<double> gram(k * k, 0.0), rightHand(k * d, 0.0);
-  for (size_t s = 0; s < count; ++s) {
+  for (size_t s = 0; s < samples.count; ++s) {
     for (size_t a = 0; a < k; ++a)
-      standardised[a] = (attributes[s * attributeCount + columns[a]] - attributeMean[a]) / attributeStd[a];
-    for (size_t i = 0; i < d; ++i) centred[i] = codes[s * d + i] - codeMean[i];
+      standardised[a] = (samples.attribute(s, varying.columns[a]) - varying.mean[a]) / varying.deviation[a];
+    for (size_t i = 0; i < d; ++i) centred[i] = samples.centredCode(s, i);
     for (size_t a = 0; a < k; ++a) {
       for (size_t b = 0; b <= a; ++b) gram[a * k + b] += standardised[a] * standardised[b];
       for (size_t i = 0; i < d; ++i) rightHand[a * d + i] += standardised[a] * centred[i];
@@ -132,23 +151,28 @@ std::vector<SemanticDirection> fitSemanticDirections(const float* codes, size_t 
   solveSymmetricPositive(std::move(gram), k, rightHand, d);
 
   for (size_t a = 0; a < k; ++a) {
-    SemanticDirection& direction = directions[a];
+    SemanticDirection& direction = varying.directions[a];
     // Coefficients per standard deviation of the attribute, turned into per unit of it.
     direction.direction.resize(d);
     for (size_t i = 0; i < d; ++i)
-      direction.direction[i] = static_cast<float>(rightHand[a * d + i] / attributeStd[a]);
+      direction.direction[i] = static_cast<float>(rightHand[a * d + i] / varying.deviation[a]);
   }
+}
 
-  // Quality: how much of each attribute the codes determine, the r2 of its least-squares prediction from
-  // the centred codes: (Z'Z / n) w = Z'a / n, r2 = (w . Z'a / n) / var(a). A tiny relative ridge keeps
-  // rank-deficient codes (fewer directions than dimensions) solvable.
+// Quality: how much of each attribute the codes determine, the r2 of its least-squares prediction from
+// the centred codes: (Z'Z / n) w = Z'a / n, r2 = (w . Z'a / n) / var(a). A tiny relative ridge keeps
+// rank-deficient codes (fewer directions than dimensions) solvable.
+void fitReadouts(const Samples& samples, VaryingAttributes& varying) {
+  const size_t k = varying.columns.size(), d = samples.d;
+  const double n = samples.n();
+  std::vector<double> centred(d);
   std::vector<double> codeGram(d * d, 0.0), codeCross(d * k, 0.0);
-  for (size_t s = 0; s < count; ++s) {
-    for (size_t i = 0; i < d; ++i) centred[i] = codes[s * d + i] - codeMean[i];
+  for (size_t s = 0; s < samples.count; ++s) {
+    for (size_t i = 0; i < d; ++i) centred[i] = samples.centredCode(s, i);
     for (size_t i = 0; i < d; ++i) {
       for (size_t m = 0; m <= i; ++m) codeGram[i * d + m] += centred[i] * centred[m];
       for (size_t a = 0; a < k; ++a)
-        codeCross[i * k + a] += centred[i] * (attributes[s * attributeCount + columns[a]] - attributeMean[a]);
+        codeCross[i * k + a] += centred[i] * (samples.attribute(s, varying.columns[a]) - varying.mean[a]);
     }
   }
   double trace = 0;
@@ -160,23 +184,40 @@ std::vector<SemanticDirection> fitSemanticDirections(const float* codes, size_t 
     trace += codeGram[i * d + i];
     for (size_t a = 0; a < k; ++a) codeCross[i * k + a] /= n;
   }
-  if (!(trace > 0)) return directions;  // every code the same: the codes determine nothing
+  if (!(trace > 0)) return;  // every code the same: the codes determine nothing
   for (size_t i = 0; i < d; ++i) codeGram[i * d + i] += 1e-9 * trace / static_cast<double>(d);
   std::vector<double> weights = codeCross;
   solveSymmetricPositive(codeGram, d, weights, k);
   for (size_t a = 0; a < k; ++a) {
-    SemanticDirection& direction = directions[a];
+    SemanticDirection& direction = varying.directions[a];
     double explained = 0, atMeanCode = 0;
     for (size_t i = 0; i < d; ++i) {
       explained += weights[i * k + a] * codeCross[i * k + a];
-      atMeanCode += weights[i * k + a] * codeMean[i];
+      atMeanCode += weights[i * k + a] * samples.codeMean[i];
       direction.readout[i] = static_cast<float>(weights[i * k + a]);
     }
-    direction.readoutIntercept = static_cast<float>(attributeMean[a] - atMeanCode);
-    const double r2 = explained / (attributeStd[a] * attributeStd[a]);
+    direction.readoutIntercept = static_cast<float>(varying.mean[a] - atMeanCode);
+    const double r2 = explained / (varying.deviation[a] * varying.deviation[a]);
     direction.r2 = static_cast<float>(std::clamp(r2, 0.0, 1.0));
   }
-  return directions;
+}
+
+}  // namespace
+
+std::vector<SemanticDirection> fitSemanticDirections(const float* codes, size_t count, int latentSize,
+                                                     const float* attributes,
+                                                     const std::vector<std::string>& names) {
+  if (count < 2) fail("expected at least 2 codes, found " + std::to_string(count));
+  if (latentSize < 1) fail("latent size " + std::to_string(latentSize) + ", expected >= 1");
+  checkNames(names);
+  if (names.empty()) return {};
+  const auto d = static_cast<size_t>(latentSize);
+  const Samples samples{codes, attributes, count, d, names.size(), meanCode(codes, count, d)};
+  VaryingAttributes varying = varyingAttributes(samples, names);
+  if (varying.columns.empty()) return std::move(varying.directions);
+  fitDirections(samples, varying);
+  fitReadouts(samples, varying);
+  return std::move(varying.directions);
 }
 
 namespace {

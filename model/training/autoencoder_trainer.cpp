@@ -160,7 +160,8 @@ TrainingOutcome AutoencoderTrainer::run(const std::atomic<bool>& cancel,
   for (; !finished() && (untilEpoch < 0 || schedule_.epoch < untilEpoch); ++schedule_.epoch) {
     setLearningRate(schedule_.learningRate);
     const int64_t runLength = runEpochs(options_.epochs, convergence_);
-    const std::vector<int64_t> order = epochOrder(dataset_.train.count, options_.seed, static_cast<int>(schedule_.epoch));
+    const std::vector<int64_t> order =
+        epochOrder(dataset_.train.count, options_.seed, static_cast<int>(schedule_.epoch));
     const torch::Tensor orderTensor = torch::tensor(order, torch::kInt64);
     double lossSum = 0;
     int64_t lossCount = 0;
@@ -188,42 +189,15 @@ TrainingOutcome AutoencoderTrainer::run(const std::atomic<bool>& cancel,
 
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
       schedule_.secondsTrained = secondsBefore + elapsed;
-      progress.epoch = static_cast<int>(schedule_.epoch);
-      progress.epochs = static_cast<int>(runLength);
-      progress.epochsEstimated = options_.epochs == 0;
-      progress.stepInEpoch = schedule_.stepInEpoch + 1;
-      progress.stepsPerEpoch = stepsPerEpoch;
+      progress = stepProgress(schedule_, runLength, stepsPerEpoch, options_.epochs == 0, elapsed, stepsBefore,
+                              options_.batchSize);
       progress.trainLoss = lossSum / static_cast<double>(lossCount);
-      progress.validationError =
-          schedule_.validationErrorPerEpoch.empty() ? -1 : schedule_.validationErrorPerEpoch.back();
-      const double stepsDone = static_cast<double>(schedule_.globalStep - stepsBefore);
-      const double stepsPerSecond = elapsed > 0 ? stepsDone / elapsed : 0;
-      progress.meshesPerSecond = stepsPerSecond * options_.batchSize;
-      const double stepsLeft =
-          static_cast<double>((runLength - schedule_.epoch) * stepsPerEpoch - schedule_.stepInEpoch - 1);
-      progress.etaSeconds = stepsPerSecond > 0 ? stepsLeft / stepsPerSecond : 0;
       if (onProgress) onProgress(progress);
     }
 
-    network_->eval();
-    const double validationError =
-        parallel_.fromRoot(parallel_.isRoot() ? meanError(validation) : 0.0,
-                           "the validation of epoch " + std::to_string(schedule_.epoch + 1));
-    network_->train();
-    schedule_.trainLossPerEpoch.push_back(lossCount > 0 ? lossSum / static_cast<double>(lossCount) : 0.0);
-    schedule_.validationErrorPerEpoch.push_back(validationError);
-    if (schedule_.bestValidationError < 0 || validationError < schedule_.bestValidationError) {
-      schedule_.bestValidationError = validationError;
-      schedule_.bestEpoch = schedule_.epoch;
-      bestWeights_ = copyOfWeights();
-    }
+    const double validationError = endEpoch(validation, lossCount > 0 ? lossSum / static_cast<double>(lossCount) : 0.0,
+                                            stepsPerEpoch);
     lastGoodWeights = copyOfWeights();
-    convergence_ = assessConvergence(options_.convergence, schedule_.validationErrorPerEpoch, stepsPerEpoch);
-    if (options_.epochs > 0) {
-      schedule_.learningRate *= options_.learningRateDecay;
-    } else if (convergence_.reducedAtLastEpoch) {
-      schedule_.learningRate *= options_.convergence.reductionFactor;
-    }
     if (onProgress) {
       progress.epochs = static_cast<int>(runEpochs(options_.epochs, convergence_));
       progress.stepInEpoch = stepsPerEpoch;
@@ -236,6 +210,45 @@ TrainingOutcome AutoencoderTrainer::run(const std::atomic<bool>& cancel,
   }
   network_->eval();
   return TrainingOutcome::Finished;
+}
+
+TrainingProgress stepProgress(const TrainingState& schedule, int64_t runLength, int64_t stepsPerEpoch,
+                              bool epochsEstimated, double elapsedSeconds, int64_t stepsBefore, int batchSize) {
+  TrainingProgress progress;
+  progress.epoch = static_cast<int>(schedule.epoch);
+  progress.epochs = static_cast<int>(runLength);
+  progress.epochsEstimated = epochsEstimated;
+  progress.stepInEpoch = schedule.stepInEpoch + 1;
+  progress.stepsPerEpoch = stepsPerEpoch;
+  progress.validationError = schedule.validationErrorPerEpoch.empty() ? -1 : schedule.validationErrorPerEpoch.back();
+  const double stepsDone = static_cast<double>(schedule.globalStep - stepsBefore);
+  const double stepsPerSecond = elapsedSeconds > 0 ? stepsDone / elapsedSeconds : 0;
+  progress.meshesPerSecond = stepsPerSecond * batchSize;
+  const double stepsLeft =
+      static_cast<double>((runLength - schedule.epoch) * stepsPerEpoch - schedule.stepInEpoch - 1);
+  progress.etaSeconds = stepsPerSecond > 0 ? stepsLeft / stepsPerSecond : 0;
+  return progress;
+}
+
+double AutoencoderTrainer::endEpoch(const MeshSet& validation, double trainLoss, int64_t stepsPerEpoch) {
+  network_->eval();
+  const double validationError = parallel_.fromRoot(parallel_.isRoot() ? meanError(validation) : 0.0,
+                                                    "the validation of epoch " + std::to_string(schedule_.epoch + 1));
+  network_->train();
+  schedule_.trainLossPerEpoch.push_back(trainLoss);
+  schedule_.validationErrorPerEpoch.push_back(validationError);
+  if (schedule_.bestValidationError < 0 || validationError < schedule_.bestValidationError) {
+    schedule_.bestValidationError = validationError;
+    schedule_.bestEpoch = schedule_.epoch;
+    bestWeights_ = copyOfWeights();
+  }
+  convergence_ = assessConvergence(options_.convergence, schedule_.validationErrorPerEpoch, stepsPerEpoch);
+  if (options_.epochs > 0) {
+    schedule_.learningRate *= options_.learningRateDecay;
+  } else if (convergence_.reducedAtLastEpoch) {
+    schedule_.learningRate *= options_.convergence.reductionFactor;
+  }
+  return validationError;
 }
 
 int64_t AutoencoderTrainer::stepsPerEpoch() const {

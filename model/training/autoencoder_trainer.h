@@ -56,6 +56,12 @@ struct TrainingProgress {
   double generatorLoss = 0;
 };
 
+// The progress after the step schedule.stepInEpoch (0-based) of a run of runLength epochs, for either
+// trainer: its place, the last epoch's validation, and speed and time left from the steps done since this
+// call of run() began (elapsedSeconds ago, at stepsBefore). trainLoss and the GAN's losses are the caller's.
+TrainingProgress stepProgress(const TrainingState& schedule, int64_t runLength, int64_t stepsPerEpoch,
+                              bool epochsEstimated, double elapsedSeconds, int64_t stepsBefore, int batchSize);
+
 enum class TrainingOutcome { Finished, Cancelled, NonFinite };
 
 // One training step's loss over the global batch, and whether any rank of a distributed run was asked to
@@ -123,6 +129,9 @@ class AutoencoderTrainer {
   // loss (not finite: no step must follow) and whether any rank was asked to stop.
   StepResult trainStep(const std::vector<int64_t>& order, const torch::Tensor& orderTensor, const BatchShard& shard,
                        int64_t globalCount, bool stopRequested);
+  // After an epoch's steps: validates (rank 0), records the epoch, keeps the best weights, reassesses
+  // convergence and sets the next epoch's learning rate. Returns the validation error.
+  double endEpoch(const MeshSet& validation, double trainLoss, int64_t stepsPerEpoch);
   NamedTensors copyOfWeights() const;
   void loadWeights(const NamedTensors& weights);
   void setLearningRate(double rate);

@@ -367,6 +367,25 @@ Checkpoint besideCheckpoint(const std::filesystem::path& path, const Dataset& da
   return checkpoint;
 }
 
+// The run's data, trainer and PCA baseline; null when stopped() says a stop came between two of the long
+// preparations (it then sets the state).
+std::unique_ptr<ModelRun> prepareRun(const TrainingRequest& request, const std::function<bool()>& stopped) {
+  Dataset dataset = requestedDataset(request);
+  if (stopped()) return nullptr;
+  if (request.kind == ModelKind::Autoencoder) {
+    auto autoencoder = std::make_unique<AutoencoderRun>(request, std::move(dataset));
+    if (stopped()) return nullptr;
+    autoencoder->fitPca();
+    return autoencoder;
+  }
+  std::optional<Checkpoint> beside;
+  if (!request.besideModel.empty()) beside = besideCheckpoint(request.besideModel, dataset);
+  auto gan = std::make_unique<GanRun>(request, std::move(dataset), std::move(beside));
+  if (stopped()) return nullptr;
+  gan->fitPca();
+  return gan;
+}
+
 }  // namespace
 
 void TrainingRequest::validate() const {
@@ -574,23 +593,8 @@ void BackgroundTrainer::runThread(TrainingRequest request) {
       return true;
     };
 
-    Dataset dataset = requestedDataset(request);
-    if (stoppedBeforeTraining()) return;
-    std::unique_ptr<ModelRun> run;
-    if (request.kind == ModelKind::Autoencoder) {
-      auto autoencoder = std::make_unique<AutoencoderRun>(request, std::move(dataset));
-      if (stoppedBeforeTraining()) return;
-      autoencoder->fitPca();
-      run = std::move(autoencoder);
-    } else {
-      std::optional<Checkpoint> beside;
-      if (!request.besideModel.empty()) beside = besideCheckpoint(request.besideModel, dataset);
-      auto gan = std::make_unique<GanRun>(request, std::move(dataset), std::move(beside));
-      if (stoppedBeforeTraining()) return;
-      gan->fitPca();
-      run = std::move(gan);
-    }
-    if (stoppedBeforeTraining()) return;
+    const std::unique_ptr<ModelRun> run = prepareRun(request, stoppedBeforeTraining);
+    if (!run || stoppedBeforeTraining()) return;
     setState(TrainerState::Running);
 
     const auto started = Clock::now();

@@ -390,6 +390,36 @@ SampleMetrics GanTrainer::sampleQuality(const MeshSet& meshes) {
                        torch::from_blob(reference.data(), {count, vertices, 3}));
 }
 
+std::string GanTrainer::nonFiniteLossMessage(double estimate, double generatorLoss) const {
+  std::ostringstream message;
+  message << "training stopped: the " << (std::isfinite(estimate) ? "generator" : "critic") << " loss became "
+          << (std::isfinite(estimate) ? generatorLoss : estimate) << " at epoch " << schedule_.epoch + 1 << ", step "
+          << schedule_.stepInEpoch + 1 << "; the weights of the last finished epoch were kept (try a lower --lr)";
+  return message.str();
+}
+
+double GanTrainer::endEpoch(const MeshSet& validation, double trainLoss) {
+  generator_->eval();
+  critic_->eval();
+  if (parallel_.isRoot()) lastValidation_ = sampleQuality(validation);
+  const double validationAccuracy = parallel_.fromRoot(
+      lastValidation_.nearestNeighbourAccuracy, "the validation of epoch " + std::to_string(schedule_.epoch + 1));
+  generator_->train();
+  critic_->train();
+  schedule_.trainLossPerEpoch.push_back(trainLoss);
+  schedule_.validationErrorPerEpoch.push_back(validationAccuracy);
+  // 1-NN accuracy weighs quality and diversity together; MMD alone would favour a generator collapsed
+  // near the mean shape, coverage alone a noisy one.
+  if (schedule_.bestValidationError < 0 ||
+      std::abs(validationAccuracy - 0.5) < std::abs(schedule_.bestValidationError - 0.5)) {
+    schedule_.bestValidationError = validationAccuracy;
+    schedule_.bestEpoch = schedule_.epoch;
+    bestWeights_ = copyOfWeights();
+  }
+  assessConvergence();
+  return validationAccuracy;
+}
+
 TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
                                 const std::function<void(const TrainingProgress&)>& onProgress,
                                 int untilEpoch) {
@@ -429,12 +459,7 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
       if (finite && isGeneratorStep(schedule_.globalStep)) finite = generatorStep(generatorLoss);
       if (!finite) {
         loadWeights(lastGoodWeights);
-        std::ostringstream message;
-        message << "training stopped: the " << (std::isfinite(estimate) ? "generator" : "critic")
-                << " loss became " << (std::isfinite(estimate) ? generatorLoss : estimate) << " at epoch "
-                << schedule_.epoch + 1 << ", step " << schedule_.stepInEpoch + 1
-                << "; the weights of the last finished epoch were kept (try a lower --lr)";
-        lastError_ = message.str();
+        lastError_ = nonFiniteLossMessage(estimate, generatorLoss);
         return TrainingOutcome::NonFinite;
       }
       estimateSum += estimate;
@@ -444,45 +469,17 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
       const double elapsed =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
       schedule_.secondsTrained = secondsBefore + elapsed;
-      progress.epoch = static_cast<int>(schedule_.epoch);
-      progress.epochs = static_cast<int>(runLength);
-      progress.epochsEstimated = options_.epochs == 0;
-      progress.stepInEpoch = schedule_.stepInEpoch + 1;
-      progress.stepsPerEpoch = stepsPerEpoch;
+      progress = stepProgress(schedule_, runLength, stepsPerEpoch, options_.epochs == 0, elapsed, stepsBefore,
+                              options_.batchSize);
       progress.trainLoss = estimateSum / static_cast<double>(estimateCount);
       progress.criticLoss = criticLoss;
       progress.generatorLoss = generatorLoss;
-      progress.validationError =
-          schedule_.validationErrorPerEpoch.empty() ? -1 : schedule_.validationErrorPerEpoch.back();
-      const double stepsDone = static_cast<double>(schedule_.globalStep - stepsBefore);
-      const double stepsPerSecond = elapsed > 0 ? stepsDone / elapsed : 0;
-      progress.meshesPerSecond = stepsPerSecond * options_.batchSize;
-      const double stepsLeft = static_cast<double>((runLength - schedule_.epoch) * stepsPerEpoch -
-                                                   schedule_.stepInEpoch - 1);
-      progress.etaSeconds = stepsPerSecond > 0 ? stepsLeft / stepsPerSecond : 0;
       if (onProgress) onProgress(progress);
     }
 
-    generator_->eval();
-    critic_->eval();
-    if (parallel_.isRoot()) lastValidation_ = sampleQuality(validation);
-    const double validationAccuracy = parallel_.fromRoot(
-        lastValidation_.nearestNeighbourAccuracy, "the validation of epoch " + std::to_string(schedule_.epoch + 1));
-    generator_->train();
-    critic_->train();
-    schedule_.trainLossPerEpoch.push_back(estimateCount > 0 ? estimateSum / static_cast<double>(estimateCount)
-                                                            : 0.0);
-    schedule_.validationErrorPerEpoch.push_back(validationAccuracy);
-    // 1-NN accuracy weighs quality and diversity together; MMD alone would favour a generator collapsed
-    // near the mean shape, coverage alone a noisy one.
-    if (schedule_.bestValidationError < 0 ||
-        std::abs(validationAccuracy - 0.5) < std::abs(schedule_.bestValidationError - 0.5)) {
-      schedule_.bestValidationError = validationAccuracy;
-      schedule_.bestEpoch = schedule_.epoch;
-      bestWeights_ = copyOfWeights();
-    }
+    const double validationAccuracy =
+        endEpoch(validation, estimateCount > 0 ? estimateSum / static_cast<double>(estimateCount) : 0.0);
     lastGoodWeights = copyOfWeights();
-    assessConvergence();
     if (onProgress) {
       progress.epochs = static_cast<int>(runEpochs(options_.epochs, convergence_));
       progress.stepInEpoch = stepsPerEpoch;

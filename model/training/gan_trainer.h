@@ -152,6 +152,11 @@ class GanTrainer {
   bool criticStep(const torch::Tensor& real, const BatchShard& shard, int64_t globalCount, bool& stopRequested,
                   double& wasserstein, double& loss);
   bool generatorStep(double& loss);
+  // Why a run stopped on a non-finite step: the critic's estimate, else the generator's loss.
+  std::string nonFiniteLossMessage(double estimate, double generatorLoss) const;
+  // After an epoch's steps: validates (rank 0), records the epoch, keeps the best weights and reassesses
+  // convergence. Returns the validation 1-NN accuracy.
+  double endEpoch(const MeshSet& validation, double trainLoss);
   double generatorLearningRate() const;
   int64_t stepsPerEpoch() const;
   void assessConvergence();
