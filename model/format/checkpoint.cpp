@@ -392,6 +392,14 @@ TrainingState readTraining(const ArchiveReader& archive, const char* part) {
   return training;
 }
 
+// The counterpart of addNetwork, for an AutoencoderPart or a GeneratorPart.
+template <typename Part>
+void readNetwork(const ArchiveReader& archive, const char* name, Part& part) {
+  part.architecture = readArchitecture(archive, name);
+  part.weights = readWeights(archive, name);
+  part.training = readTraining(archive, name);
+}
+
 // -----------------------------------------------------------------------------------------------------------
 // [SECTION] The template mesh
 
@@ -496,18 +504,6 @@ void encodeHierarchy(const Checkpoint& checkpoint, ArchiveWriter& writer) {
     writer.addInt32s(upSection(i, "columns"), {up.columns.size()}, up.columns);
     writer.addFloats(upSection(i, "values"), {up.values.size()}, up.values);
   }
-}
-
-// The selection of the kept vertices as a coarse x fine matrix.
-SparseMatrix selectionMatrix(const std::vector<int32_t>& kept, size_t fineCount) {
-  SparseMatrix down;
-  down.rows = kept.size();
-  down.cols = fineCount;
-  down.columns = kept;
-  down.values.assign(kept.size(), 1.0f);
-  down.rowStart.resize(kept.size() + 1);
-  for (size_t r = 0; r <= kept.size(); ++r) down.rowStart[r] = static_cast<int32_t>(r);
-  return down;
 }
 
 void decodeHierarchy(const ArchiveReader& archive, Checkpoint& checkpoint) {
@@ -767,9 +763,7 @@ void decodeSemanticDirections(const ArchiveReader& archive, AutoencoderPart& par
 void decodeAutoencoder(const ArchiveReader& archive, Checkpoint& checkpoint) {
   if (!archive.has(partSection(kAutoencoder, "architecture"))) return;
   AutoencoderPart part;
-  part.architecture = readArchitecture(archive, kAutoencoder);
-  part.weights = readWeights(archive, kAutoencoder);
-  part.training = readTraining(archive, kAutoencoder);
+  readNetwork(archive, kAutoencoder, part);
   part.latentStatistics.mean = archive.tensor(partSection(kAutoencoder, "latent/mean"));
   part.latentStatistics.covariance = archive.tensor(partSection(kAutoencoder, "latent/covariance"));
   // Optional: files written before latent mixtures existed have none.
@@ -826,9 +820,7 @@ void encodeGenerator(const Checkpoint& checkpoint, ArchiveWriter& writer) {
 void decodeGenerator(const ArchiveReader& archive, Checkpoint& checkpoint) {
   if (!archive.has(partSection(kGenerator, "architecture"))) return;
   GeneratorPart part;
-  part.architecture = readArchitecture(archive, kGenerator);
-  part.weights = readWeights(archive, kGenerator);
-  part.training = readTraining(archive, kGenerator);
+  readNetwork(archive, kGenerator, part);
   part.prior.kind = archive.text(partSection(kGenerator, "prior/kind"));
   part.prior.mean = archive.tensor(partSection(kGenerator, "prior/mean"));
   part.prior.scale = archive.tensor(partSection(kGenerator, "prior/scale"));

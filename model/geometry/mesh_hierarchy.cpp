@@ -30,20 +30,6 @@ void validateTriangles(const Mesh& mesh) {
   }
 }
 
-SparseMatrix selectionMatrix(const std::vector<int32_t>& kept, size_t fineCount) {
-  SparseMatrix d;
-  d.rows = kept.size();
-  d.cols = fineCount;
-  d.rowStart.resize(kept.size() + 1);
-  for (size_t r = 0; r < kept.size(); ++r) {
-    d.rowStart[r] = static_cast<int32_t>(r);
-    d.columns.push_back(kept[r]);
-    d.values.push_back(1.0f);
-  }
-  d.rowStart[kept.size()] = static_cast<int32_t>(kept.size());
-  return d;
-}
-
 std::array<float, 3> positionOf(const Mesh& mesh, size_t v) {
   return {mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]};
 }
@@ -112,6 +98,20 @@ SparseMatrix upsamplingMatrix(const HierarchyLevel& fine, const HierarchyLevel& 
 }
 
 }  // namespace
+
+SparseMatrix selectionMatrix(const std::vector<int32_t>& kept, size_t fineCount) {
+  SparseMatrix d;
+  d.rows = kept.size();
+  d.cols = fineCount;
+  d.rowStart.resize(kept.size() + 1);
+  for (size_t r = 0; r < kept.size(); ++r) {
+    d.rowStart[r] = static_cast<int32_t>(r);
+    d.columns.push_back(kept[r]);
+    d.values.push_back(1.0f);
+  }
+  d.rowStart[kept.size()] = static_cast<int32_t>(kept.size());
+  return d;
+}
 
 MeshHierarchy buildMeshHierarchy(const Mesh& templateMesh, const std::vector<int>& factors) {
   validateTriangles(templateMesh);

@@ -28,4 +28,8 @@ struct MeshHierarchy {
 // for factors < 1 and triangles with repeated or out-of-range indices.
 MeshHierarchy buildMeshHierarchy(const Mesh& templateMesh, const std::vector<int>& factors);
 
+// D: the coarse x fine matrix that selects the kept vertices (one weight of 1 per row). Model files store only
+// the kept vertices and rebuild it with this.
+SparseMatrix selectionMatrix(const std::vector<int32_t>& kept, size_t fineCount);
+
 }  // namespace n3dmm

@@ -132,7 +132,7 @@ StepResult AutoencoderTrainer::trainStep(const std::vector<int64_t>& order, cons
       spirals = orderSampler_->draw(keys);
     }
     const torch::Tensor loss = torch::l1_loss(network_->forward(batch, spirals), batch) *
-                               (static_cast<double>(end - begin) / static_cast<double>(globalCount));
+                               batchShare(BatchShard{begin, end}, globalCount);
     const double groupLoss = loss.item<double>();
     lossValue += groupLoss;
     if (std::isfinite(groupLoss)) loss.backward();
