@@ -1,4 +1,4 @@
-# n3dmm::ui: the explorer's state, the operations on it, and its Dear ImGui panels. No gl* calls: the
+# n3dmm::ui: the explorer's parts (their state, the operations on it) and their Dear ImGui panels. No gl* calls: the
 # renderer uploads what the panels change. Debian's libimgui-dev ships imgui and its backends as one
 # static library; only the panels' ImGui calls are used here.
 

@@ -1,5 +1,7 @@
 // The file browser's uses in the explorer, each with its mode, title, file types and suggested name.
-#include "ui/panels.h"
+#include "ui/browse_purpose.h"
+
+#include <vector>
 
 namespace n3dmm {
 namespace {
@@ -35,11 +37,9 @@ BrowseSetup setupFor(BrowsePurpose purpose) {
 
 }  // namespace
 
-void openFileBrowser(PanelContext& context, BrowsePurpose purpose) {
+void openFileBrowser(FileBrowser& browser, BrowsePurpose purpose, const std::string& folder) {
   const BrowseSetup setup = setupFor(purpose);
-  context.browser.open(setup.mode, setup.title, context.settings.lastDirectory, setup.extensions,
-                       setup.suggestedName);
-  context.state.browsing = purpose;
+  browser.open(setup.mode, setup.title, folder, setup.extensions, setup.suggestedName);
 }
 
 }  // namespace n3dmm

@@ -1,7 +1,8 @@
 #pragma once
 // What the explorer remembers between runs: window size, side panel width, colour map, recent model files,
-// the last folder browsed, the interface scale and named camera views. Stored as "key = value" lines in the user's config directory, never the
-// working directory; ImGui keeps its own window layout beside it (imgui.ini).
+// the last folder browsed, the interface scale and named camera views. Stored as "key = value" lines in the
+// user's config directory, never the working directory; ImGui keeps its own window layout beside it
+// (imgui.ini).
 #include <filesystem>
 #include <string>
 #include <vector>

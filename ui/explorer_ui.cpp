@@ -55,23 +55,79 @@ ImU32 packed(const std::array<float, 3>& rgb) {
   return ImGui::ColorConvertFloat4ToU32(ImVec4(rgb[0], rgb[1], rgb[2], 1.0f));
 }
 
+// A vertical colour bar at the right edge of the scene, ticks and units on its left.
+void drawColourBar(ImDrawList* draw, const ScreenRect& scene, const ViewSet& views, const std::string& units,
+                   ImU32 text, ItemLocator& items) {
+  const float height = std::min(260.0f, scene.height * 0.5f), width = 18.0f;
+  const float x1 = scene.x + scene.width - 24.0f, x0 = x1 - width;
+  const float y0 = scene.y + 0.5f * (scene.height - height), y1 = y0 + height;
+  const ColourMap map = views.heatmap().colourMap;
+  constexpr int kSegments = 48;
+  for (int s = 0; s < kSegments; ++s) {
+    const float t0 = static_cast<float>(s) / kSegments, t1 = static_cast<float>(s + 1) / kSegments;
+    const ImU32 top = packed(colourAt(map, 1.0f - t0)), bottom = packed(colourAt(map, 1.0f - t1));
+    draw->AddRectFilledMultiColor(ImVec2(x0, y0 + t0 * height), ImVec2(x1, y0 + t1 * height), top, top, bottom,
+                                  bottom);
+  }
+  draw->AddRect(ImVec2(x0, y0), ImVec2(x1, y1), text);
+  const auto [low, high] = views.heatmapRange();
+  float labelsLeft = x0;
+  for (float tick : niceTicks(low, high)) {
+    const float y = y1 - (tick - low) / (high - low) * height;
+    draw->AddLine(ImVec2(x0 - 5, y), ImVec2(x0, y), text);
+    char label[32];
+    std::snprintf(label, sizeof label, "%.3g", tick);
+    const ImVec2 size = ImGui::CalcTextSize(label);
+    draw->AddText(ImVec2(x0 - 8 - size.x, y - 0.5f * size.y), text, label);
+    labelsLeft = std::min(labelsLeft, x0 - 8 - size.x);
+  }
+  // A fixed range can end below the largest error shown: a triangle over the bar says so, with the value.
+  const float largest = views.largestErrorShown();
+  const bool overRange = largest > high * (1.0f + 1e-6f);
+  if (overRange) {
+    draw->AddTriangleFilled(ImVec2(x0, y0 - 3), ImVec2(x1, y0 - 3), ImVec2(0.5f * (x0 + x1), y0 - 12),
+                            packed(colourAt(map, 1.0f)));
+    char over[48];
+    std::snprintf(over, sizeof over, "max %.3g", largest);
+    const ImVec2 size = ImGui::CalcTextSize(over);
+    draw->AddText(ImVec2(x0 - 8 - size.x, y0 - 12 - 0.5f * size.y), text, over);
+    labelsLeft = std::min(labelsLeft, x0 - 8 - size.x);
+    items.noteRect("view/over-range", ItemRect{ImVec2(x0, y0 - 12), ImVec2(x1, y0 - 3)});
+  }
+  const ImVec2 unitSize = ImGui::CalcTextSize(units.c_str());
+  const float unitTop = y0 - unitSize.y - (overRange ? 20 : 6);
+  draw->AddText(ImVec2(x1 - unitSize.x, unitTop), text, units.c_str());
+  items.noteRect("view/colour-bar",
+                 ItemRect{ImVec2(std::min(labelsLeft, x1 - unitSize.x), unitTop), ImVec2(x1, y1 + 8)});
+}
+
 }  // namespace
 
 ExplorerUi::ExplorerUi(Explorer& explorer, ExplorerSettings& settings) : explorer_(explorer), settings_(settings) {
+  HeatmapSettings& heatmap = explorer_.viewSet().heatmap();
   try {
-    explorer_.heatmap().colourMap = parseColourMap(settings_.colourMap);
+    heatmap.colourMap = parseColourMap(settings_.colourMap);
   } catch (const std::exception&) {
-    settings_.colourMap = colourMapName(explorer_.heatmap().colourMap);
+    settings_.colourMap = colourMapName(heatmap.colourMap);
   }
 }
 
-PanelContext ExplorerUi::context() {
-  return PanelContext{explorer_, settings_, items_, browser_, display_, requests_, panelState_, training_, error_};
+bool ExplorerUi::openModel(const std::filesystem::path& path) {
+  try {
+    explorer_.openModel(path);
+  } catch (const std::exception& error) {
+    error_ = "Could not open " + path.string() + ":\n" + error.what();
+    return false;
+  }
+  settings_.addRecentModel(path);
+  settings_.lastDirectory = path.parent_path().string();
+  requests_.frameCamera = true;
+  return true;
 }
 
-bool ExplorerUi::openModel(const std::filesystem::path& path) {
-  PanelContext panel = context();
-  return openModelFrom(panel, path);
+void ExplorerUi::openBrowser(BrowsePurpose purpose) {
+  openFileBrowser(browser_, purpose, settings_.lastDirectory);
+  browsing_ = purpose;
 }
 
 ScreenRect ExplorerUi::sceneArea() const {
@@ -83,7 +139,7 @@ ScreenRect ExplorerUi::sceneArea() const {
 
 ScreenRect ExplorerUi::viewArea() const {
   ScreenRect area = sceneArea();
-  const std::vector<MeshView>& views = explorer_.views();
+  const std::vector<MeshView>& views = explorer_.viewSet().views();
   const bool anyErrors = std::any_of(views.begin(), views.end(), [](const MeshView& v) { return !v.errors.empty(); });
   if (anyErrors) area.width = std::max(1.0f, area.width - colourBarStrip());
   return area;
@@ -109,7 +165,7 @@ void ExplorerUi::build(float deltaSeconds) {
   drawCloseModal();
   drawHelpWindow();
   drawAboutModal();
-  explorer_.advanceInterpolation(deltaSeconds);
+  explorer_.operations().advanceInterpolation(deltaSeconds);
   noticeSecondsLeft_ -= deltaSeconds;
   if (noticeSecondsLeft_ <= 0) notice_.clear();
 }
@@ -125,8 +181,8 @@ void ExplorerUi::handleShortcuts() {
   if (io.WantTextInput) return;
   const bool z = ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Z), false);
   const bool y = ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Y), false);
-  if (io.KeyCtrl && z && !io.KeyShift) explorer_.undo();
-  if (io.KeyCtrl && ((z && io.KeyShift) || y)) explorer_.redo();
+  if (io.KeyCtrl && z && !io.KeyShift) explorer_.latent().undo();
+  if (io.KeyCtrl && ((z && io.KeyShift) || y)) explorer_.latent().redo();
   // Quitting goes the way closing the window does, which asks first while a training run goes on.
   if (io.KeyCtrl && ImGui::IsKeyPressed('Q', false)) requests_.quit = true;
   if (ImGui::IsKeyPressed(kHelpKey, false)) helpShown_ = !helpShown_;
@@ -139,8 +195,7 @@ void ExplorerUi::drawMenuBar() {
   if (!ImGui::BeginMainMenuBar()) return;
   menuHeight_ = ImGui::GetWindowSize().y;
   if (ImGui::BeginMenu("File")) {
-    PanelContext panel = context();
-    if (ImGui::MenuItem("Open model...")) openFileBrowser(panel, BrowsePurpose::OpenModel);
+    if (ImGui::MenuItem("Open model...")) openBrowser(BrowsePurpose::OpenModel);
     if (ImGui::BeginMenu("Open recent", !settings_.recentModels.empty())) {
       const std::vector<std::string> recent = settings_.recentModels;
       for (const std::string& path : recent) {
@@ -149,33 +204,35 @@ void ExplorerUi::drawMenuBar() {
       ImGui::EndMenu();
     }
     if (ImGui::MenuItem("Open dataset...", nullptr, false, explorer_.hasModel())) {
-      openFileBrowser(panel, BrowsePurpose::OpenDataset);
+      openBrowser(BrowsePurpose::OpenDataset);
     }
     if (ImGui::MenuItem("Export mesh...", nullptr, false, explorer_.hasModel())) {
-      openFileBrowser(panel, BrowsePurpose::ExportMesh);
+      openBrowser(BrowsePurpose::ExportMesh);
     }
     if (ImGui::MenuItem("Export interpolation walk...", nullptr, false,
-                        explorer_.hasModel() && explorer_.interpolationMissing().empty())) {
-      openFileBrowser(panel, BrowsePurpose::ExportWalk);
+                        explorer_.hasModel() && explorer_.operations().interpolationMissing().empty())) {
+      openBrowser(BrowsePurpose::ExportWalk);
     }
-    if (ImGui::MenuItem("Screenshot...")) openFileBrowser(panel, BrowsePurpose::SaveScreenshot);
+    if (ImGui::MenuItem("Screenshot...")) openBrowser(BrowsePurpose::SaveScreenshot);
     ImGui::Separator();
     if (ImGui::MenuItem("Quit", "Ctrl+Q")) requests_.quit = true;
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("Edit")) {
-    if (ImGui::MenuItem("Undo", "Ctrl+Z", false, explorer_.canUndo())) explorer_.undo();
-    if (ImGui::MenuItem("Redo", "Ctrl+Shift+Z", false, explorer_.canRedo())) explorer_.redo();
+    LatentEditor& latent = explorer_.latent();
+    if (ImGui::MenuItem("Undo", "Ctrl+Z", false, latent.canUndo())) latent.undo();
+    if (ImGui::MenuItem("Redo", "Ctrl+Shift+Z", false, latent.canRedo())) latent.redo();
     if (ImGui::MenuItem("Copy latent code", nullptr, false, explorer_.hasModel())) {
-      ImGui::SetClipboardText(explorer_.codeText().c_str());
+      ImGui::SetClipboardText(latent.codeText().c_str());
     }
     ImGui::EndMenu();
   }
   const bool viewMenu = ImGui::BeginMenu("View");
   items_.note("menu/view");
   if (viewMenu) {
+    ViewSet& views = explorer_.viewSet();
     for (ViewMode mode : {ViewMode::Shaded, ViewMode::Heatmap, ViewMode::SideBySide}) {
-      if (ImGui::MenuItem(viewModeName(mode), nullptr, explorer_.viewMode() == mode)) explorer_.setViewMode(mode);
+      if (ImGui::MenuItem(viewModeName(mode), nullptr, views.viewMode() == mode)) views.setViewMode(mode);
     }
     ImGui::Separator();
     if (ImGui::MenuItem("Frame the mesh", "F")) requests_.frameCamera = true;
@@ -200,7 +257,8 @@ void ExplorerUi::drawMenuBar() {
     ImGui::EndMenu();
   }
   if (explorer_.hasModel()) {
-    ImGui::TextDisabled("   %s   decode %.2f ms", explorer_.modelName().c_str(), explorer_.lastDecodeMilliseconds());
+    ImGui::TextDisabled("   %s   decode %.2f ms", explorer_.modelName().c_str(),
+                        explorer_.viewSet().lastDecodeMilliseconds());
   }
   ImGui::EndMainMenuBar();
 }
@@ -219,14 +277,28 @@ void ExplorerUi::drawSidePanel() {
     if (ImGui::IsWindowHovered(ImGuiHoveredFlags_ChildWindows) && ImGui::GetIO().MouseWheel != 0) {
       scrollToTraining_ = false;
     }
-    PanelContext panel = context();
-    if (ImGui::CollapsingHeader("Model", ImGuiTreeNodeFlags_DefaultOpen)) drawModelPanel(panel);
-    if (ImGui::CollapsingHeader("View and heatmap", ImGuiTreeNodeFlags_DefaultOpen)) drawViewPanel(panel);
-    if (ImGui::CollapsingHeader("Latent", ImGuiTreeNodeFlags_DefaultOpen)) drawLatentPanel(panel);
-    if (ImGui::CollapsingHeader("Attributes")) drawSemanticPanel(panel);
-    if (ImGui::CollapsingHeader("Dataset", ImGuiTreeNodeFlags_DefaultOpen)) drawDatasetPanel(panel);
-    if (ImGui::CollapsingHeader("Operations", ImGuiTreeNodeFlags_DefaultOpen)) drawOperationsPanel(panel);
-    if (ImGui::CollapsingHeader("Export", ImGuiTreeNodeFlags_DefaultOpen)) drawExportPanel(panel);
+    // The parts' sections ask for file dialogs by purpose; the browser opens once they are drawn.
+    std::optional<BrowsePurpose> browse;
+    if (ImGui::CollapsingHeader("Model", ImGuiTreeNodeFlags_DefaultOpen)) drawModelSection();
+    if (ImGui::CollapsingHeader("View and heatmap", ImGuiTreeNodeFlags_DefaultOpen)) {
+      explorer_.viewSet().buildModeUI(items_);
+      drawSceneControls();
+      explorer_.viewSet().buildHeatmapUI(items_, settings_);
+    }
+    if (ImGui::CollapsingHeader("Latent", ImGuiTreeNodeFlags_DefaultOpen) && explorer_.hasModel()) {
+      explorer_.latent().buildUI(items_, error_);
+    }
+    if (ImGui::CollapsingHeader("Attributes") && explorer_.hasModel()) explorer_.semantic().buildUI(items_);
+    if (ImGui::CollapsingHeader("Dataset", ImGuiTreeNodeFlags_DefaultOpen) && explorer_.hasModel()) {
+      explorer_.samples().buildUI(items_, explorer_.operations(), browse, error_);
+    }
+    if (ImGui::CollapsingHeader("Operations", ImGuiTreeNodeFlags_DefaultOpen) && explorer_.hasModel()) {
+      explorer_.operations().buildUI(items_, error_);
+    }
+    if (ImGui::CollapsingHeader("Export", ImGuiTreeNodeFlags_DefaultOpen) && explorer_.hasModel()) {
+      explorer_.exporter().buildUI(items_, browse);
+    }
+    if (browse) openBrowser(*browse);
     // Open by itself while a run goes on, and scrolled into view when one starts, so its progress shows.
     if (training_.active()) ImGui::SetNextItemOpen(true, ImGuiCond_Once);
     const bool trainOpen = ImGui::CollapsingHeader("Train");
@@ -237,7 +309,7 @@ void ExplorerUi::drawSidePanel() {
       ImGui::SetScrollHereY(0.0f);
       if (training_.latestSnapshot() || !training_.active()) scrollToTraining_ = ++anchoredAfterSnapshot_ < 3;
     }
-    if (trainOpen) drawTrainPanel(panel);
+    if (trainOpen) drawTrainSection();
   }
   ImGui::End();
 }
@@ -246,7 +318,7 @@ void ExplorerUi::handleBrowserResult() {
   const std::optional<std::filesystem::path> chosen = browser_.draw(items_);
   if (!chosen) return;
   settings_.lastDirectory = browser_.directory().string();
-  switch (panelState_.browsing) {
+  switch (browsing_) {
     case BrowsePurpose::OpenModel: openModel(*chosen); break;
     case BrowsePurpose::OpenDataset: {
       if (datasetLoader_.busy()) {
@@ -261,17 +333,14 @@ void ExplorerUi::handleBrowserResult() {
     }
     case BrowsePurpose::TrainingData: training_.form().datasetFolder = chosen->string(); break;
     case BrowsePurpose::SaveScreenshot: requests_.screenshot = *chosen; break;
-    case BrowsePurpose::Turntable: requests_.turntable = TurntableRequest{*chosen, panelState_.turntableFrames}; break;
+    case BrowsePurpose::Turntable: requests_.turntable = TurntableRequest{*chosen, turntableFrames_}; break;
     case BrowsePurpose::ExportMesh:
     case BrowsePurpose::ExportWalk:
       try {
-        const std::optional<double> scale =
-            panelState_.exportScaleAutomatic ? std::nullopt : std::optional<double>(panelState_.exportScale);
-        if (panelState_.browsing == BrowsePurpose::ExportMesh) {
-          explorer_.exportCurrentMesh(*chosen, {panelState_.exportWithHeatmap, panelState_.exportHeatmapOf, scale,
-                                                panelState_.exportTurntable ? panelState_.turntableSeconds : 0.0f});
+        if (browsing_ == BrowsePurpose::ExportMesh) {
+          explorer_.exporter().exportChosenMesh(*chosen);
         } else {
-          explorer_.exportInterpolationWalk(*chosen, panelState_.walkSteps, 0.1f, scale);
+          explorer_.exporter().exportChosenWalk(*chosen);
         }
         showNotice("Wrote " + chosen->string());
       } catch (const std::exception& error) {
@@ -296,7 +365,7 @@ void ExplorerUi::drawErrorModal() {
 }
 
 double ExplorerUi::idlePause() const {
-  if (explorer_.interpolation().playing) return 0;
+  if (explorer_.operations().interpolation().playing) return 0;
   return training_.active() || datasetLoader_.busy() ? 0.1 : 0.5;
 }
 
@@ -375,7 +444,8 @@ void ExplorerUi::drawHelpWindow() {
   const ScreenRect scene = sceneArea();
   ImGui::SetNextWindowPos(ImVec2(scene.x + 0.5f * scene.width, scene.y + 0.5f * scene.height), ImGuiCond_Appearing,
                           ImVec2(0.5f, 0.5f));
-  if (ImGui::Begin("Mouse and keys (F1)", &helpShown_, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoCollapse)) {
+  const ImGuiWindowFlags flags = ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoCollapse;
+  if (ImGui::Begin("Mouse and keys (F1)", &helpShown_, flags)) {
     if (ImGui::BeginTable("controls", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV)) {
       for (const auto& [what, how] : kControls) {
         ImGui::TableNextRow();
@@ -410,7 +480,8 @@ void ExplorerUi::drawAboutModal() {
 
 void ExplorerUi::drawOverlays(const std::vector<ScreenRect>& viewRects) {
   ImDrawList* draw = ImGui::GetBackgroundDrawList();
-  const std::vector<MeshView>& views = explorer_.views();
+  ViewSet& viewSet = explorer_.viewSet();
+  const std::vector<MeshView>& views = viewSet.views();
   const ImU32 text = IM_COL32(25, 28, 36, 255);
   for (size_t i = 0; i < views.size() && i < viewRects.size(); ++i) {
     if (views.size() > 1 || !views[i].errors.empty()) {
@@ -423,52 +494,7 @@ void ExplorerUi::drawOverlays(const std::vector<ScreenRect>& viewRects) {
     }
   }
   const bool anyErrors = std::any_of(views.begin(), views.end(), [](const MeshView& v) { return !v.errors.empty(); });
-  if (anyErrors && !viewRects.empty()) {
-    // A vertical colour bar at the right edge of the scene, ticks and units on its left.
-    const ScreenRect scene = sceneArea();
-    const float height = std::min(260.0f, scene.height * 0.5f), width = 18.0f;
-    const float x1 = scene.x + scene.width - 24.0f, x0 = x1 - width;
-    const float y0 = scene.y + 0.5f * (scene.height - height), y1 = y0 + height;
-    const ColourMap map = explorer_.heatmap().colourMap;
-    constexpr int kSegments = 48;
-    for (int s = 0; s < kSegments; ++s) {
-      const float t0 = static_cast<float>(s) / kSegments, t1 = static_cast<float>(s + 1) / kSegments;
-      const ImU32 top = packed(colourAt(map, 1.0f - t0)), bottom = packed(colourAt(map, 1.0f - t1));
-      draw->AddRectFilledMultiColor(ImVec2(x0, y0 + t0 * height), ImVec2(x1, y0 + t1 * height), top, top, bottom,
-                                    bottom);
-    }
-    draw->AddRect(ImVec2(x0, y0), ImVec2(x1, y1), text);
-    const auto [low, high] = explorer_.heatmapRange();
-    float labelsLeft = x0;
-    for (float tick : niceTicks(low, high)) {
-      const float y = y1 - (tick - low) / (high - low) * height;
-      draw->AddLine(ImVec2(x0 - 5, y), ImVec2(x0, y), text);
-      char label[32];
-      std::snprintf(label, sizeof label, "%.3g", tick);
-      const ImVec2 size = ImGui::CalcTextSize(label);
-      draw->AddText(ImVec2(x0 - 8 - size.x, y - 0.5f * size.y), text, label);
-      labelsLeft = std::min(labelsLeft, x0 - 8 - size.x);
-    }
-    // A fixed range can end below the largest error shown: a triangle over the bar says so, with the value.
-    const float largest = explorer_.largestErrorShown();
-    const bool overRange = largest > high * (1.0f + 1e-6f);
-    if (overRange) {
-      draw->AddTriangleFilled(ImVec2(x0, y0 - 3), ImVec2(x1, y0 - 3), ImVec2(0.5f * (x0 + x1), y0 - 12),
-                              packed(colourAt(map, 1.0f)));
-      char over[48];
-      std::snprintf(over, sizeof over, "max %.3g", largest);
-      const ImVec2 size = ImGui::CalcTextSize(over);
-      draw->AddText(ImVec2(x0 - 8 - size.x, y0 - 12 - 0.5f * size.y), text, over);
-      labelsLeft = std::min(labelsLeft, x0 - 8 - size.x);
-      items_.noteRect("view/over-range", ItemRect{ImVec2(x0, y0 - 12), ImVec2(x1, y0 - 3)});
-    }
-    const std::string unitText = explorer_.units();
-    const ImVec2 unitSize = ImGui::CalcTextSize(unitText.c_str());
-    const float unitTop = y0 - unitSize.y - (overRange ? 20 : 6);
-    draw->AddText(ImVec2(x1 - unitSize.x, unitTop), text, unitText.c_str());
-    items_.noteRect("view/colour-bar",
-                    ItemRect{ImVec2(std::min(labelsLeft, x1 - unitSize.x), unitTop), ImVec2(x1, y1 + 8)});
-  }
+  if (anyErrors && !viewRects.empty()) drawColourBar(draw, sceneArea(), viewSet, explorer_.units(), text, items_);
   if (!notice_.empty()) {
     const ScreenRect scene = sceneArea();
     const ImVec2 size = ImGui::CalcTextSize(notice_.c_str());
@@ -477,11 +503,12 @@ void ExplorerUi::drawOverlays(const std::vector<ScreenRect>& viewRects) {
                         IM_COL32(255, 255, 255, 215), 4.0f);
     draw->AddText(at, text, notice_.c_str());
   }
-  const auto& hover = explorer_.hover();
+  const auto& hover = viewSet.hover();
   if (hover && hover->vertex >= 0 && !ImGui::GetIO().WantCaptureMouse) {
     char label[96];
     if (hover->error >= 0) {
-      std::snprintf(label, sizeof label, "vertex %d\nerror %.3f %s", hover->vertex, hover->error, explorer_.units().c_str());
+      std::snprintf(label, sizeof label, "vertex %d\nerror %.3f %s", hover->vertex, hover->error,
+                    explorer_.units().c_str());
     } else {
       std::snprintf(label, sizeof label, "vertex %d", hover->vertex);
     }

@@ -1,17 +1,21 @@
 #pragma once
-// The explorer's whole ImGui interface for one frame: menu bar, side panel with its sections, the file
-// browser, the error modal, keyboard shortcuts, and the overlays drawn over the 3D views (titles, colour
-// bar, hovered vertex). Runs between ImGui::NewFrame() and ImGui::Render(); never calls gl*.
+// The explorer's whole ImGui interface for one frame: menu bar, side panel, the file browser, the error
+// modal, keyboard shortcuts, and the overlays drawn over the 3D views (titles, colour bar, hovered vertex).
+// The side panel's sections are the explorer's parts' own panels, and the window's own sections (the model
+// file, display and camera, training). Runs between ImGui::NewFrame() and ImGui::Render(); never calls gl*.
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "ui/browse_purpose.h"
 #include "ui/dataset_loader.h"
 #include "ui/explorer.h"
 #include "ui/explorer_settings.h"
 #include "ui/file_browser.h"
 #include "ui/item_locator.h"
-#include "ui/panels.h"
+#include "ui/training_session.h"
+#include "ui/ui_requests.h"
 
 namespace n3dmm {
 
@@ -58,9 +62,13 @@ class ExplorerUi {
   bool helpShown() const { return helpShown_; }
 
  private:
-  PanelContext context();
+  // The file browser for purpose in the last folder browsed; its result goes where the purpose says.
+  void openBrowser(BrowsePurpose purpose);
   void drawMenuBar();
   void drawSidePanel();
+  void drawModelSection();   // model_panel.cpp
+  void drawSceneControls();  // scene_controls_panel.cpp
+  void drawTrainSection();   // train_panel.cpp
   void handleShortcuts();
   void handleBrowserResult();
   void drawErrorModal();
@@ -76,7 +84,10 @@ class ExplorerUi {
   FileBrowser browser_;
   DisplayStyle display_;
   UiRequests requests_;
-  PanelState panelState_;
+  BrowsePurpose browsing_ = BrowsePurpose::OpenModel;  // of the file browser last opened
+  char cameraViewName_[64] = "front";                  // the name a saved camera view gets
+  int turntableFrames_ = 36;
+  bool lossLogScale_ = false;  // the Train section's loss curves
   DatasetLoader datasetLoader_;
   TrainingSession training_;
   bool confirmClose_ = false;     // the close question is to be shown

@@ -2,41 +2,25 @@
 // arrives through the app).
 #include <imgui.h>
 
-#include "ui/panels.h"
+#include "ui/explorer_ui.h"
 
 namespace n3dmm {
 
-bool openModelFrom(PanelContext& context, const std::filesystem::path& path) {
-  try {
-    context.explorer.openModel(path);
-  } catch (const std::exception& error) {
-    context.error = "Could not open " + path.string() + ":\n" + error.what();
-    return false;
-  }
-  context.settings.addRecentModel(path);
-  context.settings.lastDirectory = path.parent_path().string();
-  context.requests.frameCamera = true;
-  return true;
-}
-
-void drawModelPanel(PanelContext& context) {
-  Explorer& explorer = context.explorer;
-  if (ImGui::Button("Open model...")) {
-    openFileBrowser(context, BrowsePurpose::OpenModel);
-  }
-  context.items.note("model/open");
+void ExplorerUi::drawModelSection() {
+  if (ImGui::Button("Open model...")) openBrowser(BrowsePurpose::OpenModel);
+  items_.note("model/open");
   ImGui::SameLine();
   if (ImGui::BeginCombo("##recent", "Recent", ImGuiComboFlags_NoPreview)) {
-    if (context.settings.recentModels.empty()) ImGui::TextDisabled("no recent files");
-    for (size_t i = 0; i < context.settings.recentModels.size(); ++i) {
-      const std::string path = context.settings.recentModels[i];
-      if (ImGui::Selectable(path.c_str())) openModelFrom(context, path);
+    if (settings_.recentModels.empty()) ImGui::TextDisabled("no recent files");
+    for (size_t i = 0; i < settings_.recentModels.size(); ++i) {
+      const std::string path = settings_.recentModels[i];
+      if (ImGui::Selectable(path.c_str())) openModel(path);
     }
     ImGui::EndCombo();
   }
   ImGui::SameLine();
   ImGui::TextDisabled("(or drop a file on the window)");
-  if (!explorer.hasModel()) {
+  if (!explorer_.hasModel()) {
     ImGui::TextWrapped("No model loaded.");
     return;
   }
@@ -44,7 +28,7 @@ void drawModelPanel(PanelContext& context) {
   if (ImGui::BeginTable("summary", 2, ImGuiTableFlags_RowBg)) {
     ImGui::TableSetupColumn("label", ImGuiTableColumnFlags_WidthFixed, ImGui::CalcTextSize("test error").x);
     ImGui::TableSetupColumn("value", ImGuiTableColumnFlags_WidthStretch);
-    for (const auto& [label, value] : explorer.modelSummary()) {
+    for (const auto& [label, value] : explorer_.modelSummary()) {
       ImGui::TableNextRow();
       ImGui::TableNextColumn();
       ImGui::TextDisabled("%s", label.c_str());

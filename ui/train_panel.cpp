@@ -7,18 +7,20 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "model/core/duration_text.h"
 #include "model/training/convergence.h"
 #include "model/training/gan_trainer.h"
-#include "ui/panels.h"
+#include "ui/explorer_ui.h"
 
 namespace n3dmm {
 namespace {
 
 constexpr const char* kPresets[] = {"simple", "large", "dilated", "coma"};
+constexpr float kFieldWidth = 110;
 
 struct Series {
   const char* name;
@@ -94,27 +96,25 @@ void drawCurves(const char* id, const std::vector<Series>& series, bool logScale
   ImGui::TextDisabled("%s%s   (epoch %.4g .. %.4g)", legend.c_str(), logScale ? "   (log scale)" : "", firstX, lastX);
 }
 
-void drawForm(PanelContext& context, TrainingSession& session) {
-  TrainingForm& form = session.form();
-  const bool active = session.active();
-  ImGui::BeginDisabled(active);
-
+// Default synthetic heads, or a dataset folder chosen in the file browser (asked for through browse).
+void drawDataChoice(TrainingForm& form, ItemLocator& items, std::optional<BrowsePurpose>& browse) {
   if (ImGui::RadioButton("default dataset", form.generateDefaultDataset)) form.generateDefaultDataset = true;
-  context.items.note("train/data/default");
+  items.note("train/data/default");
   if (ImGui::IsItemHovered()) ImGui::SetTooltip(
         "synthetic heads, 16 subjects x 12 expressions x 30 frames, interpolation protocol (every 10th frame "
         "tested), generated in memory");
   ImGui::SameLine();
   if (ImGui::RadioButton("dataset folder", !form.generateDefaultDataset)) form.generateDefaultDataset = false;
-  context.items.note("train/data/folder");
+  items.note("train/data/folder");
   if (!form.generateDefaultDataset) {
     ImGui::TextWrapped("%s", form.datasetFolder.empty() ? "(none chosen)" : form.datasetFolder.c_str());
-    if (ImGui::Button("Choose folder...")) {
-      openFileBrowser(context, BrowsePurpose::TrainingData);
-    }
-    context.items.note("train/data/choose");
+    if (ImGui::Button("Choose folder...")) browse = BrowsePurpose::TrainingData;
+    items.note("train/data/choose");
   }
+}
 
+// The kind of model, its preset and its latent size.
+void drawNetworkChoice(TrainingForm& form, ItemLocator& items) {
   int kind = form.kind == ModelKind::Gan ? 1 : 0;
   ImGui::SetNextItemWidth(140);
   if (ImGui::Combo("model", &kind, "autoencoder\0GAN (WGAN-GP)\0")) {
@@ -122,7 +122,7 @@ void drawForm(PanelContext& context, TrainingSession& session) {
     if (chosen != form.kind) form.learningRate = static_cast<float>(defaultLearningRate(chosen));
     form.kind = chosen;
   }
-  context.items.note("train/kind");
+  items.note("train/kind");
   ImGui::SameLine();
   ImGui::SetNextItemWidth(100);
   if (ImGui::BeginCombo("preset", form.preset.c_str())) {
@@ -131,12 +131,15 @@ void drawForm(PanelContext& context, TrainingSession& session) {
     }
     ImGui::EndCombo();
   }
-  const float field = 110;
-  ImGui::SetNextItemWidth(field);
+  ImGui::SetNextItemWidth(kFieldWidth);
   ImGui::InputInt("latent size", &form.latentSize);
   form.latentSize = std::clamp(form.latentSize, 1, 1024);
+}
+
+// How long and how the run trains, and where it saves.
+void drawSchedule(TrainingForm& form, ItemLocator& items) {
   ImGui::Checkbox("until convergence", &form.untilConvergence);
-  context.items.note("train/until-convergence");
+  items.note("train/until-convergence");
   if (ImGui::IsItemHovered()) {
     const ConvergenceRule rule = form.kind == ModelKind::Gan ? ganConvergenceRule() : ConvergenceRule();
     ImGui::SetTooltip("train until the validation %s has not improved for %lld steps%s; at least %lld steps, at "
@@ -148,26 +151,26 @@ void drawForm(PanelContext& context, TrainingSession& session) {
   }
   ImGui::SameLine();
   ImGui::BeginDisabled(form.untilConvergence);
-  ImGui::SetNextItemWidth(field);
+  ImGui::SetNextItemWidth(kFieldWidth);
   ImGui::InputInt("epochs", &form.epochs);
   form.epochs = std::clamp(form.epochs, 1, 100000);
-  context.items.note("train/epochs");
+  items.note("train/epochs");
   ImGui::EndDisabled();
-  ImGui::SetNextItemWidth(field);
+  ImGui::SetNextItemWidth(kFieldWidth);
   ImGui::InputInt("batch", &form.batchSize);
   form.batchSize = std::clamp(form.batchSize, 1, 4096);
   ImGui::SameLine();
-  ImGui::SetNextItemWidth(field);
+  ImGui::SetNextItemWidth(kFieldWidth);
   ImGui::InputFloat("learning rate", &form.learningRate, 0, 0, "%.1e");
-  ImGui::SetNextItemWidth(field);
+  ImGui::SetNextItemWidth(kFieldWidth);
   ImGui::InputInt("seed", &form.seed);
   form.seed = std::max(0, form.seed);
   ImGui::SameLine();
-  ImGui::SetNextItemWidth(field);
+  ImGui::SetNextItemWidth(kFieldWidth);
   ImGui::InputInt("save every", &form.saveEveryEpochs);
   form.saveEveryEpochs = std::max(0, form.saveEveryEpochs);
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("epochs between checkpoints (0: only at the end and on stop)");
-  ImGui::SetNextItemWidth(field);
+  ImGui::SetNextItemWidth(kFieldWidth);
   ImGui::InputInt("threads", &form.threads);
   form.threads = std::clamp(form.threads, 0, 256);
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("the run's threads (0: all cores); it runs at a lower priority");
@@ -182,41 +185,49 @@ void drawForm(PanelContext& context, TrainingSession& session) {
   ImGui::SetNextItemWidth(-FLT_MIN);
   const std::string hint = "model file (empty: " + TrainingSession::defaultRunFolder().string() + "/...)";
   if (ImGui::InputTextWithHint("##output", hint.c_str(), output, sizeof output)) form.output = output;
-  context.items.note("train/output");
+  items.note("train/output");
+}
+
+void drawForm(TrainingForm& form, bool active, ItemLocator& items, std::optional<BrowsePurpose>& browse) {
+  ImGui::BeginDisabled(active);
+  drawDataChoice(form, items, browse);
+  drawNetworkChoice(form, items);
+  drawSchedule(form, items);
   ImGui::EndDisabled();
 }
 
-void drawControls(PanelContext& context, TrainingSession& session) {
+void drawControls(TrainingSession& session, const Explorer& explorer, ItemLocator& items, std::string& error) {
   const TrainerState state = session.state();
   if (!session.active()) {
     if (ImGui::Button("Start training")) {
       try {
-        session.start(context.explorer);
-      } catch (const std::exception& error) {
-        context.error = std::string("Could not start training:\n") + error.what();
+        session.start(explorer);
+      } catch (const std::exception& failure) {
+        error = std::string("Could not start training:\n") + failure.what();
       }
     }
-    context.items.note("train/start");
+    items.note("train/start");
     return;
   }
   const bool stopping = state == TrainerState::Saving;
   ImGui::BeginDisabled(stopping || state == TrainerState::Preparing);
   if (state == TrainerState::Paused) {
     if (ImGui::Button("Resume")) session.resume();
-    context.items.note("train/resume");
+    items.note("train/resume");
   } else {
     if (ImGui::Button("Pause")) session.pause();
-    context.items.note("train/pause");
+    items.note("train/pause");
   }
   ImGui::EndDisabled();
   ImGui::SameLine();
   ImGui::BeginDisabled(stopping);
   if (ImGui::Button("Stop and save")) session.stop();
-  context.items.note("train/stop");
+  items.note("train/stop");
   ImGui::EndDisabled();
 }
 
-void drawStatus(PanelContext& context, TrainingSession& session) {
+// Returns true when the user asks to open the model the run saved.
+bool drawStatus(TrainingSession& session, Explorer& explorer, ItemLocator& items) {
   const TrainerState state = session.state();
   const std::optional<TrainingEvent>& latest = session.latestEvent();
   char overlay[160];
@@ -231,7 +242,7 @@ void drawStatus(PanelContext& context, TrainingSession& session) {
                   state == TrainerState::Preparing ? ": data, hierarchy, spirals, PCA..." : "");
   }
   ImGui::ProgressBar(static_cast<float>(session.progressFraction()), ImVec2(-FLT_MIN, 0), overlay);
-  context.items.note("train/progress");
+  items.note("train/progress");
   if (latest && !isFinal(state)) {
     ImGui::TextDisabled("%.0f meshes/s, ETA %s, %d thread%s", latest->progress.meshesPerSecond,
                         durationText(latest->progress.etaSeconds).c_str(), session.trainerThreads(),
@@ -246,42 +257,46 @@ void drawStatus(PanelContext& context, TrainingSession& session) {
       ImGui::TextWrapped("%s", session.message().c_str());
     }
   }
+  bool openFinished = false;
   if (!session.finishedModel().empty()) {
-    if (ImGui::Button("Open the saved model")) openModelFrom(context, session.finishedModel());
-    context.items.note("train/open-finished");
+    openFinished = ImGui::Button("Open the saved model");
+    items.note("train/open-finished");
   }
 
   const std::shared_ptr<const TrainingSnapshot>& snapshot = session.latestSnapshot();
   bool follow = session.following();
-  if (ImGui::Checkbox("viewer follows the run", &follow)) session.setFollowing(follow, context.explorer);
-  context.items.note("train/follow");
+  if (ImGui::Checkbox("viewer follows the run", &follow)) session.setFollowing(follow, explorer);
+  items.note("train/follow");
   if (snapshot && !snapshot->model) {
     ImGui::TextDisabled("(a GAN alone has no encoder to show; store it beside an autoencoder)");
   }
   if (snapshot && snapshot->networkTestError >= 0) {
-    const std::string units = context.explorer.units();
+    const std::string units = explorer.units();
     ImGui::Text("test error: network %.3f %s, PCA %.3f %s", snapshot->networkTestError, units.c_str(),
                 snapshot->pcaTestError, units.c_str());
     ImGui::TextDisabled("(epoch %lld, %zu test meshes)", static_cast<long long>(snapshot->epoch),
                         snapshot->testMeshesMeasured);
   }
+  return openFinished;
 }
 
-void drawPlots(PanelContext& context, TrainingSession& session) {
+void drawPlots(const TrainingSession& session, bool& logScale) {
   const TrainingCurves& curves = session.curves();
-  bool& logScale = context.state.lossLogScale;
   ImGui::Checkbox("log scale", &logScale);
   const ImU32 blue = IM_COL32(60, 120, 220, 255), orange = IM_COL32(230, 130, 30, 255),
               green = IM_COL32(40, 160, 80, 255);
   const float height = 70;
   if (session.runningRequest().kind == ModelKind::Gan) {
     drawCurves("##estimate", {{"Wasserstein estimate", &curves.trainLoss, blue}}, false, height);
-    drawCurves("##gan-losses", {{"critic loss", &curves.criticLoss, orange}, {"generator loss", &curves.generatorLoss, green}},
-               false, height);
+    drawCurves("##gan-losses",
+               {{"critic loss", &curves.criticLoss, orange}, {"generator loss", &curves.generatorLoss, green}}, false,
+               height);
     drawCurves("##nna", {{"validation 1-NN accuracy (0.5 best)", &curves.validation, blue}}, false, height);
-    if (const std::optional<TrainingEvent>& latest = session.latestEvent(); latest && latest->sampleMetrics.coverage > 0) {
-      ImGui::TextDisabled("last validation: MMD %.3f, COV %.3f, 1-NN %.3f", latest->sampleMetrics.minimumMatchingDistance,
-                          latest->sampleMetrics.coverage, latest->sampleMetrics.nearestNeighbourAccuracy);
+    const std::optional<TrainingEvent>& latest = session.latestEvent();
+    if (latest && latest->sampleMetrics.coverage > 0) {
+      const SampleMetrics& metrics = latest->sampleMetrics;
+      ImGui::TextDisabled("last validation: MMD %.3f, COV %.3f, 1-NN %.3f", metrics.minimumMatchingDistance,
+                          metrics.coverage, metrics.nearestNeighbourAccuracy);
     }
     return;
   }
@@ -293,13 +308,14 @@ void drawPlots(PanelContext& context, TrainingSession& session) {
 
 }  // namespace
 
-void drawTrainPanel(PanelContext& context) {
-  TrainingSession& session = context.training;
-  drawForm(context, session);
-  drawControls(context, session);
-  if (!session.started()) return;
-  drawStatus(context, session);
-  drawPlots(context, session);
+void ExplorerUi::drawTrainSection() {
+  std::optional<BrowsePurpose> browse;
+  drawForm(training_.form(), training_.active(), items_, browse);
+  if (browse) openBrowser(*browse);
+  drawControls(training_, explorer_, items_, error_);
+  if (!training_.started()) return;
+  if (drawStatus(training_, explorer_, items_)) openModel(training_.finishedModel());
+  drawPlots(training_, lossLogScale_);
 }
 
 }  // namespace n3dmm

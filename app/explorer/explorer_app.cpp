@@ -101,9 +101,9 @@ ExplorerApp::ExplorerApp(const ExplorerOptions& options) : options_(options) {
       }
     });
     attempt([&] {
-      if (!options.view.empty()) explorer_.setViewMode(parseViewMode(options.view));
-      if (!options.sample.empty()) explorer_.selectSample(parseSampleRef(options.sample));
-      if (!options.code.empty()) explorer_.setCodeText(options.code);
+      if (!options.view.empty()) explorer_.viewSet().setViewMode(parseViewMode(options.view));
+      if (!options.sample.empty()) explorer_.samples().select(parseSampleRef(options.sample));
+      if (!options.code.empty()) explorer_.latent().setCodeText(options.code);
     });
   } else if (options.scripted()) {
     throw std::runtime_error("no model to show");
@@ -150,10 +150,11 @@ void ExplorerApp::frame(double deltaSeconds) {
   ui_->build(static_cast<float>(deltaSeconds));
   if (ui_->requests().quit) window_->requestClose();
 
-  const uint64_t before = explorer_.viewsVersion();
-  explorer_.views();  // decodes when the code changed
-  const bool changed = explorer_.viewsVersion() != before;
-  if (changed) statistics_.decodeMs.push_back(explorer_.lastDecodeMilliseconds());
+  ViewSet& views = explorer_.viewSet();
+  const uint64_t before = views.viewsVersion();
+  views.views();  // decodes when the code changed
+  const bool changed = views.viewsVersion() != before;
+  if (changed) statistics_.decodeMs.push_back(views.lastDecodeMilliseconds());
   const auto uploadStart = Clock::now();
   uploadViews();
   if (changed) statistics_.uploadMs.push_back(millisecondsSince(uploadStart));
@@ -242,9 +243,9 @@ void ExplorerApp::recallCameraView(const std::string& name) {
 }
 
 void ExplorerApp::uploadViews() {
-  const std::vector<MeshView>& views = explorer_.views();
-  if (explorer_.viewsVersion() == uploadedVersion_ && meshes_.size() == views.size()) return;
-  uploadedVersion_ = explorer_.viewsVersion();
+  const std::vector<MeshView>& views = explorer_.viewSet().views();
+  if (explorer_.viewSet().viewsVersion() == uploadedVersion_ && meshes_.size() == views.size()) return;
+  uploadedVersion_ = explorer_.viewSet().viewsVersion();
   if (!explorer_.hasModel()) {
     meshes_.clear();
     return;
@@ -320,7 +321,7 @@ void ExplorerApp::handleCamera() {
   if (ImGui::IsMouseDoubleClicked(0)) {
     size_t view = 0;
     if (const auto ray = rayAt(io.MousePos.x, io.MousePos.y, view)) {
-      const MeshView& mesh = explorer_.views()[view];
+      const MeshView& mesh = explorer_.viewSet().views()[view];
       const auto& triangles = explorer_.model().checkpoint().templateMesh.triangles;
       const std::array<float, 3> origin{(*ray)[0], (*ray)[1], (*ray)[2]}, direction{(*ray)[3], (*ray)[4], (*ray)[5]};
       if (const auto hit = pickVertex(mesh.positions.data(), mesh.positions.size() / 3, triangles, origin, direction)) {
@@ -349,14 +350,15 @@ std::optional<std::array<float, 6>> ExplorerApp::rayAt(float x, float y, size_t&
 }
 
 void ExplorerApp::updateHover() {
-  auto& hover = explorer_.hover();
+  auto& hover = explorer_.viewSet().hover();
   hover.reset();
   const ImGuiIO& io = ImGui::GetIO();
   if (io.WantCaptureMouse || !explorer_.hasModel()) return;
   size_t view = 0;
   const auto ray = rayAt(io.MousePos.x, io.MousePos.y, view);
-  if (!ray || view >= explorer_.views().size()) return;
-  const MeshView& mesh = explorer_.views()[view];
+  const std::vector<MeshView>& views = explorer_.viewSet().views();
+  if (!ray || view >= views.size()) return;
+  const MeshView& mesh = views[view];
   const std::array<float, 3> origin{(*ray)[0], (*ray)[1], (*ray)[2]}, direction{(*ray)[3], (*ray)[4], (*ray)[5]};
   const auto hit = pickVertex(mesh.positions.data(), mesh.positions.size() / 3,
                               explorer_.model().checkpoint().templateMesh.triangles, origin, direction);
@@ -527,8 +529,8 @@ int ExplorerApp::run() {
   for (int i = 0; i < frames; ++i) {
     if (options_.benchFrames > 0 && explorer_.hasModel()) {
       // A slider sweep: every frame moves one dimension, as a user dragging would.
-      const int dimension = (i / 30) % explorer_.latentSize();
-      explorer_.setSliderValue(dimension, 2.5f * std::sin(0.2f * static_cast<float>(i)));
+      const int dimension = (i / 30) % explorer_.latent().size();
+      explorer_.latent().setSliderValue(dimension, 2.5f * std::sin(0.2f * static_cast<float>(i)));
     }
     frame(1.0 / 60.0);
   }
@@ -544,7 +546,8 @@ int ExplorerApp::run() {
   if (options_.benchFrames > 0) {
     // The first frames build fonts and shaders; leave them out.
     const size_t warmup = std::min<size_t>(10, statistics_.frameMs.size() / 4);
-    const std::vector<double> measured(statistics_.frameMs.begin() + static_cast<long>(warmup), statistics_.frameMs.end());
+    const std::vector<double> measured(statistics_.frameMs.begin() + static_cast<long>(warmup),
+                                       statistics_.frameMs.end());
     const std::vector<double> interface(statistics_.interfaceMs.begin() + static_cast<long>(warmup),
                                         statistics_.interfaceMs.end());
     const Summary frame = summarise(measured), decode = summarise(statistics_.decodeMs),

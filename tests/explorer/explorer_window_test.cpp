@@ -167,8 +167,8 @@ TEST_F(ExplorerWindowGLTest, DefaultModelRendersAndCoversASensibleShareOfTheScen
 
 TEST_F(ExplorerWindowGLTest, HeatmapShowsTheColourMapAndItsBar) {
   open(800, "heatmap");
-  app_->explorer().heatmap().colourMap = ColourMap::Turbo;
-  app_->explorer().heatmapChanged();
+  app_->explorer().viewSet().heatmap().colourMap = ColourMap::Turbo;
+  app_->explorer().viewSet().heatmapChanged();
   frame();
   const Image image = app_->screenshot();
   // The colour bar: 18 pixels wide at the scene's right edge, top = the map's high end.
@@ -206,11 +206,11 @@ TEST_F(ExplorerWindowGLTest, AFixedRangeBelowTheLargestErrorIsMarkedOverTheBar) 
   EXPECT_FALSE(app_->ui().items().find("view/over-range"));
   reveal("view/mean-error/network");
   EXPECT_TRUE(app_->ui().items().find("view/mean-error/network")) << "no mean error readout";
-  app_->explorer().heatmap().colourMap = ColourMap::Turbo;
-  app_->explorer().heatmap().automaticRange = false;
-  app_->explorer().heatmap().low = 0.0f;
-  app_->explorer().heatmap().high = 0.05f;
-  app_->explorer().heatmapChanged();
+  app_->explorer().viewSet().heatmap().colourMap = ColourMap::Turbo;
+  app_->explorer().viewSet().heatmap().automaticRange = false;
+  app_->explorer().viewSet().heatmap().low = 0.0f;
+  app_->explorer().viewSet().heatmap().high = 0.05f;
+  app_->explorer().viewSet().heatmapChanged();
   frame();
   frame();
   const std::optional<ItemRect> mark = app_->ui().items().find("view/over-range");
@@ -237,22 +237,22 @@ TEST_F(ExplorerWindowGLTest, SideBySideShowsThreeMeshes) {
 TEST_F(ExplorerWindowGLTest, ChangingTheCodeChangesTheImage) {
   open();
   const Image before = app_->screenshot();
-  app_->explorer().setCodeText(app_->explorer().codeText());  // same code: same picture
+  app_->explorer().latent().setCodeText(app_->explorer().latent().codeText());  // same code: same picture
   frame();
   EXPECT_LT(differingPixels(before, app_->screenshot()), 50u);
-  app_->explorer().setSliderValue(0, 3.0f);
+  app_->explorer().latent().setSliderValue(0, 3.0f);
   frame();
   EXPECT_GT(differingPixels(before, app_->screenshot()), 500u);
 }
 
 TEST_F(ExplorerWindowGLTest, TheMixtureButtonDrawsANewHeadIntoTheSliders) {
   open();
-  const std::vector<float> before = app_->explorer().code();
+  const std::vector<float> before = app_->explorer().latent().code();
   const Image image = app_->screenshot();
   reveal("operations/sample-mixture");
   click("operations/sample-mixture");
   frame();
-  EXPECT_NE(app_->explorer().code(), before);
+  EXPECT_NE(app_->explorer().latent().code(), before);
   EXPECT_GT(differingPixels(image, app_->screenshot()), 500u);
 }
 
@@ -272,17 +272,17 @@ TEST_F(ExplorerWindowGLTest, TheLatentGanButtonAppearsForAFileWithOneAndDrawsANe
   ASSERT_TRUE(app_->ui().openModel(file)) << app_->ui().pendingError();
   std::filesystem::remove(file);
   frame();
-  const std::vector<float> before = app_->explorer().code();
+  const std::vector<float> before = app_->explorer().latent().code();
   const Image image = app_->screenshot();
   click("operations/sample-latent-gan");
   frame();
-  EXPECT_NE(app_->explorer().code(), before);
+  EXPECT_NE(app_->explorer().latent().code(), before);
   EXPECT_GT(differingPixels(image, app_->screenshot()), 500u);
 }
 
 TEST_F(ExplorerWindowGLTest, ALoadErrorShowsAMessageAndKeepsThePreviousModel) {
   open();
-  const std::vector<float> code = app_->explorer().code();
+  const std::vector<float> code = app_->explorer().latent().code();
   const std::filesystem::path bad = std::filesystem::temp_directory_path() / "n3dmm-explorer-gltest-bad.n3dmm";
   { std::ofstream(bad) << "N3DMM but not really"; }
   EXPECT_FALSE(app_->ui().openModel(bad));
@@ -291,7 +291,7 @@ TEST_F(ExplorerWindowGLTest, ALoadErrorShowsAMessageAndKeepsThePreviousModel) {
   frame();
   frame();
   ASSERT_TRUE(app_->explorer().hasModel());
-  EXPECT_EQ(app_->explorer().code(), code);
+  EXPECT_EQ(app_->explorer().latent().code(), code);
   click("error/ok");
   EXPECT_TRUE(app_->ui().pendingError().empty());
   const Image image = app_->screenshot();
@@ -306,8 +306,8 @@ TEST_F(ExplorerWindowGLTest, DraggingALatentSliderMovesTheCodeAndTheFace) {
   const ItemRect slider = item("latent/slider/0");
   drag(ImVec2(slider.centre().x, slider.centre().y),
        ImVec2(slider.min.x + 0.9f * (slider.max.x - slider.min.x), slider.centre().y));
-  EXPECT_GT(app_->explorer().sliderValue(0), 1.5f);
-  EXPECT_TRUE(app_->explorer().canUndo()) << "a finished drag is one undo step";
+  EXPECT_GT(app_->explorer().latent().sliderValue(0), 1.5f);
+  EXPECT_TRUE(app_->explorer().latent().canUndo()) << "a finished drag is one undo step";
   EXPECT_GT(differingPixels(before, app_->screenshot()), 500u);
 }
 
@@ -315,8 +315,8 @@ TEST_F(ExplorerWindowGLTest, ACodeOutsideTheTrainingCodesIsFlaggedUnderTheSlider
   open();
   reveal("latent/distance");
   EXPECT_FALSE(app_->ui().items().find("latent/outside-training")) << "the mean code is flagged";
-  app_->explorer().setSliderBasis(SliderBasis::Principal);
-  app_->explorer().setSliderValue(5, 4.0f);
+  app_->explorer().latent().setSliderBasis(SliderBasis::Principal);
+  app_->explorer().latent().setSliderValue(5, 4.0f);
   frame();
   reveal("latent/outside-training");
   EXPECT_TRUE(app_->ui().items().find("latent/outside-training")) << "4 sigma along pc 5 is not flagged";
@@ -374,24 +374,24 @@ TEST_F(ExplorerWindowGLTest, TheInterfaceScaleFromTheViewMenuScalesTextAndWidget
 
 TEST_F(ExplorerWindowGLTest, PressingResetReturnsToTheMean) {
   open();
-  app_->explorer().setSliderValue(2, 2.0f);
-  app_->explorer().setSliderValue(7, -1.0f);
-  app_->explorer().commitEdit();  // as the slider does when a drag ends
+  app_->explorer().latent().setSliderValue(2, 2.0f);
+  app_->explorer().latent().setSliderValue(7, -1.0f);
+  app_->explorer().latent().commitEdit();  // as the slider does when a drag ends
   frame();
   click("latent/reset");
-  EXPECT_EQ(app_->explorer().code(), app_->explorer().gaussian().mean);
+  EXPECT_EQ(app_->explorer().latent().code(), app_->explorer().latent().gaussian().mean);
   click("latent/undo");
-  EXPECT_NEAR(app_->explorer().sliderValue(7), -1.0f, 1e-4);
+  EXPECT_NEAR(app_->explorer().latent().sliderValue(7), -1.0f, 1e-4);
 }
 
 TEST_F(ExplorerWindowGLTest, ChoosingTwoMeshesAndInterpolating) {
   open();
   click("dataset/sample/0");
-  ASSERT_TRUE(app_->explorer().selectedSample().has_value());
+  ASSERT_TRUE(app_->explorer().samples().selected().has_value());
   click("dataset/interpolation-from");
   click("dataset/sample/3");
   click("dataset/interpolation-to");
-  const auto& interpolation = app_->explorer().interpolation();
+  const auto& interpolation = app_->explorer().operations().interpolation();
   ASSERT_TRUE(interpolation.from && interpolation.to);
   EXPECT_EQ(interpolation.from->index, 0u);
   EXPECT_EQ(interpolation.to->index, 3u);
@@ -401,9 +401,10 @@ TEST_F(ExplorerWindowGLTest, ChoosingTwoMeshesAndInterpolating) {
   const float a = interpolation.alpha;
   EXPECT_GT(a, 0.05f);
   EXPECT_LT(a, 0.45f);
-  const std::vector<float> z0 = app_->explorer().sampleCode({SampleSplit::Bundled, 0});
-  const std::vector<float> z3 = app_->explorer().sampleCode({SampleSplit::Bundled, 3});
-  for (size_t i = 0; i < z0.size(); ++i) EXPECT_NEAR(app_->explorer().code()[i], z0[i] + a * (z3[i] - z0[i]), 1e-4);
+  const std::vector<float> z0 = app_->explorer().samples().code({SampleSplit::Bundled, 0});
+  const std::vector<float> z3 = app_->explorer().samples().code({SampleSplit::Bundled, 3});
+  const std::vector<float>& code = app_->explorer().latent().code();
+  for (size_t i = 0; i < z0.size(); ++i) EXPECT_NEAR(code[i], z0[i] + a * (z3[i] - z0[i]), 1e-4);
   click("operations/play");
   EXPECT_TRUE(interpolation.playing);
   const float before = interpolation.alpha;
@@ -454,7 +455,7 @@ TEST_F(ExplorerWindowGLTest, ExportFromTheUiWritesTheNetworksHeatmapInMetres) {
   ASSERT_TRUE(std::filesystem::exists(written)) << app_->ui().pendingError();
   EXPECT_EQ(app_->ui().notice(), "Wrote " + written.string());
 
-  const std::vector<MeshView>& views = app_->explorer().views();
+  const std::vector<MeshView>& views = app_->explorer().viewSet().views();
   ASSERT_EQ(views.size(), 3u);
   ASSERT_EQ(views[2].title, "network");
   const tinygltf::Model model = testing::loadGltf(written);
@@ -475,11 +476,11 @@ TEST_F(ExplorerWindowGLTest, SideBySideLabelsDoNotOverlapInASmallWindow) {
   open(640, "side-by-side", 1024);
   for (int views : {3, 4}) {
     if (views == 4) {
-      app_->explorer().setSliderValue(0, 2.0f);
+      app_->explorer().latent().setSliderValue(0, 2.0f);
       frame();
     }
     frame();
-    ASSERT_EQ(app_->explorer().views().size(), static_cast<size_t>(views));
+    ASSERT_EQ(app_->explorer().viewSet().views().size(), static_cast<size_t>(views));
     const auto rects = app_->viewports().size();
     ASSERT_EQ(rects, static_cast<size_t>(views));
     const std::optional<ItemRect> bar = app_->ui().items().find("view/colour-bar");
@@ -604,7 +605,7 @@ TEST_F(ExplorerWindowGLTest, ADatasetOpensInTheBackgroundWithItsProgressAndCanBe
   released.set_value();
   app_->ui().datasetLoader().waitUntilEnded();
   frame();
-  EXPECT_FALSE(app_->explorer().hasDataset());
+  EXPECT_FALSE(app_->explorer().samples().hasDataset());
   EXPECT_NE(app_->ui().notice().find("Stopped opening the dataset"), std::string::npos) << app_->ui().notice();
   EXPECT_FALSE(app_->ui().items().find("dataset/loading"));
 
@@ -612,8 +613,8 @@ TEST_F(ExplorerWindowGLTest, ADatasetOpensInTheBackgroundWithItsProgressAndCanBe
   chooseHeads();
   app_->ui().datasetLoader().waitUntilEnded();
   frame();
-  ASSERT_TRUE(app_->explorer().hasDataset()) << app_->ui().pendingError();
-  EXPECT_EQ(app_->explorer().sampleCount(SampleSplit::Test), heads.test.count);
+  ASSERT_TRUE(app_->explorer().samples().hasDataset()) << app_->ui().pendingError();
+  EXPECT_EQ(app_->explorer().samples().count(SampleSplit::Test), heads.test.count);
   EXPECT_NE(app_->ui().notice().find("Opened the dataset " + (folder / "heads").string()), std::string::npos)
       << app_->ui().notice();
 }
@@ -658,8 +659,8 @@ TEST_F(ExplorerWindowGLTest, TrainingFromThePanelFollowsTheRunAndClosingAsksToSt
   click("train/header");
   click("train/start");
   ASSERT_TRUE(session.active()) << app_->ui().pendingError();
-  for (int i = 0; i < 3000 && app_->explorer().latentSize() != 8; ++i) frame();
-  ASSERT_EQ(app_->explorer().latentSize(), 8) << "the viewer did not follow the run";
+  for (int i = 0; i < 3000 && app_->explorer().latent().size() != 8; ++i) frame();
+  ASSERT_EQ(app_->explorer().latent().size(), 8) << "the viewer did not follow the run";
   EXPECT_NE(app_->explorer().modelName().find("training: run.n3dmm"), std::string::npos);
   item("train/progress");
   EXPECT_GT(differingPixels(before, app_->screenshot()), 1000u) << "the snapshot's face looks like the bundled one";

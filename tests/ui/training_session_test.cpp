@@ -114,7 +114,7 @@ TEST_F(TrainingSessionTest, AShortRunFromTheFormFinishesSavesAndJoinsTheRecentFi
 
   // The viewer followed the run to its saved model, and the file opens like any other.
   ASSERT_TRUE(explorer_.hasModel());
-  EXPECT_EQ(explorer_.latentSize(), 8);
+  EXPECT_EQ(explorer_.latent().size(), 8);
   EXPECT_NE(explorer_.modelName().find("epoch 2"), std::string::npos) << explorer_.modelName();
   explorer_.openModel(session_.finishedModel());
   EXPECT_EQ(explorer_.model().checkpoint().autoencoder->training.epoch, 2);
@@ -158,21 +158,21 @@ TEST_F(TrainingSessionTest, TheViewerFollowsOnlyWhenAskedAndKeepsAnOpenedModelOt
   session_.form().epochs = 1000;
   session_.start(explorer_);
   ASSERT_TRUE(framesUntil([&] { return session_.latestSnapshot() != nullptr; }));
-  EXPECT_EQ(explorer_.latentSize(), 16) << "the viewer left the opened model while not following";
+  EXPECT_EQ(explorer_.latent().size(), 16) << "the viewer left the opened model while not following";
   EXPECT_FALSE(explorer_.modelPath().empty());
 
   session_.setFollowing(true, explorer_);
-  EXPECT_EQ(explorer_.latentSize(), 8);
+  EXPECT_EQ(explorer_.latent().size(), 8);
   EXPECT_NE(explorer_.modelName().find("training: face.n3dmm"), std::string::npos) << explorer_.modelName();
   // The next snapshot replaces the model and keeps the user's slider.
-  explorer_.setSliderValue(2, 1.5f);
-  explorer_.commitEdit();
+  explorer_.latent().setSliderValue(2, 1.5f);
+  explorer_.latent().commitEdit();
   const int64_t shown = session_.latestSnapshot()->epoch;
   ASSERT_TRUE(framesUntil([&] { return session_.latestSnapshot()->epoch > shown; }));
   EXPECT_NE(explorer_.modelName().find("epoch " + std::to_string(session_.latestSnapshot()->epoch)),
             std::string::npos)
       << explorer_.modelName();
-  EXPECT_NEAR(explorer_.sliderValue(2), 1.5f, 1e-4f);
+  EXPECT_NEAR(explorer_.latent().sliderValue(2), 1.5f, 1e-4f);
 }
 
 TEST_F(TrainingSessionTest, ABadFormIsRefusedNamingTheFieldAndNothingStarts) {
