@@ -12,13 +12,11 @@
 #include "app/cli/training_length.h"
 #include "model/core/atomic_file.h"
 #include "model/data/dataset.h"
-#include "model/training/autoencoder_trainer.h"
 #include "model/format/checkpoint.h"
 #include "model/io/comparison.h"
-#include "model/training/model_export.h"
 #include "model/inference/morphable_model.h"
 #include "model/metrics/reconstruction_error.h"
-#include "model/training/training_stretches.h"
+#include "model/training/training_runs.h"
 
 namespace n3dmm::cli {
 namespace {
@@ -81,6 +79,169 @@ std::string fileStem(const ComparisonMethod& method, int latent) {
   return stem + "-d" + std::to_string(latent);
 }
 
+// What the command line asks every row of the comparison to be.
+struct CompareSetup {
+  std::filesystem::path out;
+  std::vector<int> latents;
+  std::vector<ComparisonMethod> methods;
+  std::string preset;
+  TrainingLength length;
+  TrainingOptions training;  // of every network (each method sets its spiral ordering)
+  double validationFraction = 0.05;
+  int saveEvery = 10;
+  bool retrain = false;
+  std::string units;
+};
+
+CompareSetup compareSetupFrom(const Arguments& arguments) {
+  CompareSetup setup;
+  setup.out = arguments.requiredText("out");
+  setup.latents = arguments.integerList("latent", 1, 4096);
+  std::vector<SpiralOrder> orders;
+  for (const std::string& name : splitList(arguments.text("spiral-orders"))) orders.push_back(parseSpiralOrder(name));
+  setup.methods = comparisonMethods(splitList(arguments.text("operators")), orders);
+  setup.preset = arguments.text("arch");
+  Architecture::fromPreset(setup.preset, setup.latents.front());  // refuses an unknown preset before any work
+  if (setup.preset == "coma") {
+    throw UsageError("n3dmm compare: --arch: coma is the simple preset with Chebyshev convolutions; give --arch "
+                     "simple and the convolutions with --operators");
+  }
+  setup.length = trainingLengthFrom(arguments, ConvergenceRule(), nullptr, kAutoencoderLengthKey);
+  TrainingOptions& training = setup.training;
+  training.epochs = setup.length.epochs;
+  training.convergence = setup.length.rule;
+  training.batchSize = static_cast<int>(arguments.integer("batch", 1, 4096));
+  training.learningRate = arguments.number("lr", 1e-8, 10.0);
+  training.seed = static_cast<uint64_t>(arguments.integer("seed", 0, 1LL << 62));
+  setup.validationFraction = arguments.number("validation", 0.0, 0.5);
+  setup.saveEvery = static_cast<int>(arguments.integer("save-every", 0, 100000));
+  setup.retrain = arguments.has("retrain");
+  setup.units = dataUnits(arguments);
+  return setup;
+}
+
+// The rows of an existing results.csv of the same length and seed (none with --retrain).
+std::vector<ComparisonRow> reusableRows(const std::filesystem::path& csvPath, const CompareSetup& setup) {
+  std::vector<ComparisonRow> rows;
+  if (setup.retrain || !std::filesystem::exists(csvPath)) return rows;
+  std::ifstream file(csvPath, std::ios::binary);
+  std::stringstream text;
+  text << file.rdbuf();
+  const TrainingOptions& training = setup.training;
+  for (const ComparisonRow& row : parseComparisonCsv(text.str(), csvPath.string())) {
+    const bool sameLength =
+        training.epochs > 0 ? !row.untilConvergence && row.epochs == training.epochs : row.untilConvergence;
+    const bool current = row.seed == training.seed && (row.method == "PCA" || sameLength);
+    if (current) rows.push_back(row);
+  }
+  return rows;
+}
+
+// The report's settings paragraph; with the method and latent size, what a saved run must match to resume.
+std::string comparisonSettings(const Dataset& dataset, const CompareSetup& setup) {
+  const TrainingOptions& training = setup.training;
+  std::ostringstream settings;
+  settings << "Dataset " << dataset.description << ": " << dataset.train.count << " training, "
+           << dataset.validation.count << " validation, " << dataset.test.count
+           << " test meshes. Every network: the " << setup.preset << " preset's filters, trained "
+           << setup.length.description() << ", batch " << training.batchSize << ", Adam lr " << training.learningRate
+           << (training.epochs > 0 ? " (x0.99 per epoch)" : " (halved on each plateau)") << ", seed " << training.seed
+           << "; the weights of the best validation epoch. Chebyshev networks use K = 6.";
+  return settings.str();
+}
+
+void writeReport(const CompareSetup& setup, const std::vector<ComparisonRow>& rows, const std::string& settings) {
+  const auto writeText = [](const std::filesystem::path& path, const std::string& text) {
+    writeFileAtomically(path, [&](std::ostream& stream) { stream << text; });
+  };
+  writeText(setup.out / "results.csv", comparisonCsv(rows));
+  writeText(setup.out / "results.md", comparisonMarkdown(rows, setup.methods, setup.units, settings));
+  const std::string length = setup.training.epochs > 0 ? std::to_string(setup.training.epochs) + " epochs"
+                                                       : std::string("trained until convergence");
+  const RgbImage plot =
+      renderLinePlot(comparisonPlot(rows, setup.methods, setup.units, "Test error by latent size (" + length + ")"),
+                     960, 600);
+  savePng(setup.out / "error_vs_latent.png", plot);
+}
+
+void measurePca(ComparisonRow& row, const PcaModel& pca, const Normalisation& normalisation, const Dataset& dataset) {
+  const std::vector<float> codes =
+      pcaEncodeMeshes(pca, normalisation, dataset.test.positions.data(), dataset.test.count);
+  const std::vector<float> reconstruction = pcaDecodeCodes(pca, normalisation, codes.data(), dataset.test.count);
+  const ReconstructionErrors errors = reconstructionErrors(dataset.test.positions.data(), reconstruction.data(),
+                                                           dataset.test.count, dataset.vertexCount());
+  row.parameters = pca.components.numel();
+  row.meanError = errors.mean;
+  row.medianError = errors.median;
+}
+
+std::filesystem::path modelPathOf(const CompareSetup& setup, const ComparisonMethod& method, int latent) {
+  return setup.out / "models" / (fileStem(method, latent) + ".n3dmm");
+}
+
+// The options of one network's run: its architecture, ordering, model file and metadata.
+AutoencoderRunOptions networkRunOptions(const CompareSetup& setup, const ComparisonMethod& method, int latent,
+                                        const std::string& rowSettings) {
+  AutoencoderRunOptions options;
+  options.architecture = Architecture::fromPreset(setup.preset, latent);
+  options.architecture.convolution = method.convolution;
+  if (method.convolution == "cheb" && setup.preset == "simple") options.architecture.preset = "coma";
+  options.training = setup.training;
+  options.training.spiralOrder = method.spiralOrder;
+  options.output = modelPathOf(setup, method, latent);
+  options.saveEveryEpochs = setup.saveEvery;
+  options.sampleCount = 8;
+  options.metadata = {{"command_line", "n3dmm compare"},
+                      {"n3dmm_version", N3DMM_VERSION},
+                      {"spiral_order", spiralOrderName(method.spiralOrder)},
+                      setup.length.metadata(kAutoencoderLengthKey),
+                      {kComparisonSettingsKey, rowSettings}};
+  if (!setup.units.empty()) options.metadata.emplace_back("units", setup.units);
+  return options;
+}
+
+// Trains (or resumes) one network and measures it into row; false when Ctrl+C stopped it (it is saved).
+bool measureNetwork(ComparisonRow& row, const CompareSetup& setup, const ComparisonMethod& method, int latent,
+                    const std::string& settings, const Dataset& dataset, const PcaModel& pca) {
+  const std::string rowSettings = settings + " Method " + method.name + ", latent size " + std::to_string(latent) + ".";
+  AutoencoderRunOptions options = networkRunOptions(setup, method, latent, rowSettings);
+  const std::filesystem::path modelPath = options.output;
+  // The run keeps its own copy of the data: the report's other rows use the same.
+  AutoencoderRun run(dataset, std::move(options), nullptr, pca);
+  AutoencoderTrainer& trainer = run.trainer();
+  row.parameters = parameterCount(*trainer.network());
+  row.untilConvergence = setup.training.epochs == 0;
+  const char* name = method.name.c_str();
+  std::printf("%-34s d=%-3d %lld parameters\n", name, latent, static_cast<long long>(row.parameters));
+  const std::optional<TrainingState> saved =
+      setup.retrain ? std::nullopt : resumableRun(modelPath, rowSettings, dataset);
+  if (saved) {
+    trainer.resumeFrom(*saved);
+    std::printf("%-34s d=%-3d resuming %s at epoch %lld\n", name, latent, modelPath.c_str(),
+                static_cast<long long>(trainer.schedule().epoch + 1));
+  }
+  ProgressBar bar(stdout);
+  const TrainingOutcome outcome = run.train(
+      interrupted, [&](const TrainingProgress& progress) { bar.update(progress); },
+      [&] {
+        run.save();
+        bar.note("saved " + modelPath.string() + " at epoch " + std::to_string(trainer.schedule().epoch));
+      });
+  bar.finish();
+  if (outcome == TrainingOutcome::Cancelled) {
+    run.save();
+    return false;
+  }
+  if (outcome == TrainingOutcome::NonFinite) throw std::runtime_error(method.name + ": " + trainer.lastError());
+  const ModelEvaluation evaluation = run.save().evaluation;
+  row.meanError = evaluation.network.mean;
+  row.medianError = evaluation.network.median;
+  row.seconds = trainer.schedule().secondsTrained;
+  row.epochs = static_cast<int>(trainer.schedule().epoch);
+  std::printf("%-34s d=%-3d stopped after %d epochs: %s\n", name, latent, row.epochs, trainer.stopReason().c_str());
+  return true;
+}
+
 }  // namespace
 
 int runCompare(const std::vector<std::string>& words) {
@@ -94,74 +255,24 @@ int runCompare(const std::vector<std::string>& words) {
     return 0;
   }
   const Arguments arguments("compare", kCompareOptions, words);
-  const std::filesystem::path out = arguments.requiredText("out");
-  const std::vector<int> latents = arguments.integerList("latent", 1, 4096);
-  std::vector<SpiralOrder> orders;
-  for (const std::string& name : splitList(arguments.text("spiral-orders"))) orders.push_back(parseSpiralOrder(name));
-  const std::vector<ComparisonMethod> methods = comparisonMethods(splitList(arguments.text("operators")), orders);
-  const std::string preset = arguments.text("arch");
-  Architecture::fromPreset(preset, latents.front());  // refuses an unknown preset before any work
-  if (preset == "coma") {
-    throw UsageError("n3dmm compare: --arch: coma is the simple preset with Chebyshev convolutions; give --arch "
-                     "simple and the convolutions with --operators");
-  }
-  TrainingOptions options;
-  const TrainingLength length = trainingLengthFrom(arguments, ConvergenceRule(), nullptr, kAutoencoderLengthKey);
-  options.epochs = length.epochs;
-  options.convergence = length.rule;
-  options.batchSize = static_cast<int>(arguments.integer("batch", 1, 4096));
-  options.learningRate = arguments.number("lr", 1e-8, 10.0);
-  options.seed = static_cast<uint64_t>(arguments.integer("seed", 0, 1LL << 62));
-  const double validationFraction = arguments.number("validation", 0.0, 0.5);
-  const int saveEvery = static_cast<int>(arguments.integer("save-every", 0, 100000));
-  const bool retrain = arguments.has("retrain");
+  const CompareSetup setup = compareSetupFrom(arguments);
   setTorchThreads(arguments);
-  const std::string units = dataUnits(arguments);
 
   Dataset dataset = loadDataset(datasetSourceFrom(arguments));
   if (dataset.test.count == 0) throw std::runtime_error(dataset.description + ": has no test meshes to compare on");
-  if (validationFraction > 0 && dataset.train.count >= 2) splitValidation(dataset, validationFraction, options.seed);
-  std::filesystem::create_directories(out / "models");
-
-  std::vector<ComparisonRow> rows;
-  const std::filesystem::path csvPath = out / "results.csv";
-  if (!retrain && std::filesystem::exists(csvPath)) {
-    std::ifstream file(csvPath, std::ios::binary);
-    std::stringstream text;
-    text << file.rdbuf();
-    for (const ComparisonRow& row : parseComparisonCsv(text.str(), csvPath.string())) {
-      const bool sameLength = options.epochs > 0 ? !row.untilConvergence && row.epochs == options.epochs
-                                                 : row.untilConvergence;
-      const bool current = row.seed == options.seed && (row.method == "PCA" || sameLength);
-      if (current) rows.push_back(row);
-    }
+  if (setup.validationFraction > 0 && dataset.train.count >= 2) {
+    splitValidation(dataset, setup.validationFraction, setup.training.seed);
   }
+  std::filesystem::create_directories(setup.out / "models");
+  const std::filesystem::path csvPath = setup.out / "results.csv";
+  std::vector<ComparisonRow> rows = reusableRows(csvPath, setup);
   auto existing = [&](const std::string& method, int latent) {
     for (const ComparisonRow& row : rows) {
       if (row.method == method && row.latentSize == latent) return true;
     }
     return false;
   };
-  std::ostringstream settings;
-  settings << "Dataset " << dataset.description << ": " << dataset.train.count << " training, " << dataset.validation.count
-           << " validation, " << dataset.test.count << " test meshes. Every network: the " << preset
-           << " preset's filters, trained " << length.description() << ", batch " << options.batchSize
-           << ", Adam lr " << options.learningRate
-           << (options.epochs > 0 ? " (x0.99 per epoch)" : " (halved on each plateau)") << ", seed " << options.seed
-           << "; the weights of the best validation epoch. Chebyshev networks use K = 6.";
-  auto writeReport = [&] {
-    const auto writeText = [](const std::filesystem::path& path, const std::string& text) {
-      writeFileAtomically(path, [&](std::ostream& stream) { stream << text; });
-    };
-    writeText(csvPath, comparisonCsv(rows));
-    writeText(out / "results.md", comparisonMarkdown(rows, methods, units, settings.str()));
-    const RgbImage plot = renderLinePlot(
-        comparisonPlot(rows, methods, units,
-                       "Test error by latent size (" +
-                           (options.epochs > 0 ? std::to_string(options.epochs) + " epochs" : std::string("trained until convergence")) + ")"),
-        960, 600);
-    savePng(out / "error_vs_latent.png", plot);
-  };
+  const std::string settings = comparisonSettings(dataset, setup);
 
   // Every network normalises by the training split the same way: PCA is fitted once per latent size, on demand,
   // and serves that size's row and every network's model file.
@@ -169,13 +280,13 @@ int runCompare(const std::vector<std::string>& words) {
   interrupted.store(false);
   std::signal(SIGINT, onInterrupt);
   std::signal(SIGTERM, onInterrupt);
-  for (int latent : latents) {
+  for (int latent : setup.latents) {
     std::optional<PcaModel> pca;
     auto pcaOfLatent = [&]() -> const PcaModel& {
       if (!pca) pca = fitPcaBaseline(dataset, normalisation, latent);
       return *pca;
     };
-    for (const ComparisonMethod& method : methods) {
+    for (const ComparisonMethod& method : setup.methods) {
       if (existing(method.name, latent)) {
         std::printf("%-34s d=%-3d reused from %s\n", method.name.c_str(), latent, csvPath.c_str());
         continue;
@@ -183,80 +294,25 @@ int runCompare(const std::vector<std::string>& words) {
       ComparisonRow row;
       row.method = method.name;
       row.latentSize = latent;
-      row.seed = options.seed;
+      row.seed = setup.training.seed;
       if (method.isPca()) {
-        const std::vector<float> codes =
-            pcaEncodeMeshes(pcaOfLatent(), normalisation, dataset.test.positions.data(), dataset.test.count);
-        const std::vector<float> reconstruction =
-            pcaDecodeCodes(pcaOfLatent(), normalisation, codes.data(), dataset.test.count);
-        const ReconstructionErrors errors = reconstructionErrors(
-            dataset.test.positions.data(), reconstruction.data(), dataset.test.count, dataset.vertexCount());
-        row.parameters = pcaOfLatent().components.numel();
-        row.meanError = errors.mean;
-        row.medianError = errors.median;
-      } else {
-        Architecture architecture = Architecture::fromPreset(preset, latent);
-        architecture.convolution = method.convolution;
-        if (method.convolution == "cheb" && preset == "simple") architecture.preset = "coma";
-        TrainingOptions runOptions = options;
-        runOptions.spiralOrder = method.spiralOrder;
-        AutoencoderTrainer trainer(dataset, architecture, runOptions);
-        row.parameters = parameterCount(*trainer.network());
-        row.untilConvergence = options.epochs == 0;
-        std::printf("%-34s d=%-3d %lld parameters\n", method.name.c_str(), latent, static_cast<long long>(row.parameters));
-        const std::filesystem::path modelPath = out / "models" / (fileStem(method, latent) + ".n3dmm");
-        const std::string rowSettings =
-            settings.str() + " Method " + method.name + ", latent size " + std::to_string(latent) + ".";
-        if (std::optional<TrainingState> saved = retrain ? std::nullopt : resumableRun(modelPath, rowSettings, dataset)) {
-          trainer.resumeFrom(*saved);
-          std::printf("%-34s d=%-3d resuming %s at epoch %lld\n", method.name.c_str(), latent, modelPath.c_str(),
-                      static_cast<long long>(trainer.schedule().epoch + 1));
-        }
-        std::vector<std::pair<std::string, std::string>> metadata = {
-            {"command_line", "n3dmm compare"}, {"n3dmm_version", N3DMM_VERSION},
-            {"spiral_order", spiralOrderName(method.spiralOrder)}, length.metadata(kAutoencoderLengthKey),
-            {kComparisonSettingsKey, rowSettings}};
-        if (!units.empty()) metadata.emplace_back("units", units);
-        auto save = [&] {
-          std::vector<std::pair<std::string, std::string>> fileMetadata = metadata;
-          if (trainer.finished()) fileMetadata.emplace_back("stop_reason", trainer.stopReason());
-          auto [checkpoint, evaluation] = exportModel(trainer, dataset, pcaOfLatent(), 8, fileMetadata);
-          saveCheckpoint(modelPath, checkpoint);
-          return evaluation;
-        };
-        ProgressBar bar(stdout);
-        const TrainingOutcome outcome = trainInStretches(
-            trainer, saveEvery, interrupted, [&](const TrainingProgress& progress) { bar.update(progress); },
-            [&] {
-              save();
-              bar.note("saved " + modelPath.string() + " at epoch " + std::to_string(trainer.schedule().epoch));
-            });
-        bar.finish();
-        if (outcome == TrainingOutcome::Cancelled) {
-          save();
-          std::printf("interrupted: %s keeps the finished rows and %s the run so far (run the same command to "
-                      "continue)\n", csvPath.c_str(), modelPath.c_str());
-          return 130;
-        }
-        if (outcome == TrainingOutcome::NonFinite) throw std::runtime_error(method.name + ": " + trainer.lastError());
-        const ModelEvaluation evaluation = save();
-        row.meanError = evaluation.network.mean;
-        row.medianError = evaluation.network.median;
-        row.seconds = trainer.schedule().secondsTrained;
-        row.epochs = static_cast<int>(trainer.schedule().epoch);
-        std::printf("%-34s d=%-3d stopped after %d epochs: %s\n", method.name.c_str(), latent, row.epochs,
-                    trainer.stopReason().c_str());
+        measurePca(row, pcaOfLatent(), normalisation, dataset);
+      } else if (!measureNetwork(row, setup, method, latent, settings, dataset, pcaOfLatent())) {
+        std::printf("interrupted: %s keeps the finished rows and %s the run so far (run the same command to "
+                    "continue)\n", csvPath.c_str(), modelPathOf(setup, method, latent).c_str());
+        return 130;
       }
       std::printf("%-34s d=%-3d test error %.4f %s (median %.4f)\n", method.name.c_str(), latent, row.meanError,
-                  units.c_str(), row.medianError);
+                  setup.units.c_str(), row.medianError);
       rows.push_back(row);
-      writeReport();
+      writeReport(setup, rows, settings);
     }
   }
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
-  writeReport();
-  std::printf("wrote %s, %s and %s\n", csvPath.c_str(), (out / "results.md").c_str(), (out / "error_vs_latent.png").c_str());
+  writeReport(setup, rows, settings);
+  std::printf("wrote %s, %s and %s\n", csvPath.c_str(), (setup.out / "results.md").c_str(),
+              (setup.out / "error_vs_latent.png").c_str());
   return 0;
 }
 

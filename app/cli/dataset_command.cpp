@@ -1,7 +1,5 @@
-#include <cctype>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include "app/cli/arguments.h"
@@ -36,12 +34,7 @@ std::vector<OptionSpec> datasetOptionSpecs() {
 // n3dmm synth), else none.
 std::string dataUnits(const Arguments& arguments) {
   if (arguments.has("units")) return arguments.text("units");
-  if (!arguments.has("data")) return "";
-  std::ifstream file(std::filesystem::path(arguments.text("data")) / "units.txt");
-  std::string line;
-  std::getline(file, line);
-  while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
-  return line;
+  return arguments.has("data") ? datasetFolderUnits(arguments.text("data")) : "";
 }
 
 DatasetSource datasetSourceFrom(const Arguments& arguments) {

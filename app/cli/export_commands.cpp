@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -195,6 +196,213 @@ std::string numberText(double value) {
   return buffer;
 }
 
+// The Gaussian of the file's training codes (the sliders' units), for --principal, --random and --sweep.
+LatentGaussian trainingGaussian(const MorphableModel& model, const std::string& modelPath) {
+  if (!model.checkpoint().autoencoder) throw std::runtime_error(modelPath + ": holds no autoencoder");
+  return LatentGaussian::fromStatistics(model.checkpoint().autoencoder->latentStatistics);
+}
+
+ExportInfo exportInfoOf(const MorphableModel& model, const std::string& modelPath) {
+  ExportInfo info;
+  info.generator = generatorName();
+  info.modelMetadata = model.checkpoint().metadata;
+  info.properties.emplace_back("model", std::filesystem::path(modelPath).filename().string());
+  return info;
+}
+
+// The usage errors of export, before any file is read.
+void checkExportOptions(const Arguments& arguments, const std::filesystem::path& out) {
+  const int sources = int{arguments.has("z")} + int{arguments.has("sample")} + int{arguments.has("random")} +
+                      int{arguments.has("principal")};
+  if (sources != 1) {
+    throw UsageError("n3dmm export: give exactly one of --z CODE, --sample SPLIT:I, --random and --principal K,S");
+  }
+  const std::string colours = arguments.text("colors");
+  if (colours != "none" && colours != "error") {
+    throw UsageError("n3dmm export: --colors: expected none or error, got '" + colours + "'");
+  }
+  if (colours == "error" && !arguments.has("sample")) {
+    throw UsageError(
+        "n3dmm export: --colors error needs a ground truth to measure the error against: use --sample test:I "
+        "(with --data) or --sample bundled:I; a --z or --random code has none");
+  }
+  if (arguments.has("ground-truth") && !arguments.has("sample")) {
+    throw UsageError("n3dmm export: --ground-truth needs --sample");
+  }
+  colourMapOption("export", arguments);
+  try {
+    exportFormatForPath(out);
+  } catch (const std::exception& error) {
+    throw UsageError(std::string("n3dmm export: --out: ") + error.what());
+  }
+}
+
+// --sample: the sample's reconstruction (or itself), with its error as colours when --colors error.
+ExportMesh sampleExportMesh(const Arguments& arguments, MorphableModel& model, ExportInfo& info,
+                            std::string& summary) {
+  const std::string ref = arguments.text("sample");
+  SampleResolver resolver("export", arguments, model.checkpoint());
+  const std::vector<float> truth = resolver.positions("sample", ref);
+  ReconstructionHeatmap reconstruction = reconstructionHeatmap(model, truth.data());
+  const bool groundTruth = arguments.has("ground-truth");
+  info.name = ref + (groundTruth ? " (ground truth)" : " (reconstruction)");
+  info.properties.emplace_back("source", ref);
+  info.properties.emplace_back("positions", groundTruth ? "ground truth" : "network reconstruction");
+  info.properties.emplace_back("latent_code", formatCode(reconstruction.code));
+  float meanError = 0, largest = 0;
+  for (float e : reconstruction.errors) {
+    meanError += e / static_cast<float>(reconstruction.errors.size());
+    largest = std::max(largest, e);
+  }
+  info.properties.emplace_back("mean_error", numberText(meanError));
+  std::vector<float> positions = groundTruth ? truth : std::move(reconstruction.reconstruction);
+  const std::vector<Triangle>& triangles = model.checkpoint().templateMesh.triangles;
+  if (arguments.text("colors") != "error") {
+    summary = "mean error " + numberText(meanError) + ", no colours";
+    return makeExportMesh(std::move(positions), triangles);
+  }
+  const ColourMap colourMap = colourMapOption("export", arguments);
+  const float high = arguments.has("error-max") ? static_cast<float>(arguments.number("error-max", 1e-9, 1e9))
+                                                : (largest > 0 ? largest : 1.0f);
+  info.properties.emplace_back("colours", "per-vertex reconstruction error");
+  info.properties.emplace_back("colour_map", colourMapName(colourMap));
+  info.properties.emplace_back("error_range", "0," + numberText(high));
+  summary = "error colours (" + std::string(colourMapName(colourMap)) + ", 0 to " + numberText(high) +
+            "; mean error " + numberText(meanError) + ")";
+  return makeHeatmapExportMesh(std::move(positions), triangles, std::move(reconstruction.errors), 0.0f, high,
+                               colourMap);
+}
+
+// --z, --principal or --random: the code to decode.
+std::vector<float> exportCode(const Arguments& arguments, const MorphableModel& model, const std::string& modelPath,
+                              ExportInfo& info) {
+  if (arguments.has("z")) {
+    info.name = "decoded code";
+    info.properties.emplace_back("source", "latent code");
+    return parseCodeOption("export", "z", arguments.text("z"), model.latentSize());
+  }
+  if (arguments.has("principal")) {
+    const auto [direction, sigmas] = principalOption(arguments.text("principal"), model.latentSize());
+    const LatentGaussian gaussian = trainingGaussian(model, modelPath);
+    std::vector<float> along(static_cast<size_t>(model.latentSize()), 0.0f);
+    along[static_cast<size_t>(direction)] = static_cast<float>(sigmas);
+    info.name = "principal direction " + std::to_string(direction) + " at " + numberText(sigmas) + " sigma";
+    info.properties.emplace_back("source", info.name + " of the training codes");
+    return gaussian.codeFromPrincipalSigmas(along);
+  }
+  const auto seed = static_cast<uint64_t>(arguments.integer("seed", 0, 1LL << 62));
+  const LatentGaussian gaussian = trainingGaussian(model, modelPath);
+  Random random(seed);
+  info.name = "random code (seed " + std::to_string(seed) + ")";
+  info.properties.emplace_back("source", "random code from the training codes' Gaussian, seed " + std::to_string(seed));
+  return gaussian.sample(random);
+}
+
+// The mesh written as the format asks: with --turntable a glTF rotation animation, else the file itself.
+void writeExportFile(const Arguments& arguments, const std::filesystem::path& out, const ExportMesh& mesh,
+                     ExportInfo& info, std::string& summary) {
+  if (!arguments.has("turntable")) {
+    exportMesh(out, mesh, info);
+    return;
+  }
+  const ExportFormat format = exportFormatForPath(out);
+  if (format != ExportFormat::Glb && format != ExportFormat::Gltf) {
+    throw UsageError("n3dmm export: --turntable: an animation needs glTF (.glb or .gltf), not " + out.string());
+  }
+  const auto seconds = static_cast<float>(arguments.number("turntable", 0.1, 3600.0));
+  info.properties.emplace_back("turntable_seconds", numberText(seconds));
+  writeTurntableGltf(out, mesh, seconds, info);
+  summary += "; one turn every " + numberText(seconds) + " s";
+}
+
+// The usage errors of export-walk, before any file is read.
+void checkWalkOptions(const Arguments& arguments, const std::filesystem::path& out) {
+  try {
+    const ExportFormat format = exportFormatForPath(out);
+    if (format != ExportFormat::Glb && format != ExportFormat::Gltf) {
+      throw std::runtime_error(out.string() + ": a walk is an animation: expected .glb or .gltf");
+    }
+  } catch (const std::exception& error) {
+    throw UsageError(std::string("n3dmm export-walk: --out: ") + error.what());
+  }
+  const bool sweep = arguments.has("sweep");
+  if (sweep == arguments.has("to")) {
+    throw UsageError("n3dmm export-walk: give either --to B (interpolation from --from) or --sweep DIM");
+  }
+  if (!sweep && !arguments.has("from")) throw UsageError("n3dmm export-walk: --from A is required with --to");
+  const std::string interpolation = arguments.text("interpolation");
+  if (interpolation != "linear" && interpolation != "step") {
+    throw UsageError("n3dmm export-walk: --interpolation: expected linear or step, got '" + interpolation + "'");
+  }
+  const std::string basisName = arguments.text("basis");
+  if (basisName != "axes" && basisName != "principal") {
+    throw UsageError("n3dmm export-walk: --basis: expected axes or principal, got '" + basisName + "'");
+  }
+}
+
+// --range LOW,HIGH: two different finite numbers of standard deviations.
+std::pair<float, float> sweepRangeOption(const std::string& text) {
+  const size_t comma = text.find(',');
+  char* end = nullptr;
+  const std::string lowText = text.substr(0, comma);
+  const std::string highText = comma == std::string::npos ? std::string() : text.substr(comma + 1);
+  const float low = std::strtof(lowText.c_str(), &end);
+  const bool lowOk = !lowText.empty() && *end == '\0';
+  const float high = std::strtof(highText.c_str(), &end);
+  const bool highOk = !highText.empty() && *end == '\0';
+  if (!lowOk || !highOk || !std::isfinite(low) || !std::isfinite(high) || low == high) {
+    throw UsageError("n3dmm export-walk: --range: expected LOW,HIGH (two different numbers of standard "
+                     "deviations, e.g. -3,3), got '" + text + "'");
+  }
+  return {low, high};
+}
+
+// A walk's frames before decoding: their codes and names.
+struct WalkFrames {
+  std::vector<std::vector<float>> codes;
+  std::vector<std::string> names;
+};
+
+// A latent code given as numbers or as a sample reference (encoded by the network).
+using CodeOption = std::function<std::vector<float>(const std::string& option)>;
+
+WalkFrames sweepFrames(const Arguments& arguments, const MorphableModel& model, const std::string& modelPath,
+                       const CodeOption& codeOf, int steps, ExportInfo& info) {
+  const int dimension = static_cast<int>(arguments.integer("sweep", 0, model.latentSize() - 1));
+  const auto [low, high] = sweepRangeOption(arguments.text("range"));
+  const LatentGaussian gaussian = trainingGaussian(model, modelPath);
+  const std::vector<float> centre = arguments.has("from") ? codeOf("from") : gaussian.mean;
+  const std::string basisName = arguments.text("basis");
+  const SweepBasis basis = basisName == "axes" ? SweepBasis::Axes : SweepBasis::Principal;
+  WalkFrames frames;
+  frames.codes = sweepWalkCodes(gaussian, basis, dimension, low, high, steps, centre);
+  const std::string slider = (basis == SweepBasis::Axes ? "z" : "pc") + std::to_string(dimension);
+  for (int k = 0; k < steps; ++k) {
+    const float sigma = low + (high - low) * static_cast<float>(k) / static_cast<float>(steps - 1);
+    frames.names.push_back(slider + " " + numberText(sigma) + " sd");
+  }
+  info.name = "sweep of " + slider;
+  info.properties.emplace_back("walk", "sweep of slider " + slider + " (" + basisName + " basis) from " +
+                                           numberText(low) + " to " + numberText(high) + " standard deviations");
+  info.properties.emplace_back("centre", arguments.has("from") ? arguments.text("from") : "mean code");
+  return frames;
+}
+
+WalkFrames interpolationFrames(const Arguments& arguments, const CodeOption& codeOf, int steps, ExportInfo& info) {
+  const std::vector<float> from = codeOf("from");
+  const std::vector<float> to = codeOf("to");
+  WalkFrames frames;
+  frames.codes = interpolationWalkCodes(from, to, steps);
+  for (int k = 0; k < steps; ++k) frames.names.push_back("alpha " + numberText(static_cast<double>(k) / (steps - 1)));
+  const std::string fromName = isSampleRef(arguments.text("from")) ? arguments.text("from") : "code A";
+  const std::string toName = isSampleRef(arguments.text("to")) ? arguments.text("to") : "code B";
+  info.name = fromName + " to " + toName;
+  info.properties.emplace_back("walk", "interpolation from " + fromName + " to " + toName);
+  info.properties.emplace_back("from_code", formatCode(from));
+  info.properties.emplace_back("to_code", formatCode(to));
+  return frames;
+}
+
 }  // namespace
 
 int runExport(const std::vector<std::string>& words) {
@@ -209,117 +417,25 @@ int runExport(const std::vector<std::string>& words) {
   const Arguments arguments("export", kExportOptions, words);
   const std::string modelPath = arguments.requiredText("model");
   const std::filesystem::path out = arguments.requiredText("out");
-  const int sources = int{arguments.has("z")} + int{arguments.has("sample")} + int{arguments.has("random")} +
-                      int{arguments.has("principal")};
-  if (sources != 1) {
-    throw UsageError("n3dmm export: give exactly one of --z CODE, --sample SPLIT:I, --random and --principal K,S");
-  }
-  const std::string colours = arguments.text("colors");
-  if (colours != "none" && colours != "error") {
-    throw UsageError("n3dmm export: --colors: expected none or error, got '" + colours + "'");
-  }
-  const bool heatmap = colours == "error";
-  if (heatmap && !arguments.has("sample")) {
-    throw UsageError(
-        "n3dmm export: --colors error needs a ground truth to measure the error against: use --sample test:I "
-        "(with --data) or --sample bundled:I; a --z or --random code has none");
-  }
-  if (arguments.has("ground-truth") && !arguments.has("sample")) {
-    throw UsageError("n3dmm export: --ground-truth needs --sample");
-  }
-  const ColourMap colourMap = colourMapOption("export", arguments);
-  try {
-    exportFormatForPath(out);
-  } catch (const std::exception& error) {
-    throw UsageError(std::string("n3dmm export: --out: ") + error.what());
-  }
+  checkExportOptions(arguments, out);
 
   MorphableModel model = MorphableModel::load(modelPath);
-  const std::vector<Triangle>& triangles = model.checkpoint().templateMesh.triangles;
-  ExportInfo info;
-  info.generator = generatorName();
-  info.modelMetadata = model.checkpoint().metadata;
-  info.properties.emplace_back("model", std::filesystem::path(modelPath).filename().string());
-
+  ExportInfo info = exportInfoOf(model, modelPath);
   ExportMesh mesh;
   std::string summary;
   if (arguments.has("sample")) {
-    const std::string ref = arguments.text("sample");
-    SampleResolver resolver("export", arguments, model.checkpoint());
-    const std::vector<float> truth = resolver.positions("sample", ref);
-    ReconstructionHeatmap reconstruction = reconstructionHeatmap(model, truth.data());
-    const bool groundTruth = arguments.has("ground-truth");
-    info.name = ref + (groundTruth ? " (ground truth)" : " (reconstruction)");
-    info.properties.emplace_back("source", ref);
-    info.properties.emplace_back("positions", groundTruth ? "ground truth" : "network reconstruction");
-    info.properties.emplace_back("latent_code", formatCode(reconstruction.code));
-    float meanError = 0, largest = 0;
-    for (float e : reconstruction.errors) {
-      meanError += e / static_cast<float>(reconstruction.errors.size());
-      largest = std::max(largest, e);
-    }
-    info.properties.emplace_back("mean_error", numberText(meanError));
-    std::vector<float> positions = groundTruth ? truth : std::move(reconstruction.reconstruction);
-    if (heatmap) {
-      const float high = arguments.has("error-max")
-                             ? static_cast<float>(arguments.number("error-max", 1e-9, 1e9))
-                             : (largest > 0 ? largest : 1.0f);
-      mesh = makeHeatmapExportMesh(std::move(positions), triangles, std::move(reconstruction.errors), 0.0f, high,
-                                   colourMap);
-      info.properties.emplace_back("colours", "per-vertex reconstruction error");
-      info.properties.emplace_back("colour_map", colourMapName(colourMap));
-      info.properties.emplace_back("error_range", "0," + numberText(high));
-      summary = "error colours (" + std::string(colourMapName(colourMap)) + ", 0 to " + numberText(high) +
-                "; mean error " + numberText(meanError) + ")";
-    } else {
-      mesh = makeExportMesh(std::move(positions), triangles);
-      summary = "mean error " + numberText(meanError) + ", no colours";
-    }
+    mesh = sampleExportMesh(arguments, model, info, summary);
   } else {
-    std::vector<float> code;
-    if (arguments.has("z")) {
-      code = parseCodeOption("export", "z", arguments.text("z"), model.latentSize());
-      info.name = "decoded code";
-      info.properties.emplace_back("source", "latent code");
-    } else if (arguments.has("principal")) {
-      const auto [direction, sigmas] = principalOption(arguments.text("principal"), model.latentSize());
-      if (!model.checkpoint().autoencoder) throw std::runtime_error(modelPath + ": holds no autoencoder");
-      const LatentGaussian gaussian = LatentGaussian::fromStatistics(model.checkpoint().autoencoder->latentStatistics);
-      std::vector<float> along(static_cast<size_t>(model.latentSize()), 0.0f);
-      along[static_cast<size_t>(direction)] = static_cast<float>(sigmas);
-      code = gaussian.codeFromPrincipalSigmas(along);
-      info.name = "principal direction " + std::to_string(direction) + " at " + numberText(sigmas) + " sigma";
-      info.properties.emplace_back("source", info.name + " of the training codes");
-    } else {
-      const auto seed = static_cast<uint64_t>(arguments.integer("seed", 0, 1LL << 62));
-      if (!model.checkpoint().autoencoder) throw std::runtime_error(modelPath + ": holds no autoencoder");
-      const LatentGaussian gaussian = LatentGaussian::fromStatistics(model.checkpoint().autoencoder->latentStatistics);
-      Random random(seed);
-      code = gaussian.sample(random);
-      info.name = "random code (seed " + std::to_string(seed) + ")";
-      info.properties.emplace_back("source", "random code from the training codes' Gaussian, seed " +
-                                                 std::to_string(seed));
-    }
+    const std::vector<float> code = exportCode(arguments, model, modelPath, info);
     info.properties.emplace_back("latent_code", formatCode(code));
-    mesh = makeExportMesh(model.decode(code.data(), 1), triangles);
+    mesh = makeExportMesh(model.decode(code.data(), 1), model.checkpoint().templateMesh.triangles);
     summary = "no colours";
   }
   const ExportScale scale = exportScaleFor(exportFormatForPath(out), metadataValue(model.checkpoint().metadata, "units"),
                                           scaleOption(arguments));
   scaleCoordinates(mesh.positions, scale.factor);
   info.properties.emplace_back("scale", scale.description);
-  if (arguments.has("turntable")) {
-    const ExportFormat format = exportFormatForPath(out);
-    if (format != ExportFormat::Glb && format != ExportFormat::Gltf) {
-      throw UsageError("n3dmm export: --turntable: an animation needs glTF (.glb or .gltf), not " + out.string());
-    }
-    const auto seconds = static_cast<float>(arguments.number("turntable", 0.1, 3600.0));
-    info.properties.emplace_back("turntable_seconds", numberText(seconds));
-    writeTurntableGltf(out, mesh, seconds, info);
-    summary += "; one turn every " + numberText(seconds) + " s";
-  } else {
-    exportMesh(out, mesh, info);
-  }
+  writeExportFile(arguments, out, mesh, info, summary);
   std::printf("wrote %s (%zu vertices, %zu triangles, %s; scale %s)\n", out.c_str(), mesh.vertexCount(),
               mesh.triangles.size(), summary.c_str(), scale.description.c_str());
   if (exportFormatForPath(out) == ExportFormat::Gltf) std::printf("wrote %s\n", gltfBufferPath(out).c_str());
@@ -338,100 +454,28 @@ int runExportWalk(const std::vector<std::string>& words) {
   const Arguments arguments("export-walk", kExportWalkOptions, words);
   const std::string modelPath = arguments.requiredText("model");
   const std::filesystem::path out = arguments.requiredText("out");
-  try {
-    const ExportFormat format = exportFormatForPath(out);
-    if (format != ExportFormat::Glb && format != ExportFormat::Gltf) {
-      throw std::runtime_error(out.string() + ": a walk is an animation: expected .glb or .gltf");
-    }
-  } catch (const std::exception& error) {
-    throw UsageError(std::string("n3dmm export-walk: --out: ") + error.what());
-  }
-  const bool sweep = arguments.has("sweep");
-  if (sweep == arguments.has("to")) {
-    throw UsageError("n3dmm export-walk: give either --to B (interpolation from --from) or --sweep DIM");
-  }
-  if (!sweep && !arguments.has("from")) throw UsageError("n3dmm export-walk: --from A is required with --to");
+  checkWalkOptions(arguments, out);
   const int steps = static_cast<int>(arguments.integer("steps", 2, 1000));
   const double fps = arguments.number("fps", 1e-3, 1000);
-  const std::string interpolation = arguments.text("interpolation");
-  if (interpolation != "linear" && interpolation != "step") {
-    throw UsageError("n3dmm export-walk: --interpolation: expected linear or step, got '" + interpolation + "'");
-  }
-  const std::string basisName = arguments.text("basis");
-  if (basisName != "axes" && basisName != "principal") {
-    throw UsageError("n3dmm export-walk: --basis: expected axes or principal, got '" + basisName + "'");
-  }
 
   MorphableModel model = MorphableModel::load(modelPath);
   SampleResolver resolver("export-walk", arguments, model.checkpoint());
-  const auto codeOf = [&](const std::string& option) {
+  const CodeOption codeOf = [&](const std::string& option) {
     const std::string text = arguments.text(option);
     if (!isSampleRef(text)) return parseCodeOption("export-walk", option, text, model.latentSize());
     const std::vector<float> truth = resolver.positions(option, text);
     return model.encode(truth.data(), 1);
   };
-
-  ExportInfo info;
-  info.generator = generatorName();
-  info.modelMetadata = model.checkpoint().metadata;
-  info.properties.emplace_back("model", std::filesystem::path(modelPath).filename().string());
-  std::vector<std::vector<float>> codes;
-  std::vector<std::string> names;
-  if (sweep) {
-    const int d = model.latentSize();
-    const int dimension = static_cast<int>(arguments.integer("sweep", 0, d - 1));
-    std::vector<float> range;
-    {
-      const std::string text = arguments.text("range");
-      const size_t comma = text.find(',');
-      char* end = nullptr;
-      const std::string lowText = text.substr(0, comma);
-      const std::string highText = comma == std::string::npos ? std::string() : text.substr(comma + 1);
-      const float low = std::strtof(lowText.c_str(), &end);
-      const bool lowOk = !lowText.empty() && *end == '\0';
-      const float high = std::strtof(highText.c_str(), &end);
-      const bool highOk = !highText.empty() && *end == '\0';
-      if (!lowOk || !highOk || !std::isfinite(low) || !std::isfinite(high) || low == high) {
-        throw UsageError("n3dmm export-walk: --range: expected LOW,HIGH (two different numbers of standard "
-                         "deviations, e.g. -3,3), got '" + text + "'");
-      }
-      range = {low, high};
-    }
-    if (!model.checkpoint().autoencoder) throw std::runtime_error(modelPath + ": holds no autoencoder");
-    const LatentGaussian gaussian = LatentGaussian::fromStatistics(model.checkpoint().autoencoder->latentStatistics);
-    const std::vector<float> centre = arguments.has("from") ? codeOf("from") : gaussian.mean;
-    const SweepBasis basis = basisName == "axes" ? SweepBasis::Axes : SweepBasis::Principal;
-    codes = sweepWalkCodes(gaussian, basis, dimension, range[0], range[1], steps, centre);
-    const std::string slider = (basis == SweepBasis::Axes ? "z" : "pc") + std::to_string(dimension);
-    for (int k = 0; k < steps; ++k) {
-      const float sigma = range[0] + (range[1] - range[0]) * static_cast<float>(k) / static_cast<float>(steps - 1);
-      names.push_back(slider + " " + numberText(sigma) + " sd");
-    }
-    info.name = "sweep of " + slider;
-    info.properties.emplace_back("walk", "sweep of slider " + slider + " (" + basisName + " basis) from " +
-                                             numberText(range[0]) + " to " + numberText(range[1]) +
-                                             " standard deviations");
-    info.properties.emplace_back("centre", arguments.has("from") ? arguments.text("from") : "mean code");
-  } else {
-    const std::vector<float> from = codeOf("from");
-    const std::vector<float> to = codeOf("to");
-    codes = interpolationWalkCodes(from, to, steps);
-    for (int k = 0; k < steps; ++k) {
-      names.push_back("alpha " + numberText(static_cast<double>(k) / (steps - 1)));
-    }
-    const std::string fromName = isSampleRef(arguments.text("from")) ? arguments.text("from") : "code A";
-    const std::string toName = isSampleRef(arguments.text("to")) ? arguments.text("to") : "code B";
-    info.name = fromName + " to " + toName;
-    info.properties.emplace_back("walk", "interpolation from " + fromName + " to " + toName);
-    info.properties.emplace_back("from_code", formatCode(from));
-    info.properties.emplace_back("to_code", formatCode(to));
-  }
+  ExportInfo info = exportInfoOf(model, modelPath);
+  const WalkFrames frames = arguments.has("sweep") ? sweepFrames(arguments, model, modelPath, codeOf, steps, info)
+                                                   : interpolationFrames(arguments, codeOf, steps, info);
   info.properties.emplace_back("frames", std::to_string(steps));
   info.properties.emplace_back("fps", numberText(fps));
 
-  MorphWalk walk = decodeWalk(model, codes, names);
+  MorphWalk walk = decodeWalk(model, frames.codes, frames.names);
   walk.secondsPerFrame = static_cast<float>(1.0 / fps);
-  walk.interpolation = interpolation == "linear" ? WalkInterpolation::Linear : WalkInterpolation::Step;
+  walk.interpolation =
+      arguments.text("interpolation") == "linear" ? WalkInterpolation::Linear : WalkInterpolation::Step;
   const ExportScale scale = exportScaleFor(exportFormatForPath(out), metadataValue(model.checkpoint().metadata, "units"),
                                           scaleOption(arguments));
   for (std::vector<float>& frame : walk.frames) scaleCoordinates(frame, scale.factor);

@@ -16,12 +16,10 @@
 #include "model/data/dataset.h"
 #include "model/geometry/mesh_io.h"
 #include "model/format/checkpoint.h"
-#include "model/training/gan_export.h"
-#include "model/training/gan_trainer.h"
 #include "model/training/model_export.h"
 #include "model/inference/model_sampling.h"
 #include "model/metrics/sample_metrics.h"
-#include "model/training/training_stretches.h"
+#include "model/training/training_runs.h"
 
 namespace n3dmm::cli {
 namespace {
@@ -97,14 +95,6 @@ std::string commandLineOf(const std::vector<std::string>& words) {
   return text;
 }
 
-void requireSameTemplate(const Checkpoint& checkpoint, const Dataset& dataset, const std::string& name) {
-  if (checkpoint.templateMesh.vertexCount() != dataset.vertexCount() ||
-      checkpoint.templateMesh.triangles != dataset.templateMesh.triangles) {
-    throw std::runtime_error(name + ": its template differs from " + dataset.description +
-                             "'s (not the same topology)");
-  }
-}
-
 // The text as the inside of a JSON string.
 std::string jsonEscaped(const std::string& text) {
   std::string out;
@@ -128,6 +118,122 @@ torch::Tensor meshesTensor(const std::vector<float>& positions, int64_t count, s
                           {count, static_cast<int64_t>(vertexCount), 3});
 }
 
+// The GAN's own options: batch, critic schedule, penalty, critic input, Adam, validation and seed.
+GanOptions ganOptionsFrom(const Arguments& arguments) {
+  GanOptions options;
+  options.batchSize = static_cast<int>(arguments.integer("batch", 1, 4096));
+  options.criticSteps = static_cast<int>(arguments.integer("critic-steps", 1, 100));
+  options.criticWarmupSteps = static_cast<int>(arguments.integer("critic-warmup", 0, 1000000));
+  options.gradientPenalty = arguments.number("gp", 0.0, 1e6);
+  const std::string criticInput = arguments.text("critic-input");
+  if (criticInput != "data" && criticInput != "normalised") {
+    throw UsageError("n3dmm train-gan: --critic-input: expected data or normalised, got '" + criticInput + "'");
+  }
+  options.criticInDataUnits = criticInput == "data";
+  options.learningRate = arguments.number("lr", 1e-8, 10.0);
+  if (arguments.has("g-lr")) options.generatorLearningRate = arguments.number("g-lr", 1e-8, 10.0);
+  options.validationSamples = static_cast<int>(arguments.integer("validation-samples", 2, 5000));
+  options.beta1 = arguments.number("beta1", 0.0, 0.999);
+  options.beta2 = arguments.number("beta2", 0.0, 0.9999);
+  options.seed = static_cast<uint64_t>(arguments.integer("seed", 0, 1LL << 62));
+  return options;
+}
+
+// The file --resume continues: it must hold a generator.
+Checkpoint resumedGanFile(const std::filesystem::path& out) {
+  Checkpoint file = fileToResume(out);
+  if (!file.generator) throw std::runtime_error(out.string() + ": holds no generator to resume");
+  return file;
+}
+
+// The run the arguments ask for. resumed: the file --resume continues (its architecture, seed and, unless
+// given again, length).
+GanRunOptions ganRunOptionsFrom(const Arguments& arguments, const std::vector<std::string>& words,
+                                const Checkpoint* resumed, TrainingLength& length) {
+  GanRunOptions options;
+  options.output = arguments.requiredText("out");
+  options.training = ganOptionsFrom(arguments);
+  options.saveEveryEpochs = static_cast<int>(arguments.integer("save-every", 0, 100000));
+  options.sampleCount = static_cast<size_t>(arguments.integer("samples", 0, 1000));
+  const std::string keep = arguments.text("keep");
+  if (keep != "best" && keep != "last")
+    throw UsageError("n3dmm train-gan: --keep: expected best or last, got '" + keep + "'");
+  options.keepBestEpoch = keep == "best";
+  options.warmStart = arguments.has("warm-start");
+  if (resumed) {
+    options.architecture = resumed->generator->architecture;
+    options.training.seed = resumed->generator->training.seed;
+  } else {
+    options.architecture = Architecture::fromPreset(arguments.text("arch"),
+                                                    static_cast<int>(arguments.integer("latent", 1, 4096)));
+    options.architecture.validate();
+  }
+  length = trainingLengthFrom(arguments, ganConvergenceRule(), resumed ? &resumed->metadata : nullptr, kGanLengthKey);
+  options.training.epochs = length.epochs;
+  options.training.convergence = length.rule;
+  options.metadata = {{"gan_command_line", commandLineOf(words)}, {"n3dmm_version", N3DMM_VERSION},
+                      length.metadata(kGanLengthKey)};
+  return options;
+}
+
+void printGanRunHeader(GanRun& run, const TrainingLength& length, bool resumed) {
+  if (resumed) {
+    std::printf("resuming at epoch %lld (the run's own batch, critic steps, warm-up, penalty and "
+                "learning rates)\n",
+                static_cast<long long>(run.trainer().schedule().epoch + 1));
+  }
+  std::printf("training %s\n", length.description().c_str());
+  const GanOptions& options = run.options().training;
+  const Architecture& architecture = run.options().architecture;
+  std::printf(
+      "generator %lld and critic %lld parameters (%s preset, latent %d%s); batch %d, %d critic steps per "
+      "generator step after %d critic-only steps, gradient penalty %g, critic input in %s, Adam %g "
+      "(generator %g), betas %g, %g; %d threads\n",
+      static_cast<long long>(parameterCount(*run.trainer().generator())),
+      static_cast<long long>(parameterCount(*run.trainer().critic())), architecture.preset.c_str(),
+      architecture.latentSize, run.options().warmStart ? ", generator from the autoencoder" : "", options.batchSize,
+      options.criticSteps, options.criticWarmupSteps, options.gradientPenalty,
+      options.criticInDataUnits ? "data units" : "normalised units", options.learningRate,
+      options.generatorLearningRate > 0 ? options.generatorLearningRate : options.learningRate, options.beta1,
+      options.beta2, torch::get_num_threads());
+  const Dataset& dataset = run.dataset();
+  std::printf(
+      "loss: the critic's Wasserstein estimate (%s; rises while the critic learns, then falls as the "
+      "generator catches up); validation: 1-NN accuracy of %d samples against as many validation meshes "
+      "(0.5 is ideal); the file keeps the %s epoch's generator\n",
+      options.criticInDataUnits ? "data units over the rms of the per-coordinate std" : "normalised units",
+      std::min<int>(options.validationSamples,
+                    static_cast<int>(dataset.validation.count > 0 ? dataset.validation.count
+                                                                  : dataset.train.count)),
+      run.options().keepBestEpoch ? "best" : "last");
+}
+
+void printSampleMetrics(const char* label, const SampleMetrics& metrics) {
+  std::printf("%s MMD %.4f  COV %.3f  1-NNA %.3f\n", label, metrics.minimumMatchingDistance, metrics.coverage,
+              metrics.nearestNeighbourAccuracy);
+  std::fflush(stdout);
+}
+
+// Trains in stretches with a save after each, printing each epoch's validation metrics; Ctrl+C and
+// SIGTERM stop between steps.
+TrainingOutcome trainGanWithSaves(GanRun& run) {
+  ProgressBar bar(stdout);
+  TrainingOutcome outcome = TrainingOutcome::Finished;
+  try {
+    outcome = run.train(
+        interrupted,
+        [&](const TrainingProgress& progress) {
+          bar.update(progress);
+          if (progress.epochFinished) printSampleMetrics("  validation", run.trainer().lastValidation());
+        },
+        [&] { run.save(); });
+  } catch (const RankLost& lost) {
+    throw std::runtime_error(withResumeHint(lost, run.options().output));
+  }
+  bar.finish();
+  return outcome;
+}
+
 }  // namespace
 
 int runTrainGan(const std::vector<std::string>& words) {
@@ -147,166 +253,49 @@ int runTrainGan(const std::vector<std::string>& words) {
   const bool resume = arguments.has("resume");
   if (resume && arguments.has("beside"))
     throw UsageError("n3dmm train-gan: --resume continues --out; drop --beside");
-  const bool warmStart = arguments.has("warm-start");
-  if (warmStart && !arguments.has("beside")) throw UsageError("n3dmm train-gan: --warm-start needs --beside");
+  if (arguments.has("warm-start") && !arguments.has("beside"))
+    throw UsageError("n3dmm train-gan: --warm-start needs --beside");
   const DistributedRun distributed = joinDistributedRun(arguments);
   setTorchThreads(arguments, distributed.launch);
-
-  GanOptions options;
-  options.batchSize = static_cast<int>(arguments.integer("batch", 1, 4096));
-  options.criticSteps = static_cast<int>(arguments.integer("critic-steps", 1, 100));
-  options.criticWarmupSteps = static_cast<int>(arguments.integer("critic-warmup", 0, 1000000));
-  options.gradientPenalty = arguments.number("gp", 0.0, 1e6);
-  const std::string criticInput = arguments.text("critic-input");
-  if (criticInput != "data" && criticInput != "normalised") {
-    throw UsageError("n3dmm train-gan: --critic-input: expected data or normalised, got '" + criticInput + "'");
-  }
-  options.criticInDataUnits = criticInput == "data";
-  options.learningRate = arguments.number("lr", 1e-8, 10.0);
-  if (arguments.has("g-lr")) options.generatorLearningRate = arguments.number("g-lr", 1e-8, 10.0);
-  options.validationSamples = static_cast<int>(arguments.integer("validation-samples", 2, 5000));
-  options.beta1 = arguments.number("beta1", 0.0, 0.999);
-  options.beta2 = arguments.number("beta2", 0.0, 0.9999);
-  options.seed = static_cast<uint64_t>(arguments.integer("seed", 0, 1LL << 62));
   const double validationFraction = arguments.number("validation", 0.0, 0.5);
-  const auto saveEvery = arguments.integer("save-every", 0, 100000);
-  const auto sampleCount = static_cast<size_t>(arguments.integer("samples", 0, 1000));
-  const std::string keep = arguments.text("keep");
-  if (keep != "best" && keep != "last")
-    throw UsageError("n3dmm train-gan: --keep: expected best or last, got '" + keep + "'");
-
   // base: the file whose structure (and other parts) the generator joins; with --resume, --out itself.
-  std::optional<Checkpoint> base;
-  Architecture architecture;
-  if (resume) {
-    if (!std::filesystem::exists(out))
-      throw std::runtime_error(out.string() + ": nothing to resume (no such file)");
-    base = loadCheckpoint(out);
-    if (!base->generator) throw std::runtime_error(out.string() + ": holds no generator to resume");
-    architecture = base->generator->architecture;
-    options.seed = base->generator->training.seed;
-  } else {
-    architecture = Architecture::fromPreset(arguments.text("arch"),
-                                            static_cast<int>(arguments.integer("latent", 1, 4096)));
-    if (arguments.has("beside")) {
-      const std::string besidePath = arguments.text("beside");
-      base = loadCheckpoint(besidePath);
-      if (!base->autoencoder) {
-        throw std::runtime_error(besidePath + ": holds no autoencoder to store the generator beside");
-      }
-      base->generator.reset();
-      const Architecture& structure = base->autoencoder->architecture;
-      if (warmStart) architecture = structure;
-      architecture.factors = structure.factors;
-      architecture.hops = structure.hops;
-      architecture.dilation = structure.dilation;
-    }
-    architecture.validate();
-  }
-
-  const TrainingLength length =
-      trainingLengthFrom(arguments, ganConvergenceRule(), resume ? &base->metadata : nullptr, kGanLengthKey);
-  options.epochs = length.epochs;
-  options.convergence = length.rule;
+  std::optional<Checkpoint> base = resume ? std::optional(resumedGanFile(out)) : std::nullopt;
+  TrainingLength length;
+  GanRunOptions options = ganRunOptionsFrom(arguments, words, resume ? &*base : nullptr, length);
 
   Dataset dataset = loadDataset(datasetSourceFrom(arguments));
-  if (base) requireSameTemplate(*base, dataset, resume ? out.string() : arguments.text("beside"));
+  if (resume) requireSameTopology(*base, dataset, out.string());
+  if (arguments.has("beside")) base = besideCheckpoint(arguments.text("beside"), dataset);
   if (validationFraction > 0 && dataset.train.count >= 2)
-    splitValidation(dataset, validationFraction, options.seed);
+    splitValidation(dataset, validationFraction, options.training.seed);
   std::printf("dataset: %s; %zu train, %zu validation, %zu test meshes of %zu vertices\n",
               dataset.description.c_str(), dataset.train.count, dataset.validation.count, dataset.test.count,
               dataset.vertexCount());
+  const TrainingState resumed = resume ? base->generator->training : TrainingState{};
+  GanRun run(std::move(dataset), std::move(options), std::move(base), resume ? &resumed : nullptr,
+             distributed.group.get());
+  printGanRunHeader(run, length, resume);
 
-  const std::optional<SharedStructure> shared = base ? std::optional(sharedStructureOf(*base)) : std::nullopt;
-  GanTrainer trainer(dataset, architecture, options, shared ? &*shared : nullptr);
-  if (warmStart) trainer.initialiseGenerator(*base->autoencoder);
-  if (resume) {
-    trainer.resumeFrom(base->generator->training);
-    options = trainer.options();
-    std::printf("resuming at epoch %lld (the run's own batch, critic steps, warm-up, penalty and "
-                "learning rates)\n",
-                static_cast<long long>(trainer.schedule().epoch + 1));
-  }
-  std::printf("training %s\n", length.description().c_str());
-  std::printf(
-      "generator %lld and critic %lld parameters (%s preset, latent %d%s); batch %d, %d critic steps per "
-      "generator step after %d critic-only steps, gradient penalty %g, critic input in %s, Adam %g "
-      "(generator %g), betas %g, %g; %d threads\n",
-      static_cast<long long>(parameterCount(*trainer.generator())),
-      static_cast<long long>(parameterCount(*trainer.critic())), architecture.preset.c_str(),
-      architecture.latentSize, warmStart ? ", generator from the autoencoder" : "", options.batchSize,
-      options.criticSteps, options.criticWarmupSteps, options.gradientPenalty,
-      options.criticInDataUnits ? "data units" : "normalised units", options.learningRate,
-      options.generatorLearningRate > 0 ? options.generatorLearningRate : options.learningRate, options.beta1,
-      options.beta2, torch::get_num_threads());
-  std::printf(
-      "loss: the critic's Wasserstein estimate (%s; rises while the critic learns, then falls as the "
-      "generator catches up); validation: 1-NN accuracy of %d samples against as many validation meshes "
-      "(0.5 is ideal); the file keeps the %s epoch's generator\n",
-      options.criticInDataUnits ? "data units over the rms of the per-coordinate std" : "normalised units",
-      std::min<int>(options.validationSamples,
-                    static_cast<int>(dataset.validation.count > 0 ? dataset.validation.count
-                                                                  : dataset.train.count)),
-      keep == "best" ? "best" : "last");
-
-  const PcaModel pca = !distributed.isRoot() ? PcaModel{}
-                       : base && base->pca
-                           ? *base->pca
-                           : fitPcaBaseline(dataset, trainer.normalisation(), architecture.latentSize);
-  const std::vector<std::pair<std::string, std::string>> extra = {{"gan_command_line", commandLineOf(words)},
-                                                                  {"n3dmm_version", N3DMM_VERSION},
-                                                                  length.metadata(kGanLengthKey)};
-  if (distributed.group) trainer.distribute(*distributed.group);
-  // Rank 0 alone writes the file; the others only train.
-  auto save = [&] {
-    if (!distributed.isRoot()) return;
-    std::vector<std::pair<std::string, std::string>> metadata = extra;
-    if (trainer.finished()) metadata.emplace_back("gan_stop_reason", trainer.stopReason());
-    saveCheckpoint(out, exportGenerator(trainer, dataset, base ? &*base : nullptr, pca, sampleCount, metadata,
-                                        keep == "best"));
-  };
-
-  if (trainer.schedule().epoch == 0 && distributed.isRoot()) {
+  if (run.trainer().schedule().epoch == 0 && run.writesFiles()) {
     // Where the generator starts (the autoencoder's Gaussian sampling with --warm-start): the figures the
     // epochs' validation lines compare with.
-    const SampleMetrics start =
-        trainer.sampleQuality(dataset.validation.count > 0 ? dataset.validation : dataset.train);
-    std::printf("start: validation MMD %.4f  COV %.3f  1-NNA %.3f\n", start.minimumMatchingDistance,
-                start.coverage, start.nearestNeighbourAccuracy);
+    const Dataset& data = run.dataset();
+    printSampleMetrics("start: validation", run.trainer().sampleQuality(data.validation.count > 0 ? data.validation
+                                                                                                   : data.train));
   }
-
   interrupted.store(false);
   std::signal(SIGINT, onInterrupt);
   std::signal(SIGTERM, onInterrupt);
-  ProgressBar bar(stdout);
-  TrainingOutcome outcome = TrainingOutcome::Finished;
-  try {
-    outcome = trainInStretches(
-        trainer, static_cast<int>(saveEvery), interrupted,
-        [&](const TrainingProgress& progress) {
-          bar.update(progress);
-          if (progress.epochFinished) {
-            const SampleMetrics& m = trainer.lastValidation();
-            std::printf("  validation MMD %.4f  COV %.3f  1-NNA %.3f\n", m.minimumMatchingDistance, m.coverage,
-                        m.nearestNeighbourAccuracy);
-            std::fflush(stdout);
-          }
-        },
-        save);
-  } catch (const RankLost& lost) {
-    throw std::runtime_error(withResumeHint(lost, out));
-  }
-  bar.finish();
-  if (trainer.finished()) {
-    std::printf("stopped after %lld epochs (%lld critic steps): %s\n",
-                static_cast<long long>(trainer.schedule().epoch),
-                static_cast<long long>(trainer.schedule().globalStep), trainer.stopReason().c_str());
+  const TrainingOutcome outcome = trainGanWithSaves(run);
+  const TrainingState& schedule = run.trainer().schedule();
+  if (run.trainer().finished()) {
+    std::printf("stopped after %lld epochs (%lld critic steps): %s\n", static_cast<long long>(schedule.epoch),
+                static_cast<long long>(schedule.globalStep), run.trainer().stopReason().c_str());
   }
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
 
-  save();
-  const TrainingState& schedule = trainer.schedule();
+  run.save();
   std::printf("best validation 1-NNA %.4f at epoch %lld; %.0f s of training\n", schedule.bestValidationError,
               static_cast<long long>(schedule.bestEpoch + 1), schedule.secondsTrained);
   if (outcome == TrainingOutcome::Cancelled) {
@@ -315,7 +304,7 @@ int runTrainGan(const std::vector<std::string>& words) {
     return 130;
   }
   if (outcome == TrainingOutcome::NonFinite) {
-    std::fprintf(stderr, "n3dmm train-gan: %s; saved %s\n", trainer.lastError().c_str(), out.c_str());
+    std::fprintf(stderr, "n3dmm train-gan: %s; saved %s\n", run.trainer().lastError().c_str(), out.c_str());
     return 1;
   }
   std::printf("saved %s\n", out.c_str());
@@ -375,6 +364,106 @@ int runSample(const std::vector<std::string>& words) {
   return 0;
 }
 
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point from) {
+  return std::chrono::duration<double>(Clock::now() - from).count();
+}
+
+// One generative route's samples scored against the test split.
+struct RouteScore {
+  std::string name;
+  int64_t samples = 0;
+  SampleMetrics metrics;
+  double seconds = 0;
+};
+
+// Every route the file has, then real training meshes as "samples" (what an ideal model would score with
+// this many), each against the test meshes; referenceSeconds: the test x test distances' time.
+std::vector<RouteScore> scoreRoutes(const Checkpoint& checkpoint, const Dataset& dataset, int64_t count,
+                                    uint64_t seed, double truncation, double& referenceSeconds) {
+  const size_t v = dataset.vertexCount();
+  const torch::Tensor references =
+      meshesTensor(dataset.test.positions, static_cast<int64_t>(dataset.test.count), v);
+  const auto referencesStarted = Clock::now();
+  const torch::Tensor referenceDistances = meshDistances(references, references);
+  referenceSeconds = secondsSince(referencesStarted);
+  std::vector<RouteScore> rows;
+  auto score = [&](const std::string& name, const std::vector<float>& positions, int64_t n) {
+    const torch::Tensor samples = meshesTensor(positions, n, v);
+    const auto started = Clock::now();
+    const SampleMetrics metrics = sampleMetricsFromDistances(
+        meshDistances(samples, references), meshDistances(samples, samples), referenceDistances);
+    rows.push_back({name, n, metrics, secondsSince(started)});
+  };
+  for (const SampleSource source : kSampleSources) {
+    if (canSample(checkpoint, source))
+      score(sampleSourceName(source), drawSamples(checkpoint, source, count, seed, truncation), count);
+  }
+  const int64_t n = std::min<int64_t>(count, static_cast<int64_t>(dataset.train.count));
+  std::vector<float> train;
+  for (int64_t k = 0; k < n; ++k) {
+    const float* mesh = dataset.train.mesh(static_cast<size_t>(k) * dataset.train.count / static_cast<size_t>(n), v);
+    train.insert(train.end(), mesh, mesh + v * 3);
+  }
+  score("train split", train, n);
+  return rows;
+}
+
+// The --csv and --markdown files, each written whole or not at all (before anything is printed, so that a
+// table the user asked for is never lost to a later printing error). Each has its own row format over the
+// same fields: name, samples, MMD, COV, 1-NNA.
+void writeScoreTables(const Arguments& arguments, const std::vector<RouteScore>& rows,
+                      const std::string& markdownHeading) {
+  const auto writeTable = [&](const std::string& option, const std::string& preamble, const char* rowFormat) {
+    if (!arguments.has(option)) return;
+    writeFileAtomically(arguments.text(option), [&](std::ostream& out) {
+      out << preamble;
+      char line[200];
+      for (const RouteScore& row : rows) {
+        std::snprintf(line, sizeof line, rowFormat, row.name.c_str(), static_cast<long long>(row.samples),
+                      row.metrics.minimumMatchingDistance, row.metrics.coverage, row.metrics.nearestNeighbourAccuracy);
+        out << line;
+      }
+    });
+  };
+  writeTable("csv", "method,samples,mmd,cov,nna\n", "%s,%lld,%.6f,%.6f,%.6f\n");
+  writeTable("markdown",
+             markdownHeading + "\n\n" +
+                 "| route | samples | MMD (lower is better) | COV (higher is better) | 1-NNA (0.5 is ideal) |\n" +
+                 "| --- | ---: | ---: | ---: | ---: |\n",
+             "| %s | %lld | %.4f | %.3f | %.3f |\n");
+}
+
+void printScoresJson(const std::string& modelPath, int64_t testCount, int64_t count, double truncation,
+                     double referenceSeconds, const std::vector<RouteScore>& rows) {
+  std::printf("{\n  \"model\": \"%s\",\n  \"test_meshes\": %lld,\n  \"samples\": %lld,\n  \"truncation\": %g,\n",
+              jsonEscaped(modelPath).c_str(), static_cast<long long>(testCount), static_cast<long long>(count),
+              truncation);
+  std::printf("  \"reference_distance_seconds\": %.3f,\n  \"methods\": {\n", referenceSeconds);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const RouteScore& row = rows[i];
+    std::printf("    \"%s\": {\"mmd\": %.6f, \"cov\": %.6f, \"nna\": %.6f, \"seconds\": %.3f}%s\n", row.name.c_str(),
+                row.metrics.minimumMatchingDistance, row.metrics.coverage, row.metrics.nearestNeighbourAccuracy,
+                row.seconds, i + 1 < rows.size() ? "," : "");
+  }
+  std::printf("  }\n}\n");
+}
+
+void printScoresTable(const std::vector<RouteScore>& rows, double referenceSeconds) {
+  std::printf(
+      "method        MMD       COV     1-NNA   distances (s)   (mean per-vertex euclidean, data units)\n");
+  for (const RouteScore& row : rows) {
+    std::printf("%-12s %8.4f  %6.3f  %7.3f  %8.1f\n", row.name.c_str(), row.metrics.minimumMatchingDistance,
+                row.metrics.coverage, row.metrics.nearestNeighbourAccuracy, row.seconds);
+  }
+  std::printf("test x test distances: %.1f s on %d threads\n", referenceSeconds, torch::get_num_threads());
+}
+
+}  // namespace
+
 int runSampleMetrics(const std::vector<std::string>& words) {
   if (printHelpIfAsked(
           words, "sample-metrics",
@@ -392,101 +481,26 @@ int runSampleMetrics(const std::vector<std::string>& words) {
   setTorchThreads(arguments);
   const Checkpoint checkpoint = loadCheckpoint(modelPath);
   const Dataset dataset = loadDataset(datasetSourceFrom(arguments));
-  requireSameTemplate(checkpoint, dataset, modelPath);
+  requireSameTopology(checkpoint, dataset, modelPath);
   const int64_t count = arguments.has("count")
                             ? arguments.integer("count", 1, 5000)
                             : std::min<int64_t>(5000, static_cast<int64_t>(dataset.test.count));
-  const size_t v = dataset.vertexCount();
   const auto testCount = static_cast<int64_t>(dataset.test.count);
-  const torch::Tensor references = meshesTensor(dataset.test.positions, testCount, v);
+  double referenceSeconds = 0;
+  const std::vector<RouteScore> rows = scoreRoutes(checkpoint, dataset, count, seed, truncation, referenceSeconds);
 
-  using Clock = std::chrono::steady_clock;
-  const auto seconds = [](Clock::time_point from) {
-    return std::chrono::duration<double>(Clock::now() - from).count();
-  };
-  const auto referencesStarted = Clock::now();
-  const torch::Tensor referenceDistances = meshDistances(references, references);
-  const double referenceSeconds = seconds(referencesStarted);
-
-  struct Row {
-    std::string name;
-    int64_t samples = 0;
-    SampleMetrics metrics;
-    double seconds = 0;
-  };
-  std::vector<Row> rows;
-  auto score = [&](const std::string& name, const std::vector<float>& positions, int64_t n) {
-    const torch::Tensor samples = meshesTensor(positions, n, v);
-    const auto started = Clock::now();
-    const SampleMetrics metrics = sampleMetricsFromDistances(
-        meshDistances(samples, references), meshDistances(samples, samples), referenceDistances);
-    rows.push_back({name, n, metrics, seconds(started)});
-  };
-  for (const SampleSource source : kSampleSources) {
-    if (canSample(checkpoint, source))
-      score(sampleSourceName(source), drawSamples(checkpoint, source, count, seed, truncation), count);
-  }
-  {
-    // Real meshes as "samples": what an ideal model would score with this many samples.
-    const int64_t n = std::min<int64_t>(count, static_cast<int64_t>(dataset.train.count));
-    std::vector<float> train;
-    for (int64_t k = 0; k < n; ++k) {
-      const float* mesh =
-          dataset.train.mesh(static_cast<size_t>(k) * dataset.train.count / static_cast<size_t>(n), v);
-      train.insert(train.end(), mesh, mesh + v * 3);
-    }
-    score("train split", train, n);
-  }
-
-  // The files first, each written whole or not at all, so that a table the user asked for is never lost
-  // to a later printing error. Each has its own row format over the same fields: name, samples, MMD, COV,
-  // 1-NNA.
-  const auto writeTable = [&](const std::string& option, const std::string& preamble, const char* rowFormat) {
-    if (!arguments.has(option)) return;
-    writeFileAtomically(arguments.text(option), [&](std::ostream& out) {
-      out << preamble;
-      char line[200];
-      for (const Row& row : rows) {
-        std::snprintf(line, sizeof line, rowFormat, row.name.c_str(), static_cast<long long>(row.samples),
-                      row.metrics.minimumMatchingDistance, row.metrics.coverage, row.metrics.nearestNeighbourAccuracy);
-        out << line;
-      }
-    });
-  };
-  writeTable("csv", "method,samples,mmd,cov,nna\n", "%s,%lld,%.6f,%.6f,%.6f\n");
-  std::ostringstream markdownPreamble;
-  markdownPreamble << "Samples of " << modelPath << " against " << testCount << " test meshes of "
-                   << dataset.description << " (truncation " << truncation
-                   << "); distances are mean per-vertex euclidean, data units.\n\n"
-                   << "| route | samples | MMD (lower is better) | COV (higher is better) | 1-NNA (0.5 is ideal) |\n"
-                   << "| --- | ---: | ---: | ---: | ---: |\n";
-  writeTable("markdown", markdownPreamble.str(), "| %s | %lld | %.4f | %.3f | %.3f |\n");
-
+  std::ostringstream heading;
+  heading << "Samples of " << modelPath << " against " << testCount << " test meshes of " << dataset.description
+          << " (truncation " << truncation << "); distances are mean per-vertex euclidean, data units.";
+  writeScoreTables(arguments, rows, heading.str());
   if (arguments.has("json")) {
-    std::printf(
-        "{\n  \"model\": \"%s\",\n  \"test_meshes\": %lld,\n  \"samples\": %lld,\n  \"truncation\": %g,\n",
-        jsonEscaped(modelPath).c_str(), static_cast<long long>(testCount), static_cast<long long>(count),
-        truncation);
-    std::printf("  \"reference_distance_seconds\": %.3f,\n  \"methods\": {\n", referenceSeconds);
-    for (size_t i = 0; i < rows.size(); ++i) {
-      const Row& row = rows[i];
-      std::printf("    \"%s\": {\"mmd\": %.6f, \"cov\": %.6f, \"nna\": %.6f, \"seconds\": %.3f}%s\n",
-                  row.name.c_str(), row.metrics.minimumMatchingDistance, row.metrics.coverage,
-                  row.metrics.nearestNeighbourAccuracy, row.seconds, i + 1 < rows.size() ? "," : "");
-    }
-    std::printf("  }\n}\n");
+    printScoresJson(modelPath, testCount, count, truncation, referenceSeconds, rows);
     return 0;
   }
   std::printf("model %s; %lld samples per method against %lld test meshes of %s (truncation %g)\n",
               modelPath.c_str(), static_cast<long long>(count), static_cast<long long>(testCount),
               dataset.description.c_str(), truncation);
-  std::printf(
-      "method        MMD       COV     1-NNA   distances (s)   (mean per-vertex euclidean, data units)\n");
-  for (const Row& row : rows) {
-    std::printf("%-12s %8.4f  %6.3f  %7.3f  %8.1f\n", row.name.c_str(), row.metrics.minimumMatchingDistance,
-                row.metrics.coverage, row.metrics.nearestNeighbourAccuracy, row.seconds);
-  }
-  std::printf("test x test distances: %.1f s on %d threads\n", referenceSeconds, torch::get_num_threads());
+  printScoresTable(rows, referenceSeconds);
   return 0;
 }
 

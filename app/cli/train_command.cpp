@@ -11,10 +11,8 @@
 #include "app/cli/progress_bar.h"
 #include "app/cli/training_length.h"
 #include "model/data/dataset.h"
-#include "model/training/autoencoder_trainer.h"
 #include "model/format/checkpoint.h"
-#include "model/training/model_export.h"
-#include "model/training/training_stretches.h"
+#include "model/training/training_runs.h"
 
 namespace n3dmm::cli {
 namespace {
@@ -52,6 +50,133 @@ std::string commandLineOf(const std::vector<std::string>& words) {
   return text;
 }
 
+// A new run's network: the preset, or custom filters, and the convolution asked for.
+Architecture architectureFrom(const Arguments& arguments) {
+  Architecture architecture =
+      Architecture::fromPreset(arguments.text("arch"), static_cast<int>(arguments.integer("latent", 1, 4096)));
+  if (arguments.has("encoder-filters")) {
+    architecture.preset = "custom";
+    architecture.encoderFilters = arguments.integerList("encoder-filters", 1, 4096);
+  }
+  if (arguments.has("decoder-filters")) {
+    architecture.preset = "custom";
+    architecture.decoderFilters = arguments.integerList("decoder-filters", 1, 4096);
+  }
+  if (arguments.has("operator")) architecture.convolution = arguments.text("operator");
+  if (arguments.has("cheb-order")) architecture.chebOrder = static_cast<int>(arguments.integer("cheb-order", 1, 20));
+  architecture.validate();
+  return architecture;
+}
+
+// The file --resume continues: it must hold an autoencoder.
+Checkpoint resumedFile(const std::filesystem::path& out) {
+  Checkpoint previous = fileToResume(out);
+  if (!previous.autoencoder) throw std::runtime_error(out.string() + ": holds no autoencoder to resume");
+  return previous;
+}
+
+// The run the arguments ask for. previous: the file --resume continues, whose architecture, seed and
+// orderings the run keeps (and its length, unless given again).
+AutoencoderRunOptions runOptionsFrom(const Arguments& arguments, const std::vector<std::string>& words,
+                                     const Checkpoint* previous, TrainingLength& length) {
+  AutoencoderRunOptions options;
+  options.output = arguments.requiredText("out");
+  TrainingOptions& training = options.training;
+  training.batchSize = static_cast<int>(arguments.integer("batch", 1, 4096));
+  training.learningRate = arguments.number("lr", 1e-8, 10.0);
+  training.weightDecay = arguments.number("weight-decay", 0.0, 1.0);
+  training.seed = static_cast<uint64_t>(arguments.integer("seed", 0, 1LL << 62));
+  options.saveEveryEpochs = static_cast<int>(arguments.integer("save-every", 0, 100000));
+  options.sampleCount = static_cast<size_t>(arguments.integer("samples", 0, 1000));
+  options.latentGan.steps = static_cast<int>(arguments.integer("latent-gan-steps", 0, 10000000));
+  if (previous) {
+    options.architecture = previous->autoencoder->architecture;
+    training.seed = previous->autoencoder->training.seed;
+  } else {
+    options.architecture = architectureFrom(arguments);
+    training.spiralOrder = parseSpiralOrder(arguments.text("spiral-order"));
+  }
+  length = trainingLengthFrom(arguments, ConvergenceRule(), previous ? &previous->metadata : nullptr,
+                              kAutoencoderLengthKey);
+  training.epochs = length.epochs;
+  training.convergence = length.rule;
+  if (previous) {
+    // The run continues with the orderings it started with.
+    for (const auto& [key, value] : previous->metadata) {
+      if (key == "spiral_order") training.spiralOrder = parseSpiralOrder(value);
+    }
+  }
+  if (training.spiralOrder != SpiralOrder::Fixed && !options.architecture.usesSpirals()) {
+    throw std::invalid_argument("--spiral-order " + spiralOrderName(training.spiralOrder) +
+                                " needs spiral convolutions (the network uses " +
+                                options.architecture.convolution + ")");
+  }
+  options.metadata = {{"command_line", commandLineOf(words)},
+                      {"n3dmm_version", N3DMM_VERSION},
+                      {"spiral_order", spiralOrderName(training.spiralOrder)},
+                      length.metadata(kAutoencoderLengthKey)};
+  if (const std::string units = dataUnits(arguments); !units.empty()) options.metadata.emplace_back("units", units);
+  return options;
+}
+
+void printRunHeader(AutoencoderRun& run, const TrainingLength& length, bool resumed) {
+  if (resumed) {
+    std::printf("resuming at epoch %lld, training %s\n", static_cast<long long>(run.trainer().schedule().epoch + 1),
+                length.description().c_str());
+  } else {
+    std::printf("training %s\n", length.description().c_str());
+  }
+  const Architecture& architecture = run.options().architecture;
+  std::printf("network: %s preset, %s convolutions, latent %d, %lld parameters, %s spiral order; %d threads\n",
+              architecture.preset.c_str(), architecture.convolution.c_str(), architecture.latentSize,
+              static_cast<long long>(parameterCount(*run.trainer().network())),
+              spiralOrderName(run.options().training.spiralOrder).c_str(), torch::get_num_threads());
+}
+
+// The final save of a finished run, with the latent GAN trained on the codes (Ctrl+C ends that early and
+// keeps the generator so far; the file is still written whole).
+ModelEvaluation saveFinishedRun(AutoencoderRun& run) {
+  const int total = run.options().latentGan.steps;
+  if (total > 0 && run.writesFiles()) {
+    std::printf("latent GAN: training %d generator steps on the %zu training codes\n", total,
+                run.dataset().train.count);
+  }
+  const AutoencoderRun::Saved saved = run.save(true, [total](int step, double distance) {
+    if (step % 2000 == 0 && step < total) {
+      std::printf("latent GAN: step %d/%d, Wasserstein estimate %.3g\n", step, total, distance);
+      std::fflush(stdout);
+    }
+    return !interrupted.load();
+  });
+  if (!saved.latentGanSummary.empty()) {
+    std::printf("latent GAN: %s%s\n", saved.latentGanSummary.c_str(),
+                saved.latentGanReport.steps < total ? " (stopped early by Ctrl+C; the generator so far is kept)" : "");
+  }
+  return saved.evaluation;
+}
+
+// Trains in stretches with a save after each; Ctrl+C and SIGTERM stop between steps.
+TrainingOutcome trainWithSaves(AutoencoderRun& run) {
+  const std::filesystem::path& out = run.options().output;
+  ProgressBar bar(stdout);
+  TrainingOutcome outcome = TrainingOutcome::Finished;
+  try {
+    outcome = run.train(
+        interrupted, [&](const TrainingProgress& progress) { bar.update(progress); },
+        [&] {
+          run.save();
+          // Said after the file is complete: a run killed from here on loses only the epochs after this one
+          // (and a test of that waits for this line).
+          bar.note("saved " + out.string() + " at epoch " + std::to_string(run.trainer().schedule().epoch) + " (" +
+                   std::to_string(run.trainer().schedule().globalStep) + " steps)");
+        });
+  } catch (const RankLost& lost) {
+    throw std::runtime_error(withResumeHint(lost, out));
+  }
+  bar.finish();
+  return outcome;
+}
+
 }  // namespace
 
 int runTrain(const std::vector<std::string>& words) {
@@ -66,142 +191,42 @@ int runTrain(const std::vector<std::string>& words) {
   const Arguments arguments("train", kTrainOptions, words);
   const std::filesystem::path out = arguments.requiredText("out");
   requireOutputFile(out);
-  const bool resume = arguments.has("resume");
   const DistributedRun distributed = joinDistributedRun(arguments);
   setTorchThreads(arguments, distributed.launch);
-
-  TrainingOptions options;
-  options.batchSize = static_cast<int>(arguments.integer("batch", 1, 4096));
-  options.learningRate = arguments.number("lr", 1e-8, 10.0);
-  options.weightDecay = arguments.number("weight-decay", 0.0, 1.0);
-  options.seed = static_cast<uint64_t>(arguments.integer("seed", 0, 1LL << 62));
   const double validationFraction = arguments.number("validation", 0.0, 0.5);
-  const auto saveEvery = arguments.integer("save-every", 0, 100000);
-  const auto sampleCount = static_cast<size_t>(arguments.integer("samples", 0, 1000));
-  LatentGanOptions latentGan;
-  latentGan.steps = static_cast<int>(arguments.integer("latent-gan-steps", 0, 10000000));
-
-  std::optional<Checkpoint> previous;
-  Architecture architecture;
-  if (resume) {
-    if (!std::filesystem::exists(out)) throw std::runtime_error(out.string() + ": nothing to resume (no such file)");
-    previous = loadCheckpoint(out);
-    if (!previous->autoencoder) throw std::runtime_error(out.string() + ": holds no autoencoder to resume");
-    architecture = previous->autoencoder->architecture;
-    options.seed = previous->autoencoder->training.seed;
-  } else {
-    architecture = Architecture::fromPreset(arguments.text("arch"), static_cast<int>(arguments.integer("latent", 1, 4096)));
-    if (arguments.has("encoder-filters")) {
-      architecture.preset = "custom";
-      architecture.encoderFilters = arguments.integerList("encoder-filters", 1, 4096);
-    }
-    if (arguments.has("decoder-filters")) {
-      architecture.preset = "custom";
-      architecture.decoderFilters = arguments.integerList("decoder-filters", 1, 4096);
-    }
-    if (arguments.has("operator")) architecture.convolution = arguments.text("operator");
-    if (arguments.has("cheb-order")) architecture.chebOrder = static_cast<int>(arguments.integer("cheb-order", 1, 20));
-    architecture.validate();
-    options.spiralOrder = parseSpiralOrder(arguments.text("spiral-order"));
-  }
-  const TrainingLength length = trainingLengthFrom(arguments, ConvergenceRule(), previous ? &previous->metadata : nullptr,
-                                                   kAutoencoderLengthKey);
-  options.epochs = length.epochs;
-  options.convergence = length.rule;
-  if (resume) {
-    // The run continues with the orderings it started with.
-    for (const auto& [key, value] : previous->metadata) {
-      if (key == "spiral_order") options.spiralOrder = parseSpiralOrder(value);
-    }
-  }
-  if (options.spiralOrder != SpiralOrder::Fixed && !architecture.usesSpirals()) {
-    throw std::invalid_argument("--spiral-order " + spiralOrderName(options.spiralOrder) +
-                                " needs spiral convolutions (the network uses " + architecture.convolution + ")");
-  }
+  const std::optional<Checkpoint> previous =
+      arguments.has("resume") ? std::optional(resumedFile(out)) : std::nullopt;
+  TrainingLength length;
+  AutoencoderRunOptions options = runOptionsFrom(arguments, words, previous ? &*previous : nullptr, length);
 
   Dataset dataset = loadDataset(datasetSourceFrom(arguments));
-  if (validationFraction > 0 && dataset.train.count >= 2) splitValidation(dataset, validationFraction, options.seed);
+  if (validationFraction > 0 && dataset.train.count >= 2) {
+    splitValidation(dataset, validationFraction, options.training.seed);
+  }
   std::printf("dataset: %s; %zu train, %zu validation, %zu test meshes of %zu vertices\n",
               dataset.description.c_str(), dataset.train.count, dataset.validation.count, dataset.test.count,
               dataset.vertexCount());
-
-  AutoencoderTrainer trainer(dataset, architecture, options);
-  if (previous) {
-    if (previous->templateMesh.triangles != dataset.templateMesh.triangles) {
-      throw std::runtime_error(out.string() + ": was trained on a different template than " + dataset.description);
-    }
-    trainer.resumeFrom(previous->autoencoder->training);
-    std::printf("resuming at epoch %lld, training %s\n", static_cast<long long>(trainer.schedule().epoch + 1),
-                length.description().c_str());
-  } else {
-    std::printf("training %s\n", length.description().c_str());
+  if (previous && previous->templateMesh.triangles != dataset.templateMesh.triangles) {
+    throw std::runtime_error(out.string() + ": was trained on a different template than " + dataset.description);
   }
-  std::printf("network: %s preset, %s convolutions, latent %d, %lld parameters, %s spiral order; %d threads\n",
-              architecture.preset.c_str(), architecture.convolution.c_str(), architecture.latentSize,
-              static_cast<long long>(parameterCount(*trainer.network())),
-              spiralOrderName(options.spiralOrder).c_str(), torch::get_num_threads());
-
-  const PcaModel pca = !distributed.isRoot()            ? PcaModel{}
-                       : previous && previous->pca ? *previous->pca
-                                                 : fitPcaBaseline(dataset, trainer.normalisation(), architecture.latentSize);
-  std::vector<std::pair<std::string, std::string>> extra = {{"command_line", commandLineOf(words)},
-                                                            {"n3dmm_version", N3DMM_VERSION},
-                                                            {"spiral_order", spiralOrderName(options.spiralOrder)},
-                                                            length.metadata(kAutoencoderLengthKey)};
-  if (const std::string units = dataUnits(arguments); !units.empty()) extra.emplace_back("units", units);
-  if (distributed.group) trainer.distribute(*distributed.group);
-  // Rank 0 alone writes the file (and evaluates it); the others only train.
-  // The latent GAN is trained only for the file of a finished run: interim saves and Ctrl+C stay quick.
-  auto save = [&](bool withLatentGan) {
-    if (!distributed.isRoot()) return ModelEvaluation{};
-    std::vector<std::pair<std::string, std::string>> metadata = extra;
-    if (trainer.finished()) metadata.emplace_back("stop_reason", trainer.stopReason());
-    auto [checkpoint, evaluation] = exportModel(trainer, dataset, pca, sampleCount, metadata);
-    if (withLatentGan && latentGan.steps > 0) {
-      latentGan.seed = options.seed;
-      std::printf("latent GAN: training %d generator steps on the %zu training codes\n", latentGan.steps,
-                  dataset.train.count);
-      const int total = latentGan.steps;
-      const LatentGanReport report = addLatentGan(checkpoint, dataset, latentGan, [total](int step, double distance) {
-        if (step % 2000 == 0 && step < total) {
-          std::printf("latent GAN: step %d/%d, Wasserstein estimate %.3g\n", step, total, distance);
-          std::fflush(stdout);
-        }
-        return !interrupted.load();
-      });
-      std::printf("latent GAN: %s%s\n", latentGanText(*checkpoint.autoencoder->latentGan, report).c_str(),
-                  report.steps < total ? " (stopped early by Ctrl+C; the generator so far is kept)" : "");
-    }
-    saveCheckpoint(out, checkpoint);
-    return evaluation;
-  };
+  std::optional<PcaModel> pca;
+  if (previous && previous->pca) pca = *previous->pca;
+  AutoencoderRun run(std::move(dataset), std::move(options), previous ? &previous->autoencoder->training : nullptr,
+                     std::move(pca), distributed.group.get());
+  printRunHeader(run, length, previous.has_value());
 
   interrupted.store(false);
   std::signal(SIGINT, onInterrupt);
   std::signal(SIGTERM, onInterrupt);
-  ProgressBar bar(stdout);
-  TrainingOutcome outcome = TrainingOutcome::Finished;
-  try {
-    outcome = trainInStretches(
-        trainer, static_cast<int>(saveEvery), interrupted, [&](const TrainingProgress& progress) { bar.update(progress); },
-        [&] {
-          save(false);
-          // Said after the file is complete: a run killed from here on loses only the epochs after this one
-          // (and a test of that waits for this line).
-          bar.note("saved " + out.string() + " at epoch " + std::to_string(trainer.schedule().epoch) + " (" +
-                   std::to_string(trainer.schedule().globalStep) + " steps)");
-        });
-  } catch (const RankLost& lost) {
-    throw std::runtime_error(withResumeHint(lost, out));
-  }
-  bar.finish();
+  const TrainingOutcome outcome = trainWithSaves(run);
+  const AutoencoderTrainer& trainer = run.trainer();
   if (trainer.finished()) {
     std::printf("stopped after %lld epochs (%lld steps): %s\n", static_cast<long long>(trainer.schedule().epoch),
                 static_cast<long long>(trainer.schedule().globalStep), trainer.stopReason().c_str());
   }
-  // The handlers stay for the final save: Ctrl+C during its latent GAN ends that early, and the file is
-  // still written whole (with the generator trained so far).
-  const ModelEvaluation evaluation = save(outcome == TrainingOutcome::Finished);
+  // The handlers stay for the final save: Ctrl+C during its latent GAN ends that early.
+  const ModelEvaluation evaluation =
+      outcome == TrainingOutcome::Finished ? saveFinishedRun(run) : run.save().evaluation;
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   std::printf("test error (mean per-vertex euclidean, data units): network %.4f (median %.4f), PCA %.4f (median %.4f)\n",

@@ -59,4 +59,9 @@ TrainingLength trainingLengthFrom(const Arguments& arguments, const ConvergenceR
   return length;
 }
 
+Checkpoint fileToResume(const std::filesystem::path& out) {
+  if (!std::filesystem::exists(out)) throw std::runtime_error(out.string() + ": nothing to resume (no such file)");
+  return loadCheckpoint(out);
+}
+
 }  // namespace n3dmm::cli

@@ -1,10 +1,13 @@
 #pragma once
 // The options that say how long `n3dmm train` and `n3dmm train-gan` run: a fixed number of epochs, or
-// (the default) until the validation score stops improving, with a floor and a cap on the steps.
+// (the default) until the validation score stops improving, with a floor and a cap on the steps; and the
+// file --resume continues, whose length a resumed run keeps.
+#include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "model/format/checkpoint.h"
 #include "model/training/convergence.h"
 
 namespace n3dmm::cli {
@@ -33,5 +36,8 @@ std::vector<OptionSpec> trainingLengthOptionSpecs(const ConvergenceRule& default
 TrainingLength trainingLengthFrom(const Arguments& arguments, const ConvergenceRule& defaultRule,
                                   const std::vector<std::pair<std::string, std::string>>* resumedMetadata,
                                   const std::string& key);
+
+// The model file --resume continues; std::runtime_error when there is none.
+Checkpoint fileToResume(const std::filesystem::path& out);
 
 }  // namespace n3dmm::cli

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
@@ -528,6 +529,14 @@ std::vector<int64_t> trainingDataFingerprint(const Dataset& dataset) {
           bytesHash(dataset.train.positions.data(), dataset.train.positions.size() * sizeof(float)),
           bytesHash(dataset.validation.positions.data(), dataset.validation.positions.size() * sizeof(float)),
           bytesHash(triangles.data(), triangles.size() * sizeof(triangles[0]))};
+}
+
+std::string datasetFolderUnits(const std::filesystem::path& folder) {
+  std::ifstream file(folder / "units.txt");
+  std::string line;
+  std::getline(file, line);
+  while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
+  return line;
 }
 
 }  // namespace n3dmm

@@ -72,6 +72,10 @@ Dataset loadDataset(const DatasetSource& source, const DatasetProgress& progress
 // splits keep their original relative order. Throws for fraction outside [0, 1) or inconsistent sets.
 void splitValidation(Dataset& dataset, double fraction, uint64_t seed);
 
+// The unit of a dataset folder's coordinates: the first line of its units.txt (n3dmm synth writes "mm"),
+// without trailing space; empty when the file is missing.
+std::string datasetFolderUnits(const std::filesystem::path& folder);
+
 // The split sizes, vertex count and hashes of the train and validation coordinates and the template's
 // faces: equal on two processes exactly when they train on the same data (distributed ranks check it).
 std::vector<int64_t> trainingDataFingerprint(const Dataset& dataset);

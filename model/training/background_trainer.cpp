@@ -5,21 +5,16 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
-#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <fstream>
 #include <functional>
 #include <optional>
 #include <set>
 #include <stdexcept>
 
-#include "model/training/gan_export.h"
-#include "model/training/gan_trainer.h"
-#include "model/training/model_export.h"
 #include "model/metrics/reconstruction_error.h"
-#include "model/training/training_stretches.h"
+#include "model/training/training_runs.h"
 
 namespace n3dmm {
 namespace {
@@ -38,13 +33,6 @@ using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-// Both trainers seed torch's global generator and draw their initial weights from it while they are
-// constructed: two runs constructing at once would interleave their draws and lose reproducibility.
-std::mutex& initialisationMutex() {
-  static std::mutex mutex;
-  return mutex;
 }
 
 // Torch initialises each thread's OpenMP team size lazily, from its process-wide default, on the thread's
@@ -69,12 +57,7 @@ void lowerThisThreadsPriority() {
 // The unit of the data's coordinates, as n3dmm train finds it: the synthetic heads are in millimetres, a
 // dataset folder may say so in units.txt (n3dmm synth writes it).
 std::string unitsOf(const TrainingRequest& request) {
-  if (request.generateDefaultDataset) return "mm";
-  std::ifstream file(request.dataset.directory / "units.txt");
-  std::string line;
-  std::getline(file, line);
-  while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
-  return line;
+  return request.generateDefaultDataset ? "mm" : datasetFolderUnits(request.dataset.directory);
 }
 
 Dataset requestedDataset(const TrainingRequest& request) {
@@ -185,20 +168,18 @@ Checkpoint liveStructure(const Trainer& trainer, const Dataset& dataset, const P
   return checkpoint;
 }
 
-// What the run's thread needs of either kind of trainer. Each owns its dataset (the trainers keep a
-// reference to it) and everything it builds on it.
-class ModelRun {
+// What the run's thread needs of either kind of run besides training and saving: the live preview.
+class LiveRun {
  public:
-  virtual ~ModelRun() = default;
-  virtual TrainingOutcome run(const std::atomic<bool>& stop,
-                              const std::function<void(const TrainingProgress&)>& onProgress, int untilEpoch) = 0;
-  virtual const TrainingState& schedule() const = 0;
-  // Whether the run is over (its epochs, or convergence) and why.
-  virtual bool finished() const = 0;
-  virtual std::string stopReason() const = 0;
-  virtual const std::string& lastError() const = 0;
+  virtual ~LiveRun() = default;
+  virtual TrainingOutcome train(const std::atomic<bool>& stop,
+                                const std::function<void(const TrainingProgress&)>& onProgress,
+                                const std::function<void()>& saveBetween) = 0;
+  virtual const TrainingState& schedule() = 0;
+  virtual std::string stopReason() = 0;
+  virtual const std::string& lastError() = 0;
   // The last epoch's validation sample metrics (all zero for an autoencoder).
-  virtual SampleMetrics sampleMetrics() const = 0;
+  virtual SampleMetrics sampleMetrics() = 0;
   // The model file: best weights, resume state, statistics of the whole training split.
   virtual Checkpoint modelFile() = 0;
   // The current weights for the live preview, cheap enough to build every epoch.
@@ -207,133 +188,101 @@ class ModelRun {
   virtual const MeshSet& snapshotTestMeshes() const = 0;
 };
 
-class AutoencoderRun final : public ModelRun {
+// The request as the options of either kind of run (AutoencoderRunOptions, GanRunOptions).
+template <typename RunOptions>
+RunOptions runOptionsOf(const TrainingRequest& request) {
+  RunOptions options;
+  options.architecture = request.architecture;
+  options.training.epochs = request.epochs;
+  if (request.convergence) options.training.convergence = *request.convergence;
+  options.training.batchSize = request.batchSize;
+  options.training.learningRate = request.learningRate;
+  options.training.seed = request.seed;
+  options.output = request.output;
+  options.saveEveryEpochs = request.saveEveryEpochs;
+  options.sampleCount = request.sampleCount;
+  options.metadata = extraMetadataOf(request);
+  return options;
+}
+
+// What both kinds of live run pass straight to their run (AutoencoderRun, GanRun).
+template <typename Run>
+class LiveRunOf : public LiveRun {
  public:
-  AutoencoderRun(const TrainingRequest& request, Dataset dataset)
-      : dataset_(std::move(dataset)), sampleCount_(request.sampleCount), metadata_(extraMetadataOf(request)) {
-    TrainingOptions options;
-    options.epochs = request.epochs;
-    if (request.convergence) options.convergence = *request.convergence;
-    options.batchSize = request.batchSize;
-    options.learningRate = request.learningRate;
-    options.seed = request.seed;
-    {
-      const std::lock_guard<std::mutex> lock(initialisationMutex());
-      trainer_ = std::make_unique<AutoencoderTrainer>(dataset_, request.architecture, options);
-    }
-    const size_t v = dataset_.vertexCount(), attributeCount = dataset_.attributeNames.size();
-    statisticsMeshes_ = evenlySpacedMeshes(dataset_.train, kSnapshotStatisticsMeshes, v, 0);
-    sampleMeshes_ = evenlySpacedMeshes(dataset_.test, sampleCount_, v, attributeCount);
-    testMeshes_ = evenlySpacedMeshes(dataset_.test, kSnapshotTestMeshes, v, 0);
-  }
+  template <typename... Arguments>
+  explicit LiveRunOf(Arguments&&... arguments) : run_(std::forward<Arguments>(arguments)...) {}
 
   // Separate from construction so that a stop can be honoured between the two long preparations.
-  void fitPca() {
-    pca_ = fitPcaBaseline(dataset_, trainer_->normalisation(), trainer_->architecture().latentSize);
+  void fitPca() { run_.pca(); }
+
+  TrainingOutcome train(const std::atomic<bool>& stop, const std::function<void(const TrainingProgress&)>& onProgress,
+                        const std::function<void()>& saveBetween) override {
+    return run_.train(stop, onProgress, saveBetween);
+  }
+  const TrainingState& schedule() override { return run_.trainer().schedule(); }
+  std::string stopReason() override { return run_.trainer().stopReason(); }
+  const std::string& lastError() override { return run_.trainer().lastError(); }
+
+ protected:
+  Run run_;
+};
+
+class LiveAutoencoderRun final : public LiveRunOf<AutoencoderRun> {
+ public:
+  LiveAutoencoderRun(const TrainingRequest& request, Dataset dataset)
+      : LiveRunOf(std::move(dataset), runOptionsOf<AutoencoderRunOptions>(request)) {
+    const Dataset& data = run_.dataset();
+    const size_t v = data.vertexCount(), attributeCount = data.attributeNames.size();
+    statisticsMeshes_ = evenlySpacedMeshes(data.train, kSnapshotStatisticsMeshes, v, 0);
+    sampleMeshes_ = evenlySpacedMeshes(data.test, request.sampleCount, v, attributeCount);
+    testMeshes_ = evenlySpacedMeshes(data.test, kSnapshotTestMeshes, v, 0);
   }
 
-  TrainingOutcome run(const std::atomic<bool>& stop, const std::function<void(const TrainingProgress&)>& onProgress,
-                      int untilEpoch) override {
-    return trainer_->run(stop, onProgress, untilEpoch);
-  }
-  const TrainingState& schedule() const override { return trainer_->schedule(); }
-  bool finished() const override { return trainer_->finished(); }
-  std::string stopReason() const override { return trainer_->stopReason(); }
-  const std::string& lastError() const override { return trainer_->lastError(); }
-  SampleMetrics sampleMetrics() const override { return {}; }
+  SampleMetrics sampleMetrics() override { return {}; }
   const MeshSet& snapshotTestMeshes() const override { return testMeshes_; }
-
-  Checkpoint modelFile() override {
-    auto metadata = metadata_;
-    if (trainer_->finished()) metadata.emplace_back("stop_reason", trainer_->stopReason());
-    return exportModel(*trainer_, dataset_, pca_, sampleCount_, metadata).first;
-  }
+  Checkpoint modelFile() override { return run_.modelFile().first; }
 
   Checkpoint liveCheckpoint() override {
-    Checkpoint checkpoint = liveStructure(*trainer_, dataset_, pca_, sampleMeshes_);
+    AutoencoderTrainer& trainer = run_.trainer();
+    Checkpoint checkpoint = liveStructure(trainer, run_.dataset(), run_.pca(), sampleMeshes_);
     AutoencoderPart part;
-    part.architecture = trainer_->architecture();
-    part.weights = copyOfParameters(*trainer_->network());
-    part.training = trainer_->schedule();
-    addCodeStatistics(part, *trainer_, statisticsMeshes_, dataset_.vertexCount());
+    part.architecture = trainer.architecture();
+    part.weights = copyOfParameters(*trainer.network());
+    part.training = trainer.schedule();
+    addCodeStatistics(part, trainer, statisticsMeshes_, run_.dataset().vertexCount());
     checkpoint.autoencoder = std::move(part);
-    for (const auto& [key, value] : metadata_) setMetadata(checkpoint.metadata, key, value);
-    setMetadata(checkpoint.metadata, "epochs", std::to_string(trainer_->schedule().epoch));
+    for (const auto& [key, value] : run_.options().metadata) setMetadata(checkpoint.metadata, key, value);
+    setMetadata(checkpoint.metadata, "epochs", std::to_string(trainer.schedule().epoch));
     return checkpoint;
   }
 
  private:
-  Dataset dataset_;
-  size_t sampleCount_;
-  std::vector<std::pair<std::string, std::string>> metadata_;
-  std::unique_ptr<AutoencoderTrainer> trainer_;
-  PcaModel pca_;
   MeshSet statisticsMeshes_, sampleMeshes_, testMeshes_;
 };
 
-class GanRun final : public ModelRun {
+class LiveGanRun final : public LiveRunOf<GanRun> {
  public:
-  GanRun(const TrainingRequest& request, Dataset dataset, std::optional<Checkpoint> beside)
-      : dataset_(std::move(dataset)),
-        beside_(std::move(beside)),
-        sampleCount_(request.sampleCount),
-        metadata_(extraMetadataOf(request)) {
-    Architecture architecture = request.architecture;
-    std::optional<SharedStructure> shared;
-    if (beside_) {
-      // The generator decodes on the autoencoder's hierarchy: the levels and spirals are the file's.
-      const Architecture& structure = beside_->autoencoder->architecture;
-      architecture.factors = structure.factors;
-      architecture.hops = structure.hops;
-      architecture.dilation = structure.dilation;
-      shared = sharedStructureOf(*beside_);
-    }
-    GanOptions options;
-    options.epochs = request.epochs;
-    if (request.convergence) options.convergence = *request.convergence;
-    options.batchSize = request.batchSize;
-    options.learningRate = request.learningRate;
-    options.seed = request.seed;
-    {
-      const std::lock_guard<std::mutex> lock(initialisationMutex());
-      trainer_ = std::make_unique<GanTrainer>(dataset_, architecture, options, shared ? &*shared : nullptr);
-    }
-    sampleMeshes_ = evenlySpacedMeshes(dataset_.test, sampleCount_, dataset_.vertexCount(),
-                                       dataset_.attributeNames.size());
+  LiveGanRun(const TrainingRequest& request, Dataset dataset, std::optional<Checkpoint> beside)
+      : LiveRunOf(std::move(dataset), runOptionsOf<GanRunOptions>(request), std::move(beside)) {
+    const Dataset& data = run_.dataset();
+    sampleMeshes_ = evenlySpacedMeshes(data.test, request.sampleCount, data.vertexCount(), data.attributeNames.size());
   }
 
-  void fitPca() {
-    pca_ = beside_ && beside_->pca
-               ? *beside_->pca
-               : fitPcaBaseline(dataset_, trainer_->normalisation(), trainer_->architecture().latentSize);
-  }
-
-  TrainingOutcome run(const std::atomic<bool>& stop, const std::function<void(const TrainingProgress&)>& onProgress,
-                      int untilEpoch) override {
-    return trainer_->run(stop, onProgress, untilEpoch);
-  }
-  const TrainingState& schedule() const override { return trainer_->schedule(); }
-  bool finished() const override { return trainer_->finished(); }
-  std::string stopReason() const override { return trainer_->stopReason(); }
-  const std::string& lastError() const override { return trainer_->lastError(); }
-  SampleMetrics sampleMetrics() const override { return trainer_->lastValidation(); }
+  SampleMetrics sampleMetrics() override { return run_.trainer().lastValidation(); }
   const MeshSet& snapshotTestMeshes() const override { return noMeshes_; }
-
-  Checkpoint modelFile() override {
-    auto metadata = metadata_;
-    if (trainer_->finished()) metadata.emplace_back("gan_stop_reason", trainer_->stopReason());
-    return exportGenerator(*trainer_, dataset_, beside_ ? &*beside_ : nullptr, pca_, sampleCount_, metadata);
-  }
+  Checkpoint modelFile() override { return run_.modelFile(); }
 
   Checkpoint liveCheckpoint() override {
+    GanTrainer& trainer = run_.trainer();
     // A file's tensors are shared with it, never written.
-    Checkpoint checkpoint = beside_ ? *beside_ : liveStructure(*trainer_, dataset_, pca_, sampleMeshes_);
-    for (const auto& [key, value] : metadata_) setMetadata(checkpoint.metadata, key, value);
-    setMetadata(checkpoint.metadata, "gan_epochs", std::to_string(trainer_->schedule().epoch));
+    Checkpoint checkpoint =
+        run_.base() ? *run_.base() : liveStructure(trainer, run_.dataset(), run_.pca(), sampleMeshes_);
+    for (const auto& [key, value] : run_.options().metadata) setMetadata(checkpoint.metadata, key, value);
+    setMetadata(checkpoint.metadata, "gan_epochs", std::to_string(trainer.schedule().epoch));
     GeneratorPart part;
-    part.architecture = trainer_->architecture();
-    part.weights = trainer_->currentWeights();
-    part.training = trainer_->schedule();
+    part.architecture = trainer.architecture();
+    part.weights = trainer.currentWeights();
+    part.training = trainer.schedule();
     const int d = part.architecture.latentSize;
     part.prior.kind = "normal";
     part.prior.mean = torch::zeros({d}, torch::kFloat32);
@@ -343,44 +292,23 @@ class GanRun final : public ModelRun {
   }
 
  private:
-  Dataset dataset_;
-  std::optional<Checkpoint> beside_;
-  size_t sampleCount_;
-  std::vector<std::pair<std::string, std::string>> metadata_;
-  std::unique_ptr<GanTrainer> trainer_;
-  PcaModel pca_;
   MeshSet sampleMeshes_, noMeshes_;
 };
 
-// The file a GAN is stored beside, checked against the dataset as n3dmm train-gan does.
-Checkpoint besideCheckpoint(const std::filesystem::path& path, const Dataset& dataset) {
-  Checkpoint checkpoint = loadCheckpoint(path);
-  if (!checkpoint.autoencoder) {
-    throw std::runtime_error(path.string() + ": holds no autoencoder to store the generator beside");
-  }
-  if (checkpoint.templateMesh.vertexCount() != dataset.vertexCount() ||
-      checkpoint.templateMesh.triangles != dataset.templateMesh.triangles) {
-    throw std::runtime_error(path.string() + ": its template differs from " + dataset.description +
-                             "'s (not the same topology)");
-  }
-  checkpoint.generator.reset();
-  return checkpoint;
-}
-
 // The run's data, trainer and PCA baseline; null when stopped() says a stop came between two of the long
 // preparations (it then sets the state).
-std::unique_ptr<ModelRun> prepareRun(const TrainingRequest& request, const std::function<bool()>& stopped) {
+std::unique_ptr<LiveRun> prepareRun(const TrainingRequest& request, const std::function<bool()>& stopped) {
   Dataset dataset = requestedDataset(request);
   if (stopped()) return nullptr;
   if (request.kind == ModelKind::Autoencoder) {
-    auto autoencoder = std::make_unique<AutoencoderRun>(request, std::move(dataset));
+    auto autoencoder = std::make_unique<LiveAutoencoderRun>(request, std::move(dataset));
     if (stopped()) return nullptr;
     autoencoder->fitPca();
     return autoencoder;
   }
   std::optional<Checkpoint> beside;
   if (!request.besideModel.empty()) beside = besideCheckpoint(request.besideModel, dataset);
-  auto gan = std::make_unique<GanRun>(request, std::move(dataset), std::move(beside));
+  auto gan = std::make_unique<LiveGanRun>(request, std::move(dataset), std::move(beside));
   if (stopped()) return nullptr;
   gan->fitPca();
   return gan;
@@ -593,7 +521,7 @@ void BackgroundTrainer::runThread(TrainingRequest request) {
       return true;
     };
 
-    const std::unique_ptr<ModelRun> run = prepareRun(request, stoppedBeforeTraining);
+    const std::unique_ptr<LiveRun> run = prepareRun(request, stoppedBeforeTraining);
     if (!run || stoppedBeforeTraining()) return;
     setState(TrainerState::Running);
 
@@ -635,7 +563,7 @@ void BackgroundTrainer::runThread(TrainingRequest request) {
       return checkpoint;
     };
 
-    const TrainingOutcome outcome = trainInStretches(*run, request.saveEveryEpochs, stopRequested_, onProgress, [&] {
+    const TrainingOutcome outcome = run->train(stopRequested_, onProgress, [&] {
       save();
       setState(TrainerState::Running);
     });
