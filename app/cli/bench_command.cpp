@@ -8,6 +8,7 @@
 #include "app/cli/distributed_run.h"
 #include "model/data/synthetic_heads.h"
 #include "model/geometry/mesh_hierarchy.h"
+#include "model/geometry/subdivision.h"
 #include "model/nn/mesh_operators.h"
 #include "model/nn/network_timings.h"
 #include "model/inference/morphable_model.h"
@@ -19,6 +20,8 @@ const std::vector<OptionSpec> kBenchOptions = joinedOptions({
     {"model", "M.n3dmm", "model to time (default: a fresh network on the default template)", ""},
     {"arch", "NAME", "without --model: preset of the fresh network (simple, large, dilated)", "simple"},
     {"latent", "D", "without --model: latent size", "16"},
+    {"subdivide", "K", "without --model: midpoint-subdivide the default template K times first (4x the vertices "
+                       "each), for high-resolution figures", "0"},
     {"threads", "N", "threads for batch decoding and the training step (0: all cores)", "0"},
     {"batch", "B", "batch size of the training step and the batch decode", "16"},
 }, distributedOptionSpecs(), {});
@@ -56,9 +59,9 @@ int benchAllReduce(const SpiralAutoencoder& network, const DistributedRun& distr
 
 int runBench(const std::vector<std::string>& words) {
   if (printHelpIfAsked(words, "bench",
-                       "Times decoding one mesh (one thread), decoding a batch and one training step (L1, Adam)\n"
-                       "of a spiral autoencoder, and prints a table. Started as several ranks (torchrun, srun,\n"
-                       "RANK/WORLD_SIZE), times the all-reduce of the network's gradients instead.",
+                       "Times decoding one mesh (on one thread and on --threads), decoding a batch and one training\n"
+                       "step (L1, Adam) of a spiral autoencoder, and prints a table. Started as several ranks\n"
+                       "(torchrun, srun, RANK/WORLD_SIZE), times the all-reduce of the network's gradients instead.",
                        kBenchOptions)) {
     return 0;
   }
@@ -71,7 +74,11 @@ int runBench(const std::vector<std::string>& words) {
 
   std::string description;
   NetworkTimings timings;
+  double hierarchyMs = -1;  // a fresh network's: building its template's hierarchy
   if (arguments.has("model")) {
+    if (arguments.integer("subdivide", 0, 4) > 0) {
+      throw UsageError("n3dmm bench: --subdivide refines the default template of a fresh network; drop --model");
+    }
     MorphableModel model = MorphableModel::load(arguments.requiredText("model"));
     if (distributed.group) return benchAllReduce(model.network(), distributed);
     description = arguments.requiredText("model") + " (" + model.architecture().preset + ", latent " +
@@ -80,18 +87,26 @@ int runBench(const std::vector<std::string>& words) {
   } else {
     const Architecture architecture =
         Architecture::fromPreset(arguments.text("arch"), static_cast<int>(arguments.integer("latent", 1, 4096)));
-    const Mesh templateMesh = SyntheticHeadModel().templateMesh();
+    Mesh templateMesh = SyntheticHeadModel().templateMesh();
+    for (long long k = arguments.integer("subdivide", 0, 4); k > 0; --k) templateMesh = subdivideMidpoint(templateMesh);
+    const auto hierarchyStart = std::chrono::steady_clock::now();
     const MeshHierarchy hierarchy = buildMeshHierarchy(templateMesh, architecture.factors);
+    hierarchyMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - hierarchyStart).count();
     torch::manual_seed(1);
     SpiralAutoencoder network(architecture, buildMeshOperators(hierarchy, architecture));
     if (distributed.group) return benchAllReduce(network, distributed);
     description = "fresh " + architecture.preset + " network, latent " + std::to_string(architecture.latentSize) +
-                  ", default template (" + std::to_string(templateMesh.vertexCount()) + " vertices)";
+                  ", default template" + (arguments.integer("subdivide", 0, 4) > 0 ? " subdivided" : std::string()) +
+                  " (" + std::to_string(templateMesh.vertexCount()) + " vertices)";
     timings = measureNetworkTimings(network, options);
   }
   std::printf("%s\n", description.c_str());
   std::printf("measure                              threads   time\n");
+  if (hierarchyMs >= 0) std::printf("build the hierarchy                  %7d   %8.1f ms\n", 1, hierarchyMs);
   std::printf("decode one mesh                      %7d   %8.3f ms\n", 1, timings.decodeOneMs);
+  if (timings.threads > 1) {
+    std::printf("decode one mesh                      %7d   %8.3f ms\n", timings.threads, timings.decodeOneThreadedMs);
+  }
   std::printf("decode a batch of %-4lld (per mesh)     %7d   %8.3f ms\n", static_cast<long long>(options.batchSize),
               timings.threads, timings.decodeBatchMsPerMesh);
   std::printf("training step, batch %-4lld             %7d   %8.3f ms\n", static_cast<long long>(options.batchSize),

@@ -61,6 +61,7 @@ NetworkTimings measureNetworkTimings(SpiralAutoencoder& network, const NetworkTi
       timings.decodeOneMs = medianMs(options.secondsPerFigure, [&] { network->decode(one); });
     }
     const ThreadCountGuard threads(options.threads);
+    timings.decodeOneThreadedMs = medianMs(options.secondsPerFigure, [&] { network->decode(one); });
     timings.decodeBatchMsPerMesh = medianMs(options.secondsPerFigure, [&] { network->decode(batch); }) /
                                    static_cast<double>(options.batchSize);
   }

@@ -8,6 +8,7 @@ namespace n3dmm {
 
 struct NetworkTimings {
   double decodeOneMs = 0;           // one code -> one mesh, one thread, inference mode
+  double decodeOneThreadedMs = 0;   // the same on `threads` threads (the explorer's decode)
   double decodeBatchMsPerMesh = 0;  // a batch of codes on `threads` threads, per mesh
   double trainStepMs = 0;           // forward, L1 loss, backward, Adam step on a batch, on `threads` threads
   int threads = 0;

@@ -106,6 +106,25 @@ TEST_F(CliTest, EvalWithoutADatasetUsesTheModelFilesOwnTestMeshes) {
   EXPECT_LT(network, pca);
 }
 
+TEST_F(CliTest, BenchOfASubdividedTemplateTimesItsHierarchyAndOneMeshOnEveryThreadCount) {
+  const Result bench = run("bench --subdivide 1 --threads 2 --batch 2");
+  ASSERT_EQ(bench.status, 0) << bench.output;
+  // The default template's 6,402 vertices, subdivided once: every edge gains its midpoint.
+  EXPECT_NE(bench.output.find("default template subdivided (25508 vertices)"), std::string::npos) << bench.output;
+  for (const char* row : {"build the hierarchy                        1",
+                          "decode one mesh                            1",
+                          "decode one mesh                            2",
+                          "decode a batch of 2    (per mesh)           2",
+                          "training step, batch 2                      2"}) {
+    EXPECT_NE(bench.output.find(row), std::string::npos) << row << "\n" << bench.output;
+  }
+  const Result withModel = run("bench --subdivide 1 --model " + path("any.n3dmm"));
+  EXPECT_EQ(withModel.status, 2);
+  EXPECT_NE(withModel.output.find("--subdivide refines the default template of a fresh network"),
+            std::string::npos)
+      << withModel.output;
+}
+
 TEST_F(CliTest, HierarchyReportsEveryLevelWithPerLevelHops) {
   const Result synth = run("synth --out " + path("faces") + " --subjects 1 --frames 10 --expressions mouth_open,eyebrow");
   ASSERT_EQ(synth.status, 0) << synth.output;
