@@ -1,5 +1,7 @@
 #include "model/nn/memory_tuning.h"
 
+#include <cstdlib>  // defines __GLIBC__ (through features.h) on glibc; without a libc header it is unset
+
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
