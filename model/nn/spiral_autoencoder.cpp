@@ -10,7 +10,8 @@ namespace n3dmm {
 namespace {
 
 // A group's widest activation stays below this size. With larger temporaries glibc's heap shrank and grew
-// again on every step (brk, then page faults on the fresh pages) in spite of tuneAllocatorForTensors.
+// again on every step (brk, then page faults on the fresh pages; measured while tuneAllocatorForTensors was
+// compiled out by mistake, which it no longer is).
 // Measured on the bundled model (6,402 vertices, 16 channels: 410 KB a sample), 1 thread: decoding 16
 // cost 3.6 ms a sample against 1.1 ms in groups, a training step of 16 117 ms against 70 ms.
 constexpr int64_t kGroupBytes = 4 * 1024 * 1024;
