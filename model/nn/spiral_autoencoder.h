@@ -10,6 +10,7 @@
 #include "model/nn/architecture.h"
 #include "model/nn/cheb_conv.h"
 #include "model/nn/mesh_operators.h"
+#include "model/nn/vertex_locality.h"
 #include "model/nn/mesh_pooling.h"
 #include "model/nn/spiral_conv.h"
 
@@ -26,10 +27,12 @@ using SampleSpirals = std::vector<torch::Tensor>;
 class SpiralEncoderImpl : public torch::nn::Module {
  public:
   // Throws std::invalid_argument when the architecture and the operators disagree on the levels.
-  SpiralEncoderImpl(const Architecture& architecture, const MeshOperators& operators, int64_t outputSize);
+  // templateOrder: the operators as buildMeshOperators gives them; the module runs on them renumbered.
+  SpiralEncoderImpl(const Architecture& architecture, const MeshOperators& templateOrder, int64_t outputSize);
   torch::Tensor forward(const torch::Tensor& x, const SampleSpirals& spirals = {});
 
  private:
+  RenumberedOperators local_;  // the levels on the network's numbering (vertex_locality.h)
   torch::nn::ModuleList convs_, downs_;
   torch::nn::Linear output_{nullptr};
   int64_t inputVertices_, coarseFeatures_;
@@ -41,10 +44,11 @@ TORCH_MODULE(SpiralEncoder);
 // then a spiral convolution to 3 channels without activation.
 class SpiralDecoderImpl : public torch::nn::Module {
  public:
-  SpiralDecoderImpl(const Architecture& architecture, const MeshOperators& operators);
+  SpiralDecoderImpl(const Architecture& architecture, const MeshOperators& templateOrder);
   torch::Tensor forward(const torch::Tensor& z, const SampleSpirals& spirals = {});
 
  private:
+  RenumberedOperators local_;  // the levels on the network's numbering (vertex_locality.h)
   torch::nn::Linear input_{nullptr};
   torch::nn::ModuleList ups_, convs_;
   std::shared_ptr<torch::nn::Module> output_;  // SpiralConv or ChebConv
