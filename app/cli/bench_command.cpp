@@ -75,8 +75,9 @@ int runBench(const std::vector<std::string>& words) {
   std::string description;
   NetworkTimings timings;
   double hierarchyMs = -1;  // a fresh network's: building its template's hierarchy
+  const auto subdivisions = arguments.integer("subdivide", 0, 4);
   if (arguments.has("model")) {
-    if (arguments.integer("subdivide", 0, 4) > 0) {
+    if (subdivisions > 0) {
       throw UsageError("n3dmm bench: --subdivide refines the default template of a fresh network; drop --model");
     }
     MorphableModel model = MorphableModel::load(arguments.requiredText("model"));
@@ -88,7 +89,7 @@ int runBench(const std::vector<std::string>& words) {
     const Architecture architecture =
         Architecture::fromPreset(arguments.text("arch"), static_cast<int>(arguments.integer("latent", 1, 4096)));
     Mesh templateMesh = SyntheticHeadModel().templateMesh();
-    for (long long k = arguments.integer("subdivide", 0, 4); k > 0; --k) templateMesh = subdivideMidpoint(templateMesh);
+    for (auto k = subdivisions; k > 0; --k) templateMesh = subdivideMidpoint(templateMesh);
     const auto hierarchyStart = std::chrono::steady_clock::now();
     const MeshHierarchy hierarchy = buildMeshHierarchy(templateMesh, architecture.factors);
     hierarchyMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - hierarchyStart).count();
@@ -96,7 +97,7 @@ int runBench(const std::vector<std::string>& words) {
     SpiralAutoencoder network(architecture, buildMeshOperators(hierarchy, architecture));
     if (distributed.group) return benchAllReduce(network, distributed);
     description = "fresh " + architecture.preset + " network, latent " + std::to_string(architecture.latentSize) +
-                  ", default template" + (arguments.integer("subdivide", 0, 4) > 0 ? " subdivided" : std::string()) +
+                  ", default template" + (subdivisions > 0 ? " subdivided" : std::string()) +
                   " (" + std::to_string(templateMesh.vertexCount()) + " vertices)";
     timings = measureNetworkTimings(network, options);
   }

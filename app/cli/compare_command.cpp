@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <optional>
 #include <sstream>
 
@@ -202,19 +203,19 @@ AutoencoderRunOptions networkRunOptions(const CompareSetup& setup, const Compari
 
 // Trains (or resumes) one network and measures it into row; false when Ctrl+C stopped it (it is saved).
 bool measureNetwork(ComparisonRow& row, const CompareSetup& setup, const ComparisonMethod& method, int latent,
-                    const std::string& settings, const Dataset& dataset, const PcaModel& pca) {
+                    const std::string& settings, const std::shared_ptr<const Dataset>& data, const PcaModel& pca) {
   const std::string rowSettings = settings + " Method " + method.name + ", latent size " + std::to_string(latent) + ".";
   AutoencoderRunOptions options = networkRunOptions(setup, method, latent, rowSettings);
   const std::filesystem::path modelPath = options.output;
-  // The run keeps its own copy of the data: the report's other rows use the same.
-  AutoencoderRun run(dataset, std::move(options), nullptr, pca);
+  // Every row's run shares the one copy of the data.
+  AutoencoderRun run(data, std::move(options), nullptr, pca);
   AutoencoderTrainer& trainer = run.trainer();
   row.parameters = parameterCount(*trainer.network());
   row.untilConvergence = setup.training.epochs == 0;
   const char* name = method.name.c_str();
   std::printf("%-34s d=%-3d %lld parameters\n", name, latent, static_cast<long long>(row.parameters));
   const std::optional<TrainingState> saved =
-      setup.retrain ? std::nullopt : resumableRun(modelPath, rowSettings, dataset);
+      setup.retrain ? std::nullopt : resumableRun(modelPath, rowSettings, *data);
   if (saved) {
     trainer.resumeFrom(*saved);
     std::printf("%-34s d=%-3d resuming %s at epoch %lld\n", name, latent, modelPath.c_str(),
@@ -258,11 +259,13 @@ int runCompare(const std::vector<std::string>& words) {
   const CompareSetup setup = compareSetupFrom(arguments);
   setTorchThreads(arguments);
 
-  Dataset dataset = loadDataset(datasetSourceFrom(arguments));
-  if (dataset.test.count == 0) throw std::runtime_error(dataset.description + ": has no test meshes to compare on");
-  if (setup.validationFraction > 0 && dataset.train.count >= 2) {
-    splitValidation(dataset, setup.validationFraction, setup.training.seed);
+  Dataset loaded = loadDataset(datasetSourceFrom(arguments));
+  if (loaded.test.count == 0) throw std::runtime_error(loaded.description + ": has no test meshes to compare on");
+  if (setup.validationFraction > 0 && loaded.train.count >= 2) {
+    splitValidation(loaded, setup.validationFraction, setup.training.seed);
   }
+  const auto data = std::make_shared<const Dataset>(std::move(loaded));
+  const Dataset& dataset = *data;
   std::filesystem::create_directories(setup.out / "models");
   const std::filesystem::path csvPath = setup.out / "results.csv";
   std::vector<ComparisonRow> rows = reusableRows(csvPath, setup);
@@ -297,7 +300,7 @@ int runCompare(const std::vector<std::string>& words) {
       row.seed = setup.training.seed;
       if (method.isPca()) {
         measurePca(row, pcaOfLatent(), normalisation, dataset);
-      } else if (!measureNetwork(row, setup, method, latent, settings, dataset, pcaOfLatent())) {
+      } else if (!measureNetwork(row, setup, method, latent, settings, data, pcaOfLatent())) {
         std::printf("interrupted: %s keeps the finished rows and %s the run so far (run the same command to "
                     "continue)\n", csvPath.c_str(), modelPathOf(setup, method, latent).c_str());
         return 130;

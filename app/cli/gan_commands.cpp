@@ -272,7 +272,7 @@ int runTrainGan(const std::vector<std::string>& words) {
               dataset.description.c_str(), dataset.train.count, dataset.validation.count, dataset.test.count,
               dataset.vertexCount());
   const TrainingState resumed = resume ? base->generator->training : TrainingState{};
-  GanRun run(std::move(dataset), std::move(options), std::move(base), resume ? &resumed : nullptr,
+  GanRun run(std::make_shared<const Dataset>(std::move(dataset)), std::move(options), std::move(base), resume ? &resumed : nullptr,
              distributed.group.get());
   printGanRunHeader(run, length, resume);
 

@@ -211,7 +211,7 @@ int runTrain(const std::vector<std::string>& words) {
   }
   std::optional<PcaModel> pca;
   if (previous && previous->pca) pca = *previous->pca;
-  AutoencoderRun run(std::move(dataset), std::move(options), previous ? &previous->autoencoder->training : nullptr,
+  AutoencoderRun run(std::make_shared<const Dataset>(std::move(dataset)), std::move(options), previous ? &previous->autoencoder->training : nullptr,
                      std::move(pca), distributed.group.get());
   printRunHeader(run, length, previous.has_value());
 

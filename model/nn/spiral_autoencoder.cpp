@@ -62,8 +62,9 @@ torch::Tensor runConv(torch::nn::Module& conv, const torch::Tensor& x, const Sam
 SpiralEncoderImpl::SpiralEncoderImpl(const Architecture& architecture, const MeshOperators& templateOrder,
                                      int64_t outputSize) {
   checkOperators(architecture, templateOrder);
-  local_ = renumberForLocality(templateOrder);
-  const MeshOperators& operators = local_.operators;
+  const RenumberedOperators renumbered = renumberForLocality(templateOrder);
+  const MeshOperators& operators = renumbered.operators;
+  numbering_ = renumbered.levels;
   const size_t levels = architecture.levelCount();
   int64_t channels = 3;
   for (size_t level = 0; level + 1 < levels; ++level) {
@@ -80,20 +81,21 @@ SpiralEncoderImpl::SpiralEncoderImpl(const Architecture& architecture, const Mes
 
 torch::Tensor SpiralEncoderImpl::forward(const torch::Tensor& x, const SampleSpirals& spirals) {
   checkInput(x, inputVertices_, 3, "SpiralEncoder");
-  const SampleSpirals localSpirals = renumberedSampleSpirals(spirals, local_);
-  torch::Tensor h = x.index_select(1, local_.levels.front().order);
+  const SampleSpirals localSpirals = renumberedSampleSpirals(spirals, numbering_);
+  torch::Tensor h = x.index_select(1, numbering_.front().order);
   for (size_t level = 0; level < convs_->size(); ++level) {
     h = downs_[level]->as<DownSample>()->forward(runConv(*convs_[level], h, localSpirals, level));
   }
   // The linear layer reads the coarsest level in the template's order, as its weights were trained.
-  h = h.index_select(1, local_.levels.back().rank);
+  h = h.index_select(1, numbering_.back().rank);
   return output_->forward(h.reshape({h.size(0), coarseFeatures_}));
 }
 
 SpiralDecoderImpl::SpiralDecoderImpl(const Architecture& architecture, const MeshOperators& templateOrder) {
   checkOperators(architecture, templateOrder);
-  local_ = renumberForLocality(templateOrder);
-  const MeshOperators& operators = local_.operators;
+  const RenumberedOperators renumbered = renumberForLocality(templateOrder);
+  const MeshOperators& operators = renumbered.operators;
+  numbering_ = renumbered.levels;
   const size_t levels = architecture.levelCount();
   latentSize_ = architecture.latentSize;
   coarseVertices_ = operators.vertexCounts.back();
@@ -130,15 +132,15 @@ torch::Tensor SpiralDecoderImpl::forward(const torch::Tensor& z, const SampleSpi
     h = h.view({z.size(0), coarseVertices_, coarseChannels_});
   }
   // The linear layer writes the coarsest level in the template's order, as its weights were trained.
-  h = h.index_select(1, local_.levels.back().order);
-  const SampleSpirals localSpirals = renumberedSampleSpirals(spirals, local_);
+  h = h.index_select(1, numbering_.back().order);
+  const SampleSpirals localSpirals = renumberedSampleSpirals(spirals, numbering_);
   const size_t levels = convs_->size() + 1;
   for (size_t step = 0; step < convs_->size(); ++step) {
     const torch::Tensor up = ups_[step]->as<UpSample>()->forward(h);
     h = step == 0 && dummy.defined() ? convs_[step]->as<SpiralConv>()->forward(up, {}, dummy)
                                      : runConv(*convs_[step], up, localSpirals, levels - 2 - step);
   }
-  return runConv(*output_, h, localSpirals, 0).index_select(1, local_.levels.front().rank);
+  return runConv(*output_, h, localSpirals, 0).index_select(1, numbering_.front().rank);
 }
 
 SpiralAutoencoderImpl::SpiralAutoencoderImpl(const Architecture& architecture, const MeshOperators& operators)

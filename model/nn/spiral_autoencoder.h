@@ -32,7 +32,7 @@ class SpiralEncoderImpl : public torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& x, const SampleSpirals& spirals = {});
 
  private:
-  RenumberedOperators local_;  // the levels on the network's numbering (vertex_locality.h)
+  std::vector<LevelNumbering> numbering_;  // each level's, which the module runs on (vertex_locality.h)
   torch::nn::ModuleList convs_, downs_;
   torch::nn::Linear output_{nullptr};
   int64_t inputVertices_, coarseFeatures_;
@@ -48,7 +48,7 @@ class SpiralDecoderImpl : public torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& z, const SampleSpirals& spirals = {});
 
  private:
-  RenumberedOperators local_;  // the levels on the network's numbering (vertex_locality.h)
+  std::vector<LevelNumbering> numbering_;  // each level's, which the module runs on (vertex_locality.h)
   torch::nn::Linear input_{nullptr};
   torch::nn::ModuleList ups_, convs_;
   std::shared_ptr<torch::nn::Module> output_;  // SpiralConv or ChebConv

@@ -96,8 +96,7 @@ RenumberedOperators renumberForLocality(const MeshOperators& operators) {
   }
   for (size_t level = 0; level < levels; ++level) {
     const LevelNumbering& here = result.levels[level];
-    const int64_t length = operators.spiralLengths[level];
-    renumbered.spirals[level] = renumberedSpirals(operators.spirals[level].view({1, -1}), here, length).view({-1});
+    renumbered.spirals[level] = renumberedSpirals(operators.spirals[level].view({1, -1}), here).view({-1});
     renumbered.laplacians[level] = renumberedLaplacian(operators.laplacians[level], here);
     if (level + 1 == levels) continue;
     const LevelNumbering& coarser = result.levels[level + 1];
@@ -114,17 +113,16 @@ RenumberedOperators renumberForLocality(const MeshOperators& operators) {
 }
 
 std::vector<torch::Tensor> renumberedSampleSpirals(const std::vector<torch::Tensor>& spirals,
-                                                   const RenumberedOperators& renumbered) {
+                                                   const std::vector<LevelNumbering>& levels) {
   std::vector<torch::Tensor> result;
   for (size_t level = 0; level < spirals.size(); ++level) {
-    result.push_back(renumberedSpirals(spirals[level], renumbered.levels.at(level),
-                                       renumbered.operators.spiralLengths.at(level)));
+    result.push_back(renumberedSpirals(spirals[level], levels.at(level)));
   }
   return result;
 }
 
-torch::Tensor renumberedSpirals(const torch::Tensor& spirals, const LevelNumbering& level, int64_t length) {
-  const int64_t samples = spirals.size(0), vertices = level.order.size(0);
+torch::Tensor renumberedSpirals(const torch::Tensor& spirals, const LevelNumbering& level) {
+  const int64_t samples = spirals.size(0), vertices = level.order.size(0), length = spirals.size(1) / vertices;
   const torch::Tensor rows = spirals.view({samples, vertices, length}).index_select(1, level.order);
   return level.rankAndPadding.index_select(0, rows.reshape({-1})).view({samples, vertices * length});
 }

@@ -30,9 +30,9 @@ RenumberedOperators renumberForLocality(const MeshOperators& operators);
 
 // Per-sample spirals of a level ([B, V * L], template order, as the ordering ablation draws them) on the
 // network's numbering.
-torch::Tensor renumberedSpirals(const torch::Tensor& spirals, const LevelNumbering& level, int64_t length);
+torch::Tensor renumberedSpirals(const torch::Tensor& spirals, const LevelNumbering& level);
 // The same for every level's (none: none).
 std::vector<torch::Tensor> renumberedSampleSpirals(const std::vector<torch::Tensor>& spirals,
-                                                   const RenumberedOperators& renumbered);
+                                                   const std::vector<LevelNumbering>& levels);
 
 }  // namespace n3dmm

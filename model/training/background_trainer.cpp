@@ -230,7 +230,7 @@ class LiveRunOf : public LiveRun {
 class LiveAutoencoderRun final : public LiveRunOf<AutoencoderRun> {
  public:
   LiveAutoencoderRun(const TrainingRequest& request, Dataset dataset)
-      : LiveRunOf(std::move(dataset), runOptionsOf<AutoencoderRunOptions>(request)) {
+      : LiveRunOf(std::make_shared<const Dataset>(std::move(dataset)), runOptionsOf<AutoencoderRunOptions>(request)) {
     const Dataset& data = run_.dataset();
     const size_t v = data.vertexCount(), attributeCount = data.attributeNames.size();
     statisticsMeshes_ = evenlySpacedMeshes(data.train, kSnapshotStatisticsMeshes, v, 0);
@@ -263,7 +263,8 @@ class LiveAutoencoderRun final : public LiveRunOf<AutoencoderRun> {
 class LiveGanRun final : public LiveRunOf<GanRun> {
  public:
   LiveGanRun(const TrainingRequest& request, Dataset dataset, std::optional<Checkpoint> beside)
-      : LiveRunOf(std::move(dataset), runOptionsOf<GanRunOptions>(request), std::move(beside)) {
+      : LiveRunOf(std::make_shared<const Dataset>(std::move(dataset)), runOptionsOf<GanRunOptions>(request),
+                  std::move(beside)) {
     const Dataset& data = run_.dataset();
     sampleMeshes_ = evenlySpacedMeshes(data.test, request.sampleCount, data.vertexCount(), data.attributeNames.size());
   }

@@ -30,12 +30,13 @@ Architecture architectureBeside(const Architecture& asked, const Checkpoint& bas
 
 }  // namespace
 
-AutoencoderRun::AutoencoderRun(Dataset dataset, AutoencoderRunOptions options, const TrainingState* resumed,
-                               std::optional<PcaModel> baseline, ProcessGroup* group)
+AutoencoderRun::AutoencoderRun(std::shared_ptr<const Dataset> dataset, AutoencoderRunOptions options,
+                               const TrainingState* resumed, std::optional<PcaModel> baseline,
+                               ProcessGroup* group)
     : dataset_(std::move(dataset)), options_(std::move(options)), pca_(std::move(baseline)) {
   {
     const std::lock_guard<std::mutex> lock(initialisationMutex());
-    trainer_ = std::make_unique<AutoencoderTrainer>(dataset_, options_.architecture, options_.training);
+    trainer_ = std::make_unique<AutoencoderTrainer>(*dataset_, options_.architecture, options_.training);
   }
   if (resumed) trainer_->resumeFrom(*resumed);
   if (group) {
@@ -47,7 +48,7 @@ AutoencoderRun::AutoencoderRun(Dataset dataset, AutoencoderRunOptions options, c
 
 const PcaModel& AutoencoderRun::pca() {
   if (!pca_) {
-    pca_ = writesFiles() ? fitPcaBaseline(dataset_, trainer_->normalisation(), options_.architecture.latentSize)
+    pca_ = writesFiles() ? fitPcaBaseline(*dataset_, trainer_->normalisation(), options_.architecture.latentSize)
                          : PcaModel{};
   }
   return *pca_;
@@ -62,7 +63,7 @@ TrainingOutcome AutoencoderRun::train(const std::atomic<bool>& stop,
 std::pair<Checkpoint, ModelEvaluation> AutoencoderRun::modelFile() {
   Metadata metadata = options_.metadata;
   if (trainer_->finished()) metadata.emplace_back("stop_reason", trainer_->stopReason());
-  return exportModel(*trainer_, dataset_, pca(), options_.sampleCount, metadata);
+  return exportModel(*trainer_, *dataset_, pca(), options_.sampleCount, metadata);
 }
 
 AutoencoderRun::Saved AutoencoderRun::save(bool withLatentGan,
@@ -74,7 +75,7 @@ AutoencoderRun::Saved AutoencoderRun::save(bool withLatentGan,
   if (withLatentGan && options_.latentGan.steps > 0) {
     LatentGanOptions latentGan = options_.latentGan;
     latentGan.seed = options_.training.seed;
-    saved.latentGanReport = addLatentGan(checkpoint, dataset_, latentGan, latentGanProgress);
+    saved.latentGanReport = addLatentGan(checkpoint, *dataset_, latentGan, latentGanProgress);
     saved.latentGanSummary = latentGanText(*checkpoint.autoencoder->latentGan, saved.latentGanReport);
   }
   saveCheckpoint(options_.output, checkpoint);
@@ -99,8 +100,8 @@ Checkpoint besideCheckpoint(const std::filesystem::path& path, const Dataset& da
   return checkpoint;
 }
 
-GanRun::GanRun(Dataset dataset, GanRunOptions options, std::optional<Checkpoint> base, const TrainingState* resumed,
-               ProcessGroup* group)
+GanRun::GanRun(std::shared_ptr<const Dataset> dataset, GanRunOptions options, std::optional<Checkpoint> base,
+               const TrainingState* resumed, ProcessGroup* group)
     : dataset_(std::move(dataset)), options_(std::move(options)), base_(std::move(base)) {
   if (options_.warmStart && !(base_ && base_->autoencoder)) {
     throw std::invalid_argument("GAN run: a warm start needs a file with an autoencoder to start from");
@@ -112,7 +113,7 @@ GanRun::GanRun(Dataset dataset, GanRunOptions options, std::optional<Checkpoint>
       base_ ? std::optional(sharedStructureOf(*base_)) : std::nullopt;
   {
     const std::lock_guard<std::mutex> lock(initialisationMutex());
-    trainer_ = std::make_unique<GanTrainer>(dataset_, options_.architecture, options_.training,
+    trainer_ = std::make_unique<GanTrainer>(*dataset_, options_.architecture, options_.training,
                                             shared ? &*shared : nullptr);
   }
   if (options_.warmStart) trainer_->initialiseGenerator(*base_->autoencoder);
@@ -131,7 +132,7 @@ const PcaModel& GanRun::pca() {
   if (!pca_) {
     pca_ = !writesFiles()          ? PcaModel{}
            : base_ && base_->pca ? *base_->pca
-                                 : fitPcaBaseline(dataset_, trainer_->normalisation(),
+                                 : fitPcaBaseline(*dataset_, trainer_->normalisation(),
                                                   options_.architecture.latentSize);
   }
   return *pca_;
@@ -146,7 +147,7 @@ TrainingOutcome GanRun::train(const std::atomic<bool>& stop,
 Checkpoint GanRun::modelFile() {
   Metadata metadata = options_.metadata;
   if (trainer_->finished()) metadata.emplace_back("gan_stop_reason", trainer_->stopReason());
-  return exportGenerator(*trainer_, dataset_, base(), pca(), options_.sampleCount, metadata,
+  return exportGenerator(*trainer_, *dataset_, base(), pca(), options_.sampleCount, metadata,
                          options_.keepBestEpoch);
 }
 

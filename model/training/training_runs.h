@@ -38,15 +38,16 @@ struct AutoencoderRunOptions {
 
 class AutoencoderRun {
  public:
-  // dataset: with its validation split already taken. resumed: the saved schedule to continue (a file of
+  // dataset: with its validation split already taken, shared with the caller (n3dmm compare trains every
+  // row on one copy); the trainer reads it throughout. resumed: the saved schedule to continue (a file of
   // the same architecture and template). baseline: the PCA the file stores; none: fitted when first needed.
   // group: train data-parallel with its ranks (it must outlive the run); rank 0 fits a missing baseline
   // before joining them, so that they never wait for it in a step.
-  AutoencoderRun(Dataset dataset, AutoencoderRunOptions options, const TrainingState* resumed = nullptr,
-                 std::optional<PcaModel> baseline = std::nullopt, ProcessGroup* group = nullptr);
+  AutoencoderRun(std::shared_ptr<const Dataset> dataset, AutoencoderRunOptions options,
+                 const TrainingState* resumed = nullptr, std::optional<PcaModel> baseline = std::nullopt, ProcessGroup* group = nullptr);
 
   AutoencoderTrainer& trainer() { return *trainer_; }
-  const Dataset& dataset() const { return dataset_; }
+  const Dataset& dataset() const { return *dataset_; }
   const AutoencoderRunOptions& options() const { return options_; }
   bool writesFiles() const { return rank_ == 0; }
   // The baseline (empty on ranks other than 0).
@@ -70,7 +71,7 @@ class AutoencoderRun {
   Saved save(bool withLatentGan = false, const std::function<bool(int, double)>& latentGanProgress = {});
 
  private:
-  Dataset dataset_;  // the trainer keeps a reference to it
+  std::shared_ptr<const Dataset> dataset_;
   AutoencoderRunOptions options_;
   int rank_ = 0;
   std::unique_ptr<AutoencoderTrainer> trainer_;
@@ -102,11 +103,11 @@ class GanRun {
   // hierarchy, spirals and normalisation; none: a file of the generator alone. resumed: the generator's saved
   // schedule to continue (its options replace the given training options). group as AutoencoderRun's.
   // Throws std::invalid_argument for a warm start without a base autoencoder.
-  GanRun(Dataset dataset, GanRunOptions options, std::optional<Checkpoint> base,
+  GanRun(std::shared_ptr<const Dataset> dataset, GanRunOptions options, std::optional<Checkpoint> base,
          const TrainingState* resumed = nullptr, ProcessGroup* group = nullptr);
 
   GanTrainer& trainer() { return *trainer_; }
-  const Dataset& dataset() const { return dataset_; }
+  const Dataset& dataset() const { return *dataset_; }
   const GanRunOptions& options() const { return options_; }
   const Checkpoint* base() const { return base_ ? &*base_ : nullptr; }
   bool writesFiles() const { return rank_ == 0; }
@@ -121,7 +122,7 @@ class GanRun {
   void save();  // modelFile() to the output, by rank 0
 
  private:
-  Dataset dataset_;
+  std::shared_ptr<const Dataset> dataset_;
   GanRunOptions options_;
   std::optional<Checkpoint> base_;
   int rank_ = 0;

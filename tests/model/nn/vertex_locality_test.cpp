@@ -79,7 +79,7 @@ TEST(VertexLocality, ANetworkOnTheRenumberedLevelsComputesWhatTheSameOperationsD
   for (size_t level = 0; level < head.operators.levelCount(); ++level) {
     perSample.push_back(head.operators.spirals[level].view({1, -1}).expand({2, -1}).contiguous());
   }
-  EXPECT_TRUE(torch::equal(renumberedSpirals(perSample[0], renumbered.levels[0], head.operators.spiralLengths[0]),
+  EXPECT_TRUE(torch::equal(renumberedSpirals(perSample[0], renumbered.levels[0]),
                            renumbered.operators.spirals[0].view({1, -1}).expand({2, -1})));
   EXPECT_TRUE(torch::allclose(network->forward(x, perSample), network->forward(x), 1e-5, 1e-5));
 }
