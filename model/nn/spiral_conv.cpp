@@ -118,9 +118,78 @@ torch::Tensor blockTensor(void* data, int64_t rows, int64_t columns, const torch
 // the offset from one sample's spirals to the next.
 int64_t spiralStride(const torch::Tensor& spiral) { return spiral.dim() == 2 ? spiral.size(1) : 0; }
 
+// A narrowing layer (Cout < Cin, e.g. the decoder's last, 16 -> 3) applies its weights first: per vertex
+// P[u] = x[u] W' with W' [Cin, L * Cout] (W'[c, l Cout + o] = W[o, l Cin + c]), then y[v] = b + the sum over
+// spiral slots l of P[spiral[v, l]]'s l-th Cout columns. The product then has L * Cout columns where the
+// gathered form has Cout: BLAS's kernels fill 16 lanes and waste most of them on 3 columns.
+torch::Tensor weightsByPosition(const torch::Tensor& weight, int64_t length, int64_t in) {  // -> [Cin, L * Cout]
+  const int64_t out = weight.size(0);
+  return weight.view({out, length, in}).permute({2, 1, 0}).reshape({in, length * out});
+}
+
+// y[b, v] = bias + sum over slots of positions[b, spiral[v, l], l]; padding slots add nothing. The usual
+// widths (kOut > 0) sum on the stack, in registers: a sum in y itself would wait on its own stores.
+template <int64_t kOut, typename T>
+void sumSpiralPositions(const T* positions, const int64_t* spiral, int64_t stride, const SpiralShape& s,
+                        const T* bias, int64_t b, int64_t row0, int64_t rows, T* y) {
+  const int64_t out = kOut ? kOut : s.out, rowWidth = s.length * out;
+  const T* samplePositions = positions + b * s.vertices * rowWidth;
+  T fixedSum[kOut ? kOut : 1];
+  T* sum = kOut ? fixedSum : threadScratch<T>(1, static_cast<size_t>(out));
+  for (int64_t v = row0; v < row0 + rows; ++v) {
+    const int64_t* neighbours = spiral + b * stride + v * s.length;
+    std::copy(bias, bias + out, sum);
+    for (int64_t l = 0; l < s.length; ++l) {
+      if (neighbours[l] == s.vertices) continue;
+      addRow<kOut>(samplePositions + neighbours[l] * rowWidth + l * out, sum, out);
+    }
+    std::copy(sum, sum + out, y + (b * s.vertices + v) * out);
+  }
+}
+
+torch::Tensor narrowingSpiralForward(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
+                                     const torch::Tensor& spiral, const SpiralShape& s, bool elu) {
+  const int64_t stride = spiralStride(spiral), rowWidth = s.length * s.out;
+  const torch::Tensor byPosition = weightsByPosition(weight, s.length, s.in);
+  const torch::Tensor rowsIn = x.view({s.batch * s.vertices, s.in});
+  torch::Tensor positions = torch::empty({s.batch * s.vertices, rowWidth}, x.options());
+  torch::Tensor y = torch::empty({s.batch, s.vertices, s.out}, x.options());
+  // Several tasks per sample, so that both threads share a single mesh evenly.
+  const int64_t rowsPerTask = std::max<int64_t>(64, 8192 / rowWidth);
+  const int64_t tasksPerSample = (s.vertices + rowsPerTask - 1) / rowsPerTask;
+  const int64_t grain = grainForWork(rowsPerTask * rowWidth * s.in);
+  // The products of every sample first: a vertex's sum reads its neighbours' rows, which other tasks compute.
+  parallelChunks(s.batch * tasksPerSample, grain, [&](int64_t begin, int64_t end) {
+    for (int64_t task = begin; task < end; ++task) {
+      const int64_t b = task / tasksPerSample, row0 = (task % tasksPerSample) * rowsPerTask;
+      const int64_t first = b * s.vertices + row0, rows = std::min(rowsPerTask, s.vertices - row0);
+      torch::Tensor target = positions.narrow(0, first, rows);
+      at::mm_out(target, rowsIn.narrow(0, first, rows), byPosition);
+    }
+  });
+  AT_DISPATCH_FLOATING_TYPES(x.scalar_type(), "SpiralConv narrowing forward", [&] {
+    parallelChunks(s.batch * tasksPerSample, grain, [&](int64_t begin, int64_t end) {
+      for (int64_t task = begin; task < end; ++task) {
+        const int64_t b = task / tasksPerSample, row0 = (task % tasksPerSample) * rowsPerTask;
+        const int64_t rows = std::min(rowsPerTask, s.vertices - row0);
+        withChannelCount(s.out, [&](auto out) {
+          sumSpiralPositions<decltype(out)::value>(positions.data_ptr<scalar_t>(), spiral.data_ptr<int64_t>(), stride,
+                                                   s, bias.data_ptr<scalar_t>(), b, row0, rows, y.data_ptr<scalar_t>());
+        });
+        if (elu) {
+          torch::Tensor block = y.select(0, b).narrow(0, row0, rows);
+          at::elu_(block);
+        }
+      }
+    });
+  });
+  return y;
+}
+
 torch::Tensor spiralForward(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
                             const torch::Tensor& spiral, int64_t length, bool elu) {
   const SpiralShape s = shapeOf(x, weight, length);
+  if (s.out < s.in) return narrowingSpiralForward(x, weight, bias, spiral, s, elu);
   const int64_t stride = spiralStride(spiral);
   torch::Tensor y = torch::empty({s.batch, s.vertices, s.out}, x.options());
   const torch::Tensor weightT = weight.t();
@@ -146,11 +215,64 @@ torch::Tensor spiralForward(const torch::Tensor& x, const torch::Tensor& weight,
   return y;
 }
 
+// The narrowing layer's backward, per sample: the output gradient scattered back onto the positions
+// (grad P[spiral[v, l], l] += grad y[v]), then grad W' = x^T grad P and grad x = grad P W'^T, two full-width
+// products. Threads own whole samples, as in the gathered form.
+tensor_list narrowingSpiralBackward(const torch::Tensor& gradY, const torch::Tensor& x, const torch::Tensor& weight,
+                                    const torch::Tensor& y, const torch::Tensor& spiral, const SpiralShape& s,
+                                    bool elu, bool wantInputGrad) {
+  const int64_t stride = spiralStride(spiral), rowWidth = s.length * s.out;
+  const int threads = at::get_num_threads();
+  const torch::Tensor byPosition = weightsByPosition(weight, s.length, s.in);
+  torch::Tensor gradX = wantInputGrad ? torch::empty_like(x) : torch::Tensor();
+  torch::Tensor gradByPositions = torch::zeros({threads, s.in, rowWidth}, x.options());
+  torch::Tensor gradBiases = torch::zeros({threads, s.out}, x.options());
+  AT_DISPATCH_FLOATING_TYPES(x.scalar_type(), "SpiralConv narrowing backward", [&] {
+    parallelChunks(s.batch, grainForWork(2 * s.vertices * rowWidth * s.in), [&](int64_t begin, int64_t end) {
+      const int thread = at::get_thread_num();
+      scalar_t* gradPre = threadScratch<scalar_t>(1, static_cast<size_t>(s.vertices * s.out));
+      scalar_t* gradPositions = threadScratch<scalar_t>(2, static_cast<size_t>(s.vertices * rowWidth));
+      scalar_t* gradBias = gradBiases.select(0, thread).data_ptr<scalar_t>();
+      torch::Tensor gradByPosition = gradByPositions.select(0, thread);
+      const torch::Tensor gradPositionRows = blockTensor(gradPositions, s.vertices, rowWidth, x);
+      for (int64_t b = begin; b < end; ++b) {
+        const int64_t offset = b * s.vertices * s.out;
+        const scalar_t* gradOut = gradY.data_ptr<scalar_t>() + offset;
+        if (elu) {
+          eluGradient(gradOut, y.data_ptr<scalar_t>() + offset, s.vertices * s.out, gradPre);
+          gradOut = gradPre;
+        }
+        addColumnSums(gradOut, s.vertices, s.out, gradBias);
+        std::fill(gradPositions, gradPositions + s.vertices * rowWidth, scalar_t(0));
+        const int64_t* sampleSpiral = spiral.data_ptr<int64_t>() + b * stride;
+        for (int64_t v = 0; v < s.vertices; ++v) {
+          const scalar_t* __restrict source = gradOut + v * s.out;
+          for (int64_t l = 0; l < s.length; ++l) {
+            const int64_t u = sampleSpiral[v * s.length + l];
+            if (u == s.vertices) continue;
+            scalar_t* __restrict target = gradPositions + u * rowWidth + l * s.out;
+            for (int64_t o = 0; o < s.out; ++o) target[o] += source[o];
+          }
+        }
+        gradByPosition.addmm_(x.select(0, b).t(), gradPositionRows);
+        if (wantInputGrad) {
+          torch::Tensor gradXb = gradX.select(0, b);
+          at::mm_out(gradXb, gradPositionRows, byPosition.t());
+        }
+      }
+    });
+  });
+  const torch::Tensor gradWeight =
+      gradByPositions.sum(0).view({s.in, s.length, s.out}).permute({2, 1, 0}).reshape({s.out, s.length * s.in});
+  return {gradX, gradWeight, gradBiases.sum(0)};
+}
+
 // Returns {grad x (undefined unless wanted), grad weight, grad bias}.
 tensor_list spiralBackward(const torch::Tensor& gradY, const torch::Tensor& x, const torch::Tensor& weight,
                            const torch::Tensor& y, const torch::Tensor& spiral, int64_t length, bool elu,
                            bool wantInputGrad) {
   const SpiralShape s = shapeOf(x, weight, length);
+  if (s.out < s.in) return narrowingSpiralBackward(gradY, x, weight, y, spiral, s, elu, wantInputGrad);
   const int64_t stride = spiralStride(spiral);
   const int threads = at::get_num_threads();
   torch::Tensor gradX = wantInputGrad ? torch::zeros_like(x) : torch::Tensor();

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "model/geometry/spiral_ordering.h"
@@ -152,6 +154,52 @@ TEST(SpiralConv, BatchSamplesAreIndependent) {
   const torch::Tensor x = torch::randn({5, v, 4});
   const torch::Tensor batch = conv->forward(x);
   for (int64_t b = 0; b < 5; ++b) EXPECT_TRUE(torch::equal(batch[b], conv->forward(x.narrow(0, b, 1))[0]));
+}
+
+// The spiral convolution written with torch operations: pad with a zero vertex, gather, one linear map.
+torch::Tensor composedConv(const torch::Tensor& x, const torch::Tensor& spirals, int64_t length,
+                           const torch::Tensor& weight, const torch::Tensor& bias, bool elu) {
+  const int64_t batch = x.size(0), v = x.size(1), in = x.size(2);
+  const torch::Tensor padded = torch::constant_pad_nd(x, {0, 0, 0, 1});
+  const torch::Tensor gathered = torch::gather(padded, 1, spirals.unsqueeze(2).expand({batch, v * length, in}));
+  const torch::Tensor y = torch::linear(gathered.reshape({batch, v, length * in}), weight, bias);
+  return elu ? torch::elu(y) : y;
+}
+
+// Layers that narrow (Cout < Cin, the decoder's last) and layers that widen take different paths: both
+// give the composed convolution's output and gradients, with shared and with per-sample spirals.
+TEST(SpiralConv, NarrowingAndWideningLayersMatchTheComposedConvolution) {
+  const SpiralSet spirals = gridSpirals();
+  const int64_t v = static_cast<int64_t>(spirals.vertexCount), l = spirals.length;
+  const torch::Tensor shared = spiralTensor(spirals);
+  torch::manual_seed(8);
+  // Any indices in 0..V are valid per-sample spirals; V is the padding vertex.
+  const torch::Tensor perSample = torch::randint(0, v + 1, {3, v * l}, torch::kInt64);
+  for (const auto& [in, out] : {std::pair<int64_t, int64_t>{5, 2}, {16, 3}, {2, 6}}) {
+    for (const bool elu : {false, true}) {
+      for (const bool ownSpirals : {false, true}) {
+        SCOPED_TRACE(std::to_string(in) + " -> " + std::to_string(out) + (elu ? ", ELU" : "") +
+                     (ownSpirals ? ", per-sample spirals" : ""));
+        SpiralConv conv = makeConv(spirals, in, out, elu);
+        conv->to(torch::kFloat64);
+        const torch::Tensor x = torch::randn({3, v, in}, torch::kFloat64).requires_grad_(true);
+        const torch::Tensor r = torch::randn({3, v, out}, torch::kFloat64);
+        const torch::Tensor y = ownSpirals ? conv->forward(x, perSample) : conv->forward(x);
+        (y * r).sum().backward();
+
+        const torch::Tensor xRef = x.detach().clone().requires_grad_(true);
+        const torch::Tensor weight = conv->linear()->weight.detach().clone().requires_grad_(true);
+        const torch::Tensor bias = conv->linear()->bias.detach().clone().requires_grad_(true);
+        const torch::Tensor indices = ownSpirals ? perSample : shared.unsqueeze(0).expand({3, v * l});
+        const torch::Tensor expected = composedConv(xRef, indices, l, weight, bias, elu);
+        (expected * r).sum().backward();
+        EXPECT_LT((y - expected).abs().max().item<double>(), 1e-12);
+        EXPECT_LT((x.grad() - xRef.grad()).abs().max().item<double>(), 1e-12);
+        EXPECT_LT((conv->linear()->weight.grad() - weight.grad()).abs().max().item<double>(), 1e-12);
+        EXPECT_LT((conv->linear()->bias.grad() - bias.grad()).abs().max().item<double>(), 1e-12);
+      }
+    }
+  }
 }
 
 TEST(SpiralConv, RejectsMismatchedInputsAndIndices) {
