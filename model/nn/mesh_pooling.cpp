@@ -150,9 +150,14 @@ DownSampleImpl::DownSampleImpl(torch::Tensor keptIndices, int64_t fineCount) : f
   kept_ = keptIndices.contiguous().clone();
 }
 
+torch::Tensor selectVertices(const torch::Tensor& x, const torch::Tensor& rows) {
+  if (x.dim() != 3) throw std::invalid_argument("selectVertices: expected input [B, V, C], got " + c10::str(x.sizes()));
+  return WeightedGatherFunction::apply(x, rows, c10::optional<torch::Tensor>(), 1);
+}
+
 torch::Tensor DownSampleImpl::forward(const torch::Tensor& x) {
   checkInput(x, fineCount_, "DownSample");
-  return WeightedGatherFunction::apply(x, kept_, c10::optional<torch::Tensor>(), 1);
+  return selectVertices(x, kept_);
 }
 
 UpSampleImpl::UpSampleImpl(torch::Tensor indices, torch::Tensor weights, int64_t coarseCount)

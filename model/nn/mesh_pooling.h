@@ -10,6 +10,11 @@ namespace n3dmm {
 // the hierarchy), keep their int64 type through module.to(dtype), and cannot be replaced by a state dict
 // (the kernels trust their range, checked here once).
 
+// x [B, V, C] -> [B, R, C] with out[b, r] = x[b, rows[r]]: a differentiable row selection (the down-sampling's
+// kernel, its adjoint a scatter), much faster than index_select along dimension 1. rows: int64 [R] in
+// 0..V-1, trusted (callers check it once, when they build it).
+torch::Tensor selectVertices(const torch::Tensor& x, const torch::Tensor& rows);
+
 // x [B, V_fine, C] -> [B, V_coarse, C]: the kept vertices' features (D is a selection).
 class DownSampleImpl : public torch::nn::Module {
  public:

@@ -82,12 +82,12 @@ SpiralEncoderImpl::SpiralEncoderImpl(const Architecture& architecture, const Mes
 torch::Tensor SpiralEncoderImpl::forward(const torch::Tensor& x, const SampleSpirals& spirals) {
   checkInput(x, inputVertices_, 3, "SpiralEncoder");
   const SampleSpirals localSpirals = renumberedSampleSpirals(spirals, numbering_);
-  torch::Tensor h = x.index_select(1, numbering_.front().order);
+  torch::Tensor h = selectVertices(x, numbering_.front().order);
   for (size_t level = 0; level < convs_->size(); ++level) {
     h = downs_[level]->as<DownSample>()->forward(runConv(*convs_[level], h, localSpirals, level));
   }
   // The linear layer reads the coarsest level in the template's order, as its weights were trained.
-  h = h.index_select(1, numbering_.back().rank);
+  h = selectVertices(h, numbering_.back().rank);
   return output_->forward(h.reshape({h.size(0), coarseFeatures_}));
 }
 
@@ -132,7 +132,7 @@ torch::Tensor SpiralDecoderImpl::forward(const torch::Tensor& z, const SampleSpi
     h = h.view({z.size(0), coarseVertices_, coarseChannels_});
   }
   // The linear layer writes the coarsest level in the template's order, as its weights were trained.
-  h = h.index_select(1, numbering_.back().order);
+  h = selectVertices(h, numbering_.back().order);
   const SampleSpirals localSpirals = renumberedSampleSpirals(spirals, numbering_);
   const size_t levels = convs_->size() + 1;
   for (size_t step = 0; step < convs_->size(); ++step) {
@@ -140,7 +140,7 @@ torch::Tensor SpiralDecoderImpl::forward(const torch::Tensor& z, const SampleSpi
     h = step == 0 && dummy.defined() ? convs_[step]->as<SpiralConv>()->forward(up, {}, dummy)
                                      : runConv(*convs_[step], up, localSpirals, levels - 2 - step);
   }
-  return runConv(*output_, h, localSpirals, 0).index_select(1, numbering_.front().rank);
+  return selectVertices(runConv(*output_, h, localSpirals, 0), numbering_.front().rank);
 }
 
 SpiralAutoencoderImpl::SpiralAutoencoderImpl(const Architecture& architecture, const MeshOperators& operators)

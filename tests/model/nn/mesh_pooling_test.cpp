@@ -43,6 +43,27 @@ TEST(MeshPooling, DownSamplingKeepsTheKeptVertices) {
   }
 }
 
+// The networks' renumbering runs on this selection: it must equal index_select in value, gradient and
+// gradient of the gradient (a critic's gradient penalty differentiates through it twice).
+TEST(MeshPooling, SelectingVerticesActsLikeIndexSelectToSecondOrder) {
+  torch::manual_seed(9);
+  const torch::Tensor rows = torch::randperm(40, torch::kInt64).narrow(0, 0, 30);
+  const torch::Tensor x = torch::randn({3, 40, 4}, torch::kFloat64).requires_grad_(true);
+  const torch::Tensor xRef = x.detach().clone().requires_grad_(true);
+  const torch::Tensor r = torch::randn({3, 30, 4}, torch::kFloat64);
+  const torch::Tensor y = selectVertices(x, rows);
+  const torch::Tensor expected = xRef.index_select(1, rows);
+  EXPECT_TRUE(torch::equal(y, expected));
+  // d/dx of |d(y . r^2)/dx|^2 exercises the differentiable adjoint.
+  const torch::Tensor grad = torch::autograd::grad({(y * y * r).sum()}, {x}, {}, true, true)[0];
+  const torch::Tensor gradRef = torch::autograd::grad({(expected * expected * r).sum()}, {xRef}, {}, true, true)[0];
+  EXPECT_LT((grad - gradRef).abs().max().item<double>(), 1e-12);
+  grad.pow(2).sum().backward();
+  gradRef.pow(2).sum().backward();
+  EXPECT_LT((x.grad() - xRef.grad()).abs().max().item<double>(), 1e-12);
+  EXPECT_GT(x.grad().abs().sum().item<double>(), 0.0);
+}
+
 TEST(MeshPooling, UpSamplingCopiesKeptVerticesExactlyAndInterpolatesTheRest) {
   const Pyramid pyramid = smallPyramid();
   for (size_t level = 0; level + 1 < pyramid.hierarchy.levels.size(); ++level) {
