@@ -10,6 +10,7 @@
 #include "model/data/dataset.h"
 #include "model/data/expression_sequences.h"
 #include "model/data/synthetic_dataset.h"
+#include "model/data/subdivided_dataset.h"
 #include "model/data/synthetic_heads.h"
 
 namespace n3dmm::cli {
@@ -23,6 +24,8 @@ const std::vector<OptionSpec> kSynthOptions = {
     {"expressions", "LIST", "comma-separated subset of the twelve kinds (default: all; holds out the last)",
      ""},
     {"seed", "S", "random seed", "1"},
+    {"subdivide", "K", "midpoint-subdivide every head K times (4x the triangles each), for high-resolution "
+     "benchmarks", "0"},
 };
 
 // One protocol's folder: the Neural3DMM layout, the meshes' labels (one per line, in the order of the
@@ -74,6 +77,7 @@ int runSynth(const std::vector<std::string>& words) {
     options.heldOutExpression = options.expressions.back();
   options.seed = static_cast<uint64_t>(arguments.integer("seed", 0, (1LL << 62)));
   options.validate();
+  const int subdivisions = static_cast<int>(arguments.integer("subdivide", 0, 3));
 
   const auto start = std::chrono::steady_clock::now();
   double generateMs = 0;
@@ -89,7 +93,8 @@ int runSynth(const std::vector<std::string>& words) {
   for (const SyntheticProtocol protocol :
        {SyntheticProtocol::Interpolation, SyntheticProtocol::Extrapolation}) {
     const auto before = std::chrono::steady_clock::now();
-    const Dataset dataset = generateSyntheticDataset(model, options.withProtocol(protocol));
+    const Dataset dataset =
+        subdividedDataset(generateSyntheticDataset(model, options.withProtocol(protocol)), subdivisions);
     generateMs += ms(before, std::chrono::steady_clock::now());
     writeProtocol(protocol == SyntheticProtocol::Interpolation ? out : out / "extrapolation", dataset);
     const int p = protocol == SyntheticProtocol::Interpolation ? 0 : 1;

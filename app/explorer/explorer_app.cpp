@@ -146,12 +146,14 @@ void ExplorerApp::frame(double deltaSeconds) {
   const std::optional<std::filesystem::path> screenshotPath = std::exchange(pendingScreenshot_, std::nullopt);
   if (screenshotPath) ImGui::GetIO().MousePos = ImVec2(-FLT_MAX, -FLT_MAX);
   ImGui::NewFrame();
+  // Panels may ask for the views first (the decode timing they show), so the frame's decode counts from
+  // here on.
+  ViewSet& views = explorer_.viewSet();
+  const uint64_t before = views.viewsVersion();
   for (const std::string& path : window_->takeDroppedFiles()) ui_->openModel(path);
   ui_->build(static_cast<float>(deltaSeconds));
   if (ui_->requests().quit) window_->requestClose();
 
-  ViewSet& views = explorer_.viewSet();
-  const uint64_t before = views.viewsVersion();
   views.views();  // decodes when the code changed
   const bool changed = views.viewsVersion() != before;
   if (changed) statistics_.decodeMs.push_back(views.lastDecodeMilliseconds());

@@ -60,6 +60,39 @@ TEST_F(SynthCliTest, WritesTheInterpolationProtocolAndTheExtrapolationOneBesideI
   EXPECT_EQ(lines(path("heads/extrapolation/train_labels.txt")).size(), 40u);
 }
 
+// --subdivide: the same heads at 4x the triangles, every mesh still in correspondence with the template.
+TEST_F(SynthCliTest, SubdividedHeadsKeepEveryMeshInCorrespondenceWithTheFinerTemplate) {
+  const std::string common = " --subjects 1 --frames 10 --expressions eyebrow,mouth_open";
+  ASSERT_EQ(run("synth --out " + path("coarse") + common).status, 0);
+  const Result synth = run("synth --out " + path("fine") + common + " --subdivide 1");
+  ASSERT_EQ(synth.status, 0) << synth.output;
+  const n3dmm::Dataset coarse = n3dmm::loadDataset({path("coarse"), {}, {}, {}, 10});
+  const n3dmm::Dataset fine = n3dmm::loadDataset({path("fine"), {}, {}, {}, 10});
+  EXPECT_NE(synth.output.find(std::to_string(fine.vertexCount()) + " vertices"), std::string::npos) << synth.output;
+  ASSERT_EQ(fine.templateMesh.triangles.size(), 4 * coarse.templateMesh.triangles.size());
+  ASSERT_EQ(fine.train.count, coarse.train.count);
+  ASSERT_EQ(fine.test.count, coarse.test.count);
+  const size_t coarseCount = coarse.vertexCount(), fineCount = fine.vertexCount();
+  // The first fine triangle of each coarse one is (a, midpoint ab, midpoint ca): check both midpoints in
+  // the last training mesh, and that the original vertices are unchanged.
+  const float* coarseMesh = coarse.train.mesh(coarse.train.count - 1, coarseCount);
+  const float* fineMesh = fine.train.mesh(fine.train.count - 1, fineCount);
+  for (size_t t = 0; t < coarse.templateMesh.triangles.size(); t += 97) {
+    const auto& corners = coarse.templateMesh.triangles[t];
+    const auto& first = fine.templateMesh.triangles[4 * t];
+    for (int c = 0; c < 3; ++c) {
+      const auto a = static_cast<size_t>(corners[0]), b = static_cast<size_t>(corners[1]);
+      const auto last = static_cast<size_t>(corners[2]);
+      EXPECT_EQ(fineMesh[3 * a + c], coarseMesh[3 * a + c]);
+      EXPECT_NEAR(fineMesh[3 * static_cast<size_t>(first[1]) + c],
+                  0.5f * (coarseMesh[3 * a + c] + coarseMesh[3 * b + c]), 1e-5f);
+      EXPECT_NEAR(fineMesh[3 * static_cast<size_t>(first[2]) + c],
+                  0.5f * (coarseMesh[3 * last + c] + coarseMesh[3 * a + c]), 1e-5f);
+    }
+  }
+  EXPECT_NE(run("synth --out " + path("bad") + common + " --subdivide 9").status, 0);
+}
+
 TEST_F(SynthCliTest, RefusesAnUnknownExpressionOrTooFewFrames) {
   const Result unknown = run("synth --out " + path("bad") + " --held-out grin");
   EXPECT_NE(unknown.status, 0);
