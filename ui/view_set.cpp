@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "model/metrics/reconstruction_error.h"
+#include "model/nn/cpu_parallel.h"
 
 namespace n3dmm {
 namespace {
@@ -107,6 +108,11 @@ bool ViewSet::codeIsTheSelection() const {
 }
 
 std::vector<float> ViewSet::decodeCode() {
+  // A mesh of a few thousand vertices decodes fastest on this thread alone: waking the other cores for each
+  // layer costs more than they save, and the software rasteriser wants them (bundled model: frame p95 13.4
+  // against 16.9 ms on 2 cores). A large one takes every core (101,841 vertices: 11.6 against 15.6 ms).
+  constexpr size_t kVerticesForAllCores = 20000;
+  const ScopedThreadCount threads(loaded_.model->vertexCount() >= kVerticesForAllCores ? 0 : 1);
   const auto start = std::chrono::steady_clock::now();
   std::vector<float> decoded = loaded_.model->decode(latent_.code().data(), 1);
   lastDecodeMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

@@ -20,6 +20,7 @@
 
 #include "model/core/installed_files.h"
 #include "model/geometry/ray_pick.h"
+#include "model/nn/cpu_parallel.h"
 #include "renderer/offscreen_target.h"
 
 namespace n3dmm {
@@ -53,6 +54,8 @@ std::filesystem::path defaultModelPath() {
 }
 
 ExplorerApp::ExplorerApp(const ExplorerOptions& options) : options_(options) {
+  // The window's thread decodes: on every core (torch's default would be half of them).
+  useThreadsOnThisThread(0);
   settingsFile_ = ExplorerSettings::configDirectory() / "explorer-settings.txt";
   settings_ = ExplorerSettings::load(settingsFile_);
   const int width = options.width > 0 ? options.width : settings_.windowWidth;

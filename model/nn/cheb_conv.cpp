@@ -186,6 +186,83 @@ torch::Tensor applyAdjoint(const ScaledLaplacian& laplacian, const torch::Tensor
   return ChebyshevAdjointFunction::apply(termGradients, laplacian.rowStart, laplacian.columns, laplacian.values);
 }
 
+// Rows per block of the layer's linear map: at least a few hundred, to keep BLAS at full speed, and at most
+// a quarter of each thread's share, so that the threads stay balanced.
+int64_t productBlockRows(int64_t rows) {
+  const int64_t threads = std::max(1, at::get_num_threads());
+  return std::max<int64_t>(256, (rows + 4 * threads - 1) / (4 * threads));
+}
+
+// out = a b (+ bias) for a [R, K] and b [K, N], the rows in blocks over torch's threads: BLAS runs
+// single-threaded here (useSingleThreadedBlas), so one call on the whole matrix would leave the other
+// cores idle.
+torch::Tensor rowBlockProduct(const torch::Tensor& a, const torch::Tensor& b, const torch::Tensor& bias) {
+  const int64_t rows = a.size(0), rowsPerBlock = productBlockRows(rows);
+  const int64_t blocks = (rows + rowsPerBlock - 1) / rowsPerBlock;
+  torch::Tensor out = torch::empty({rows, b.size(1)}, a.options());
+  parallelChunks(blocks, grainForWork(rowsPerBlock * a.size(1) * b.size(1)), [&](int64_t begin, int64_t end) {
+    for (int64_t block = begin; block < end; ++block) {
+      const int64_t first = block * rowsPerBlock, count = std::min(rowsPerBlock, rows - first);
+      torch::Tensor target = out.narrow(0, first, count);
+      if (bias.defined()) {
+        at::addmm_out(target, bias, a.narrow(0, first, count), b);
+      } else {
+        at::mm_out(target, a.narrow(0, first, count), b);
+      }
+    }
+  });
+  return out;
+}
+
+// a^T g for a [R, K] and g [R, N]: each thread sums its row blocks, then the threads' sums are added, in
+// an order fixed by the thread count.
+torch::Tensor rowBlockTransposedProduct(const torch::Tensor& a, const torch::Tensor& g) {
+  const int64_t rows = a.size(0), rowsPerBlock = productBlockRows(rows);
+  const int64_t blocks = (rows + rowsPerBlock - 1) / rowsPerBlock;
+  torch::Tensor partial = torch::zeros({at::get_num_threads(), a.size(1), g.size(1)}, a.options());
+  parallelChunks(blocks, grainForWork(rowsPerBlock * a.size(1) * g.size(1)), [&](int64_t begin, int64_t end) {
+    torch::Tensor sum = partial.select(0, at::get_thread_num());
+    for (int64_t block = begin; block < end; ++block) {
+      const int64_t first = block * rowsPerBlock, count = std::min(rowsPerBlock, rows - first);
+      sum.addmm_(a.narrow(0, first, count).t(), g.narrow(0, first, count));
+    }
+  });
+  return partial.sum(0);
+}
+
+// a b (+ bias) with its gradients in row blocks; under create_graph (a critic's gradient penalty) the
+// gradients are torch's own products, so that they are differentiable again.
+class RowBlockProductFunction : public torch::autograd::Function<RowBlockProductFunction> {
+ public:
+  static torch::Tensor forward(AutogradContext* context, const torch::Tensor& a, const torch::Tensor& b,
+                               const torch::Tensor& bias) {
+    context->save_for_backward({a, b});
+    const bool hasBias = bias.numel() > 0;
+    context->saved_data["bias"] = hasBias;
+    return rowBlockProduct(a.contiguous(), b.detach(), hasBias ? bias.detach() : torch::Tensor());
+  }
+  static tensor_list backward(AutogradContext* context, tensor_list gradOutputs) {
+    const auto saved = context->get_saved_variables();
+    const torch::Tensor &a = saved[0], &b = saved[1];
+    const torch::Tensor g = gradOutputs[0].contiguous();
+    const bool differentiable = torch::GradMode::is_enabled();
+    tensor_list grads(3);
+    if (context->needs_input_grad(0)) {
+      grads[0] = differentiable ? g.mm(b.t()) : rowBlockProduct(g, b.t(), torch::Tensor());
+    }
+    if (context->needs_input_grad(1)) {
+      grads[1] = differentiable ? a.t().mm(g) : rowBlockTransposedProduct(a.contiguous(), g);
+    }
+    if (context->saved_data["bias"].toBool() && context->needs_input_grad(2)) grads[2] = g.sum(0);
+    return grads;
+  }
+};
+
+// Without a bias, an empty tensor stands in for it: autograd functions take no undefined tensors.
+torch::Tensor product(const torch::Tensor& a, const torch::Tensor& b, const torch::Tensor& bias = {}) {
+  return RowBlockProductFunction::apply(a, b, bias.defined() ? bias : torch::empty({0}, a.options()));
+}
+
 }  // namespace
 
 ScaledLaplacian scaledLaplacian(const Mesh& mesh) {
@@ -276,13 +353,13 @@ torch::Tensor ChebConvImpl::forward(const torch::Tensor& x) {
     const int64_t samples = std::min(groupSize, batch - first);
     const torch::Tensor groupRows = x.narrow(0, first, samples).permute({1, 0, 2}).contiguous();
     if (weightsFirst) {
-      const torch::Tensor perTerm = torch::mm(groupRows.view({vertices * samples, inChannels_}), weightsByTerm);
+      const torch::Tensor perTerm = product(groupRows.view({vertices * samples, inChannels_}), weightsByTerm);
       groups.push_back(applyAdjoint(laplacian_, perTerm.view({vertices, samples, order_, outChannels_})) +
                        linear_->bias);
       continue;
     }
     const torch::Tensor terms = applyTerms(laplacian_, groupRows, order_);
-    groups.push_back(torch::addmm(linear_->bias, terms.view({vertices * samples, order_ * inChannels_}), weight.t())
+    groups.push_back(product(terms.view({vertices * samples, order_ * inChannels_}), weight.t(), linear_->bias)
                          .view({vertices, samples, outChannels_}));
   }
   // [V, B, Cout] memory seen as [B, V, Cout]: the next Chebyshev layer's transpose is then free.

@@ -1,10 +1,23 @@
 #include "model/nn/cpu_parallel.h"
 
 #include <dlfcn.h>
+#include <omp.h>
 
+#include <algorithm>
 #include <mutex>
+#include <thread>
 
 namespace n3dmm {
+
+int useThreadsOnThisThread(int requested) {
+  const int threads =
+      requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // Torch sets a thread's OpenMP team size lazily, on its first parallel call: trigger that first, so that
+  // the setting below sticks.
+  at::get_num_threads();
+  omp_set_num_threads(threads);
+  return at::get_num_threads();
+}
 
 void useSingleThreadedBlas() {
   static std::once_flag once;

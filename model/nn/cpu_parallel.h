@@ -65,6 +65,24 @@ T* threadScratch(size_t slot, size_t count) {
   return reinterpret_cast<T*>(buffer.data());
 }
 
+// Sets the calling thread's torch (OpenMP) thread count to `requested`, or to every core for 0, and returns
+// it. Torch's own default is half the cores on x86 (it assumes two hardware threads per core), which on a
+// 2-core machine without them leaves one core idle; and the setting is per thread, so each thread that
+// runs the networks (the explorer's, a trainer's) sets its own.
+int useThreadsOnThisThread(int requested);
+
+// The calling thread's torch thread count set for a scope (useThreadsOnThisThread), then restored.
+class ScopedThreadCount {
+ public:
+  explicit ScopedThreadCount(int requested) : previous_(at::get_num_threads()) { useThreadsOnThisThread(requested); }
+  ~ScopedThreadCount() { useThreadsOnThisThread(previous_); }
+  ScopedThreadCount(const ScopedThreadCount&) = delete;
+  ScopedThreadCount& operator=(const ScopedThreadCount&) = delete;
+
+ private:
+  int previous_;
+};
+
 // Makes OpenBLAS (when it is the BLAS torch uses) run every call on the calling thread. The kernels
 // parallelise over samples and vertex blocks themselves; BLAS threads inside those loops would fight
 // them for the cores. Idempotent and cheap after the first call.

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "model/nn/cpu_parallel.h"
 #include "model/nn/memory_tuning.h"
 
 namespace n3dmm {
@@ -29,17 +30,6 @@ double medianMs(double seconds, const F& f) {
   return runs[runs.size() / 2];
 }
 
-class ThreadCountGuard {
- public:
-  explicit ThreadCountGuard(int threads) : previous_(at::get_num_threads()) { at::set_num_threads(threads); }
-  ~ThreadCountGuard() { at::set_num_threads(previous_); }
-  ThreadCountGuard(const ThreadCountGuard&) = delete;
-  ThreadCountGuard& operator=(const ThreadCountGuard&) = delete;
-
- private:
-  int previous_;
-};
-
 }  // namespace
 
 NetworkTimings measureNetworkTimings(SpiralAutoencoder& network, const NetworkTimingOptions& options) {
@@ -57,10 +47,10 @@ NetworkTimings measureNetworkTimings(SpiralAutoencoder& network, const NetworkTi
     const torch::Tensor one = torch::randn({1, latent});
     const torch::Tensor batch = torch::randn({options.batchSize, latent});
     {
-      const ThreadCountGuard single(1);
+      const ScopedThreadCount single(1);
       timings.decodeOneMs = medianMs(options.secondsPerFigure, [&] { network->decode(one); });
     }
-    const ThreadCountGuard threads(options.threads);
+    const ScopedThreadCount threads(options.threads);
     timings.decodeOneThreadedMs = medianMs(options.secondsPerFigure, [&] { network->decode(one); });
     timings.decodeBatchMsPerMesh = medianMs(options.secondsPerFigure, [&] { network->decode(batch); }) /
                                    static_cast<double>(options.batchSize);
@@ -71,7 +61,7 @@ NetworkTimings measureNetworkTimings(SpiralAutoencoder& network, const NetworkTi
     for (const torch::Tensor& parameter : network->parameters()) saved.push_back(parameter.detach().clone());
   }
   {
-    const ThreadCountGuard threads(options.threads);
+    const ScopedThreadCount threads(options.threads);
     network->train();
     torch::optim::Adam optimiser(network->parameters(), torch::optim::AdamOptions(1e-4));
     const torch::Tensor input = torch::randn({options.batchSize, vertices, 3});

@@ -1,7 +1,6 @@
 #include "model/training/background_trainer.h"
 
 #include <ATen/Parallel.h>
-#include <omp.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -14,6 +13,7 @@
 #include <stdexcept>
 
 #include "model/metrics/reconstruction_error.h"
+#include "model/nn/cpu_parallel.h"
 #include "model/training/training_runs.h"
 
 namespace n3dmm {
@@ -33,16 +33,6 @@ using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-// Torch initialises each thread's OpenMP team size lazily, from its process-wide default, on the thread's
-// first parallel call: trigger that first, so that the setting below (this thread only) sticks.
-int useThreadsOnThisThread(int requested) {
-  const int threads =
-      requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  at::get_num_threads();
-  omp_set_num_threads(threads);
-  return at::get_num_threads();
 }
 
 // Linux keeps a nice value per thread and threads inherit it when created, so this covers the OpenMP

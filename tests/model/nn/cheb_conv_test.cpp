@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "model/nn/cpu_parallel.h"
 #include "tests/model/geometry/test_meshes.h"
 
 namespace n3dmm {
@@ -88,6 +89,37 @@ TEST(ChebConv, EqualsTheChebyshevRecurrenceOnADenseLaplacian) {
       withElu->linear()->bias.copy_(conv->linear()->bias);
     }
     EXPECT_LT((withElu->forward(x) - torch::elu(expected)).abs().max().item<double>(), 1e-12);
+  }
+}
+
+// A mesh large enough that the layer's linear map runs in several row blocks on every thread: output and
+// all gradients equal the dense recurrence's, differentiated by torch, both ways of computing.
+TEST(ChebConv, RowBlockedProductsMatchTheDenseRecurrenceAndItsGradients) {
+  const ScopedThreadCount threads(2);
+  const Mesh mesh = testing::gridMesh(40, 40);
+  const auto v = static_cast<int64_t>(mesh.vertexCount());
+  const int64_t order = 3;
+  const torch::Tensor l = denseOf(scaledLaplacian(mesh));
+  for (const auto& [in, out] : {std::pair<int64_t, int64_t>{3, 5}, {6, 2}}) {
+    SCOPED_TRACE(std::to_string(in) + " -> " + std::to_string(out) + " channels");
+    torch::manual_seed(15);
+    ChebConv conv(ChebConvOptions(in, out, scaledLaplacian(mesh)).order(order).elu(true));
+    conv->to(torch::kFloat64);
+    const torch::Tensor x = torch::randn({2, v, in}, torch::kFloat64).requires_grad_(true);
+    const torch::Tensor r = torch::randn({2, v, out}, torch::kFloat64);
+    (conv->forward(x) * r).sum().backward();
+
+    const torch::Tensor xRef = x.detach().clone().requires_grad_(true);
+    const torch::Tensor weight = conv->linear()->weight.detach().clone().requires_grad_(true);
+    const torch::Tensor bias = conv->linear()->bias.detach().clone().requires_grad_(true);
+    std::vector<torch::Tensor> terms{xRef, torch::matmul(l, xRef)};
+    for (int64_t k = 2; k < order; ++k) terms.push_back(2 * torch::matmul(l, terms[k - 1]) - terms[k - 2]);
+    torch::Tensor expected = bias.view({1, 1, out});
+    for (int64_t k = 0; k < order; ++k) expected = expected + torch::matmul(terms[k], weight.narrow(1, k * in, in).t());
+    (torch::elu(expected) * r).sum().backward();
+    EXPECT_LT((x.grad() - xRef.grad()).abs().max().item<double>(), 1e-10);
+    EXPECT_LT((conv->linear()->weight.grad() - weight.grad()).abs().max().item<double>(), 1e-9);
+    EXPECT_LT((conv->linear()->bias.grad() - bias.grad()).abs().max().item<double>(), 1e-9);
   }
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "model/geometry/spiral_ordering.h"
+#include "model/nn/cpu_parallel.h"
 #include "tests/model/geometry/test_meshes.h"
 
 namespace n3dmm {
@@ -169,6 +170,7 @@ torch::Tensor composedConv(const torch::Tensor& x, const torch::Tensor& spirals,
 // Layers that narrow (Cout < Cin, the decoder's last) and layers that widen take different paths: both
 // give the composed convolution's output and gradients, with shared and with per-sample spirals.
 TEST(SpiralConv, NarrowingAndWideningLayersMatchTheComposedConvolution) {
+  const ScopedThreadCount threads(2);  // samples split over threads, per-thread weight gradients summed
   const SpiralSet spirals = gridSpirals();
   const int64_t v = static_cast<int64_t>(spirals.vertexCount), l = spirals.length;
   const torch::Tensor shared = spiralTensor(spirals);
