@@ -153,8 +153,11 @@ SpiralAutoencoderImpl::SpiralAutoencoderImpl(const Architecture& architecture, c
 
 int64_t SpiralAutoencoderImpl::samplesPerGroup() const {
   // The widest activations are on the finest level: the first encoder and the last decoder convolution's.
+  // A group holds at least a sample per thread: the backward kernels share a group's samples among the
+  // threads, so a group of one large mesh ran its backward on one core.
   const int channels = std::max({3, architecture_.encoderFilters.front(), architecture_.decoderFilters.back()});
-  return std::max<int64_t>(1, kGroupBytes / (vertexCount_ * channels * static_cast<int64_t>(sizeof(float))));
+  const int64_t fitting = kGroupBytes / (vertexCount_ * channels * static_cast<int64_t>(sizeof(float)));
+  return std::max<int64_t>({1, at::get_num_threads(), fitting});
 }
 
 torch::Tensor SpiralAutoencoderImpl::decode(const torch::Tensor& z) {

@@ -11,6 +11,7 @@
 
 #include "model/geometry/mesh_hierarchy.h"
 #include "model/geometry/subdivision.h"
+#include "model/nn/cpu_parallel.h"
 
 namespace n3dmm {
 namespace {
@@ -298,6 +299,19 @@ TEST(SampleGroups, CutARangeIntoTheFewestNearEqualContiguousGroups) {
   EXPECT_EQ(sampleGroups(0, 7, 3), (Groups{{0, 2}, {2, 4}, {4, 7}}));
   EXPECT_EQ(sampleGroups(5, 9, 100), (Groups{{5, 9}}));
   EXPECT_TRUE(sampleGroups(4, 4, 3).empty());
+}
+
+// The backward kernels share a group's samples among the threads: a mesh too large for two samples in the
+// group budget (65,538 vertices at 16 channels: 4.2 MB a sample) still gets a sample per thread.
+TEST(SpiralAutoencoder, GroupsHoldASamplePerThreadEvenForLargeMeshes) {
+  const Architecture architecture = Architecture::fromPreset("simple", 8);
+  const MeshHierarchy hierarchy = buildMeshHierarchy(unitSphere(7), architecture.factors);
+  SpiralAutoencoder network(architecture, buildMeshOperators(hierarchy, architecture));
+  ASSERT_EQ(network->vertexCount(), 65538);
+  for (const int threads : {1, 2, 3}) {
+    const ScopedThreadCount scope(threads);
+    EXPECT_EQ(network->samplesPerGroup(), threads);
+  }
 }
 
 TEST(SpiralAutoencoder, ABatchDecodedInGroupsOnTwoThreadsMatchesTheWholeBatchAndEachCodeAlone) {
