@@ -16,8 +16,13 @@ using torch::autograd::tensor_list;
 
 // Gathered rows per block: enough for BLAS to run at full speed, few enough (about 256 KB) that the block
 // stays in the core's cache between the gather and the product. The [B, V, L * Cin] matrix never exists.
+// The blocks of one sample are a multiple of the thread count, so that a single mesh splits evenly.
 int64_t blockRows(int64_t width, int64_t vertexCount) {
-  return std::min(vertexCount, std::max<int64_t>(16, 65536 / width));
+  const int64_t threads = std::max(1, at::get_num_threads());
+  const int64_t rows = std::min(vertexCount, std::max<int64_t>(16, 65536 / width));
+  const int64_t blocks = (vertexCount + rows - 1) / rows;
+  const int64_t evenBlocks = (blocks + threads - 1) / threads * threads;
+  return std::max<int64_t>(1, (vertexCount + evenBlocks - 1) / evenBlocks);
 }
 
 struct SpiralShape {
