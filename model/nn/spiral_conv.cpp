@@ -250,15 +250,15 @@ tensor_list narrowingSpiralBackward(const torch::Tensor& gradY, const torch::Ten
         addColumnSums(gradOut, s.vertices, s.out, gradBias);
         std::fill(gradPositions, gradPositions + s.vertices * rowWidth, scalar_t(0));
         const int64_t* sampleSpiral = spiral.data_ptr<int64_t>() + b * stride;
-        for (int64_t v = 0; v < s.vertices; ++v) {
-          const scalar_t* __restrict source = gradOut + v * s.out;
-          for (int64_t l = 0; l < s.length; ++l) {
-            const int64_t u = sampleSpiral[v * s.length + l];
-            if (u == s.vertices) continue;
-            scalar_t* __restrict target = gradPositions + u * rowWidth + l * s.out;
-            for (int64_t o = 0; o < s.out; ++o) target[o] += source[o];
+        withChannelCount(s.out, [&](auto out) {
+          for (int64_t v = 0; v < s.vertices; ++v) {
+            for (int64_t l = 0; l < s.length; ++l) {
+              const int64_t u = sampleSpiral[v * s.length + l];
+              if (u == s.vertices) continue;
+              addRow<decltype(out)::value>(gradOut + v * s.out, gradPositions + u * rowWidth + l * s.out, s.out);
+            }
           }
-        }
+        });
         gradByPosition.addmm_(x.select(0, b).t(), gradPositionRows);
         if (wantInputGrad) {
           torch::Tensor gradXb = gradX.select(0, b);
