@@ -1,7 +1,9 @@
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -32,7 +34,8 @@ const std::vector<OptionSpec> kCompareOptions = joinedOptions(datasetOptionSpecs
     {"batch", "B", "batch size", "16"},
     {"lr", "RATE", "initial learning rate (auto: halved on each plateau; fixed epochs: x0.99 after each)", "1e-3"},
     {"validation", "FRACTION", "share of the training split held out for validation", "0.05"},
-    {"seed", "S", "seed of every run (initialisation, split, shuffling, orderings)", "1"},
+    {"seed", "S,...", "seeds: every configuration trains once per seed (initialisation, validation split, shuffling, "
+                      "orderings); a cell of several seeds reports their mean and range", "1"},
     {"threads", "N", "CPU threads (0: all cores)", "0"},
     {"save-every", "K", "also save each network every K epochs, so that a stopped comparison resumes its row there (0: only at the end)", "10"},
     {"retrain", "", "train every configuration again instead of reusing rows of an existing results.csv or saved runs", ""},
@@ -72,12 +75,13 @@ std::optional<TrainingState> resumableRun(const std::filesystem::path& path, con
   return std::nullopt;
 }
 
-std::string fileStem(const ComparisonMethod& method, int latent) {
+// spiral-d8 for seed 1 (the default), spiral-d8-seed2 for seed 2.
+std::string fileStem(const ComparisonMethod& method, int latent, uint64_t seed) {
   std::string stem = method.name;
   for (char& c : stem) {
     if (c == ' ') c = '-';
   }
-  return stem + "-d" + std::to_string(latent);
+  return stem + "-d" + std::to_string(latent) + (seed == 1 ? "" : "-seed" + std::to_string(seed));
 }
 
 // What the command line asks every row of the comparison to be.
@@ -87,7 +91,8 @@ struct CompareSetup {
   std::vector<ComparisonMethod> methods;
   std::string preset;
   TrainingLength length;
-  TrainingOptions training;  // of every network (each method sets its spiral ordering)
+  TrainingOptions training;  // of every network (each method sets its spiral ordering, each seed its seed)
+  std::vector<uint64_t> seeds;
   double validationFraction = 0.05;
   int saveEvery = 10;
   bool retrain = false;
@@ -113,7 +118,12 @@ CompareSetup compareSetupFrom(const Arguments& arguments) {
   training.convergence = setup.length.rule;
   training.batchSize = static_cast<int>(arguments.integer("batch", 1, 4096));
   training.learningRate = arguments.number("lr", 1e-8, 10.0);
-  training.seed = static_cast<uint64_t>(arguments.integer("seed", 0, 1LL << 62));
+  for (int seed : arguments.integerList("seed", 0, std::numeric_limits<int>::max())) {
+    if (std::find(setup.seeds.begin(), setup.seeds.end(), seed) != setup.seeds.end()) {
+      throw UsageError("n3dmm compare: --seed: " + std::to_string(seed) + " is listed twice");
+    }
+    setup.seeds.push_back(static_cast<uint64_t>(seed));
+  }
   setup.validationFraction = arguments.number("validation", 0.0, 0.5);
   setup.saveEvery = static_cast<int>(arguments.integer("save-every", 0, 100000));
   setup.retrain = arguments.has("retrain");
@@ -121,10 +131,15 @@ CompareSetup compareSetupFrom(const Arguments& arguments) {
   return setup;
 }
 
-// The rows of an existing results.csv of the same length and seed (none with --retrain).
-std::vector<ComparisonRow> reusableRows(const std::filesystem::path& csvPath, const CompareSetup& setup) {
-  std::vector<ComparisonRow> rows;
-  if (setup.retrain || !std::filesystem::exists(csvPath)) return rows;
+// The rows of an existing results.csv: those of this comparison's length and seeds are reused and reported
+// (none with --retrain); the others are kept in the file as they are.
+struct ExistingRows {
+  std::vector<ComparisonRow> reusable, kept;
+};
+
+ExistingRows existingRows(const std::filesystem::path& csvPath, const CompareSetup& setup) {
+  ExistingRows existing;
+  if (!std::filesystem::exists(csvPath)) return existing;
   std::ifstream file(csvPath, std::ios::binary);
   std::stringstream text;
   text << file.rdbuf();
@@ -132,33 +147,61 @@ std::vector<ComparisonRow> reusableRows(const std::filesystem::path& csvPath, co
   for (const ComparisonRow& row : parseComparisonCsv(text.str(), csvPath.string())) {
     const bool sameLength =
         training.epochs > 0 ? !row.untilConvergence && row.epochs == training.epochs : row.untilConvergence;
-    const bool current = row.seed == training.seed && (row.method == "PCA" || sameLength);
-    if (current) rows.push_back(row);
+    const bool ofSeeds = std::find(setup.seeds.begin(), setup.seeds.end(), row.seed) != setup.seeds.end();
+    const bool current = ofSeeds && (row.method == "PCA" || sameLength);
+    if (!current) {
+      existing.kept.push_back(row);
+    } else if (!setup.retrain) {
+      existing.reusable.push_back(row);
+    }
   }
-  return rows;
+  return existing;
 }
 
-// The report's settings paragraph; with the method and latent size, what a saved run must match to resume.
-std::string comparisonSettings(const Dataset& dataset, const CompareSetup& setup) {
+// The report's settings paragraph for `seeds` ("seed 2", "seeds 1, 2"); for one seed, with the method and latent
+// size, what a saved run must match to resume.
+std::string comparisonSettings(const Dataset& dataset, const CompareSetup& setup, const std::string& seeds) {
   const TrainingOptions& training = setup.training;
   std::ostringstream settings;
   settings << "Dataset " << dataset.description << ": " << dataset.train.count << " training, "
            << dataset.validation.count << " validation, " << dataset.test.count
            << " test meshes. Every network: the " << setup.preset << " preset's filters, trained "
            << setup.length.description() << ", batch " << training.batchSize << ", Adam lr " << training.learningRate
-           << (training.epochs > 0 ? " (x0.99 per epoch)" : " (halved on each plateau)") << ", seed " << training.seed
+           << (training.epochs > 0 ? " (x0.99 per epoch)" : " (halved on each plateau)") << ", " << seeds
            << "; the weights of the best validation epoch. Chebyshev networks use K = 6.";
   return settings.str();
 }
 
-void writeReport(const CompareSetup& setup, const std::vector<ComparisonRow>& rows, const std::string& settings) {
+std::string seedsText(const std::vector<uint64_t>& seeds) {
+  std::string text = seeds.size() == 1 ? "seed " : "seeds ";
+  for (size_t i = 0; i < seeds.size(); ++i) text += (i ? ", " : "") + std::to_string(seeds[i]);
+  return text;
+}
+
+// The comparison's rows: those reported (reused or measured in this run) and those of other seeds or lengths
+// that results.csv keeps.
+struct ComparisonTable {
+  std::vector<ComparisonRow> reported, kept;
+  bool has(const std::string& method, int latent, uint64_t seed) const {
+    for (const ComparisonRow& row : reported) {
+      if (row.method == method && row.latentSize == latent && row.seed == seed) return true;
+    }
+    return false;
+  }
+};
+
+void writeReport(const CompareSetup& setup, const ComparisonTable& table, const std::string& settings) {
   const auto writeText = [](const std::filesystem::path& path, const std::string& text) {
     writeFileAtomically(path, [&](std::ostream& stream) { stream << text; });
   };
-  writeText(setup.out / "results.csv", comparisonCsv(rows));
+  const std::vector<ComparisonRow>& rows = table.reported;
+  std::vector<ComparisonRow> everyRow = table.kept;
+  everyRow.insert(everyRow.end(), rows.begin(), rows.end());
+  writeText(setup.out / "results.csv", comparisonCsv(everyRow));
   writeText(setup.out / "results.md", comparisonMarkdown(rows, setup.methods, setup.units, settings));
-  const std::string length = setup.training.epochs > 0 ? std::to_string(setup.training.epochs) + " epochs"
-                                                       : std::string("trained until convergence");
+  std::string length = setup.training.epochs > 0 ? std::to_string(setup.training.epochs) + " epochs"
+                                                 : std::string("trained until convergence");
+  if (setup.seeds.size() > 1) length += "; mean of " + seedsText(setup.seeds);
   const RgbImage plot =
       renderLinePlot(comparisonPlot(rows, setup.methods, setup.units, "Test error by latent size (" + length + ")"),
                      960, 600);
@@ -177,7 +220,7 @@ void measurePca(ComparisonRow& row, const PcaModel& pca, const Normalisation& no
 }
 
 std::filesystem::path modelPathOf(const CompareSetup& setup, const ComparisonMethod& method, int latent) {
-  return setup.out / "models" / (fileStem(method, latent) + ".n3dmm");
+  return setup.out / "models" / (fileStem(method, latent, setup.training.seed) + ".n3dmm");
 }
 
 // The options of one network's run: its architecture, ordering, model file and metadata.
@@ -243,46 +286,21 @@ bool measureNetwork(ComparisonRow& row, const CompareSetup& setup, const Compari
   return true;
 }
 
-}  // namespace
-
-int runCompare(const std::vector<std::string>& words) {
-  if (printHelpIfAsked(words, "compare",
-                       "Trains every method at every latent size on one dataset and writes the comparison: a CSV, a\n"
-                       "Markdown table and a plot of test error against latent size (the paper's figure), plus each\n"
-                       "trained model. Rows of an existing results.csv with the same length and seed are reused, and a\n"
-                       "network stopped mid-training resumes from its saved model (every --save-every epochs and on\n"
-                       "Ctrl+C), so an interrupted comparison continues where it stopped.",
-                       kCompareOptions)) {
-    return 0;
-  }
-  const Arguments arguments("compare", kCompareOptions, words);
-  const CompareSetup setup = compareSetupFrom(arguments);
-  setTorchThreads(arguments);
-
-  Dataset loaded = loadDataset(datasetSourceFrom(arguments));
-  if (loaded.test.count == 0) throw std::runtime_error(loaded.description + ": has no test meshes to compare on");
-  if (setup.validationFraction > 0 && loaded.train.count >= 2) {
-    splitValidation(loaded, setup.validationFraction, setup.training.seed);
-  }
+// Trains and measures every row of the seed in setup.training.seed that `table` lacks, on the loaded data split
+// by that seed, and writes the report after each row; false when Ctrl+C stopped it (the row's run is saved).
+bool compareSeed(const CompareSetup& setup, Dataset loaded, ComparisonTable& table) {
+  const uint64_t seed = setup.training.seed;
+  if (setup.validationFraction > 0 && loaded.train.count >= 2) splitValidation(loaded, setup.validationFraction, seed);
   const auto data = std::make_shared<const Dataset>(std::move(loaded));
   const Dataset& dataset = *data;
-  std::filesystem::create_directories(setup.out / "models");
+  const std::string settings = comparisonSettings(dataset, setup, seedsText({seed}));
+  const std::string reportSettings = comparisonSettings(dataset, setup, seedsText(setup.seeds));
   const std::filesystem::path csvPath = setup.out / "results.csv";
-  std::vector<ComparisonRow> rows = reusableRows(csvPath, setup);
-  auto existing = [&](const std::string& method, int latent) {
-    for (const ComparisonRow& row : rows) {
-      if (row.method == method && row.latentSize == latent) return true;
-    }
-    return false;
-  };
-  const std::string settings = comparisonSettings(dataset, setup);
+  if (setup.seeds.size() > 1) std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
 
-  // Every network normalises by the training split the same way: PCA is fitted once per latent size, on demand,
-  // and serves that size's row and every network's model file.
+  // Every network of the seed normalises by its training split the same way: PCA is fitted once per latent size,
+  // on demand, and serves that size's row and every network's model file.
   const Normalisation normalisation = Normalisation::fit(dataset.train, dataset.vertexCount());
-  interrupted.store(false);
-  std::signal(SIGINT, onInterrupt);
-  std::signal(SIGTERM, onInterrupt);
   for (int latent : setup.latents) {
     std::optional<PcaModel> pca;
     auto pcaOfLatent = [&]() -> const PcaModel& {
@@ -290,30 +308,68 @@ int runCompare(const std::vector<std::string>& words) {
       return *pca;
     };
     for (const ComparisonMethod& method : setup.methods) {
-      if (existing(method.name, latent)) {
+      if (table.has(method.name, latent, seed)) {
         std::printf("%-34s d=%-3d reused from %s\n", method.name.c_str(), latent, csvPath.c_str());
         continue;
       }
       ComparisonRow row;
       row.method = method.name;
       row.latentSize = latent;
-      row.seed = setup.training.seed;
+      row.seed = seed;
       if (method.isPca()) {
         measurePca(row, pcaOfLatent(), normalisation, dataset);
       } else if (!measureNetwork(row, setup, method, latent, settings, data, pcaOfLatent())) {
         std::printf("interrupted: %s keeps the finished rows and %s the run so far (run the same command to "
                     "continue)\n", csvPath.c_str(), modelPathOf(setup, method, latent).c_str());
-        return 130;
+        return false;
       }
       std::printf("%-34s d=%-3d test error %.4f %s (median %.4f)\n", method.name.c_str(), latent, row.meanError,
                   setup.units.c_str(), row.medianError);
-      rows.push_back(row);
-      writeReport(setup, rows, settings);
+      table.reported.push_back(row);
+      writeReport(setup, table, reportSettings);
     }
+  }
+  writeReport(setup, table, reportSettings);
+  return true;
+}
+
+}  // namespace
+
+int runCompare(const std::vector<std::string>& words) {
+  if (printHelpIfAsked(words, "compare",
+                       "Trains every method at every latent size on one dataset and writes the comparison: a CSV, a\n"
+                       "Markdown table and a plot of test error against latent size (the paper's figure), plus each\n"
+                       "trained model. With several seeds every configuration trains once per seed and the report\n"
+                       "gives each cell's mean and range. Rows of an existing results.csv with the same length and seed\n"
+                       "are reused (rows of other seeds or lengths stay in the file), and a network stopped\n"
+                       "mid-training resumes from its saved model (every --save-every epochs and on Ctrl+C), so an\n"
+                       "interrupted comparison continues where it stopped.",
+                       kCompareOptions)) {
+    return 0;
+  }
+  const Arguments arguments("compare", kCompareOptions, words);
+  CompareSetup setup = compareSetupFrom(arguments);
+  setTorchThreads(arguments);
+
+  Dataset loaded = loadDataset(datasetSourceFrom(arguments));
+  if (loaded.test.count == 0) throw std::runtime_error(loaded.description + ": has no test meshes to compare on");
+  std::filesystem::create_directories(setup.out / "models");
+  const std::filesystem::path csvPath = setup.out / "results.csv";
+  ExistingRows existing = existingRows(csvPath, setup);
+  ComparisonTable table{std::move(existing.reusable), std::move(existing.kept)};
+
+  interrupted.store(false);
+  std::signal(SIGINT, onInterrupt);
+  std::signal(SIGTERM, onInterrupt);
+  for (size_t i = 0; i < setup.seeds.size(); ++i) {
+    setup.training.seed = setup.seeds[i];
+    // The last seed takes the loaded data; the others split a copy of it.
+    const bool finished =
+        compareSeed(setup, i + 1 == setup.seeds.size() ? std::move(loaded) : Dataset(loaded), table);
+    if (!finished) return 130;
   }
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
-  writeReport(setup, rows, settings);
   std::printf("wrote %s, %s and %s\n", csvPath.c_str(), (setup.out / "results.md").c_str(),
               (setup.out / "error_vs_latent.png").c_str());
   return 0;

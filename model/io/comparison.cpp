@@ -38,14 +38,22 @@ std::vector<int> latentSizesOf(const std::vector<ComparisonRow>& rows) {
   return {sizes.begin(), sizes.end()};
 }
 
-const ComparisonRow* find(const std::vector<ComparisonRow>& rows, const std::string& method, int latent) {
-  for (const ComparisonRow& row : rows) {
-    if (row.method == method && row.latentSize == latent) return &row;
-  }
-  return nullptr;
-}
-
 }  // namespace
+
+SeedSummary summariseSeeds(const std::vector<ComparisonRow>& rows, const std::string& method, int latent) {
+  SeedSummary summary;
+  double sum = 0;
+  for (const ComparisonRow& row : rows) {
+    if (row.method != method || row.latentSize != latent) continue;
+    summary.lowestError = summary.seeds == 0 ? row.meanError : std::min(summary.lowestError, row.meanError);
+    summary.highestError = std::max(summary.highestError, row.meanError);
+    summary.parameters = row.parameters;
+    sum += row.meanError;
+    ++summary.seeds;
+  }
+  if (summary.seeds > 0) summary.meanError = sum / summary.seeds;
+  return summary;
+}
 
 std::vector<ComparisonMethod> comparisonMethods(const std::vector<std::string>& operators,
                                                 const std::vector<SpiralOrder>& orders) {
@@ -144,9 +152,14 @@ std::string comparisonMarkdown(const std::vector<ComparisonRow>& rows, const std
                                const std::string& units, const std::string& settings) {
   const std::vector<int> latents = latentSizesOf(rows);
   const std::string unit = units.empty() ? "" : " " + units;
+  bool several = false;
+  for (const ComparisonRow& row : rows) several = several || summariseSeeds(rows, row.method, row.latentSize).seeds > 1;
   std::ostringstream out;
   out << "# Test error by latent size\n\n" << settings << "\n\n"
       << "Mean per-vertex euclidean error on the test split" << (units.empty() ? "" : " (" + units + ")")
+      << (several ? "; a cell of several seeds gives their mean, then the lowest and highest seed's error in "
+                    "square brackets"
+                  : "")
       << "; parameters in brackets.\n\n| method |";
   for (int latent : latents) out << " d = " << latent << " |";
   out << "\n|---|";
@@ -155,9 +168,16 @@ std::string comparisonMarkdown(const std::vector<ComparisonRow>& rows, const std
   for (const ComparisonMethod& method : methods) {
     out << "| " << method.name << " |";
     for (int latent : latents) {
-      const ComparisonRow* row = find(rows, method.name, latent);
-      out << " " << (row ? formatted("%.4f", row->meanError) + unit + " (" + std::to_string(row->parameters) + ")" : "-")
-          << " |";
+      const SeedSummary cell = summariseSeeds(rows, method.name, latent);
+      out << " ";
+      if (cell.seeds == 0) out << "-";
+      if (cell.seeds > 0) out << formatted("%.4f", cell.meanError) << unit;
+      if (cell.seeds > 1) {
+        out << " [" << formatted("%.4f", cell.lowestError) << ", " << formatted("%.4f", cell.highestError) << "; "
+            << cell.seeds << " seeds]";
+      }
+      if (cell.seeds > 0) out << " (" << cell.parameters << ")";
+      out << " |";
     }
     out << "\n";
   }
@@ -176,7 +196,8 @@ LinePlot comparisonPlot(const std::vector<ComparisonRow>& rows, const std::vecto
     series.name = methods[m].name;
     series.colour = kPalette[m % kPalette.size()];
     for (int latent : latentSizesOf(rows)) {
-      if (const ComparisonRow* row = find(rows, methods[m].name, latent)) series.points.emplace_back(latent, row->meanError);
+      const SeedSummary cell = summariseSeeds(rows, methods[m].name, latent);
+      if (cell.seeds > 0) series.points.emplace_back(latent, cell.meanError);
     }
     if (!series.points.empty()) plot.series.push_back(series);
   }

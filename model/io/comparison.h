@@ -41,11 +41,21 @@ std::string comparisonCsv(const std::vector<ComparisonRow>& rows);
 // Throws std::runtime_error "<sourceName>: line N: ..." for anything comparisonCsv would not write.
 std::vector<ComparisonRow> parseComparisonCsv(const std::string& text, const std::string& sourceName);
 
+// What the rows of one method at one latent size say over their seeds.
+struct SeedSummary {
+  double meanError = 0;  // mean over the seeds of each seed's mean test error
+  double lowestError = 0, highestError = 0;
+  int seeds = 0;
+  int64_t parameters = 0;
+};
+// The summary of the rows of `method` at `latent`; seeds == 0 when there are none.
+SeedSummary summariseSeeds(const std::vector<ComparisonRow>& rows, const std::string& method, int latent);
+
 // A table with one row per method and one column per latent size (error and parameter count), in the
-// methods' order; `settings` is printed above it.
+// methods' order; `settings` is printed above it. A cell of several seeds gives their mean and range.
 std::string comparisonMarkdown(const std::vector<ComparisonRow>& rows, const std::vector<ComparisonMethod>& methods,
                                const std::string& units, const std::string& settings);
-// Test error against latent size (log2 axis), one line per method.
+// Test error against latent size (log2 axis), one line per method through its cells' means over seeds.
 LinePlot comparisonPlot(const std::vector<ComparisonRow>& rows, const std::vector<ComparisonMethod>& methods,
                         const std::string& units, const std::string& title);
 

@@ -107,6 +107,48 @@ TEST_F(ResearchCliTest, CompareWritesTheTableThePlotAndTheModelsAndContinuesWher
   EXPECT_NE(bad.output.find("unknown operator 'spectral'"), std::string::npos) << bad.output;
 }
 
+TEST_F(ResearchCliTest, CompareOverSeveralSeedsReportsEachCellsMeanAndKeepsTheRowsOfOtherSeeds) {
+  ASSERT_EQ(run("synth --out " + path("faces") + " --subjects 1 --frames 10 --expressions mouth_open,eyebrow,mouth_side --seed 4").status, 0);
+  const std::string options =
+      "compare --data " + path("faces") + " --latent 2 --operators spiral --epochs 1 --threads 1 --out " + path("report");
+  const Result both = run(options + " --seed 1,3");
+  ASSERT_EQ(both.status, 0) << both.output;
+  const std::filesystem::path report = path("report");
+  const auto rows = n3dmm::parseComparisonCsv(fileText(report / "results.csv"), "results.csv");
+  ASSERT_EQ(rows.size(), 4u);  // spiral and PCA, two seeds
+  double spiralSum = 0;
+  std::vector<double> spiralErrors;
+  for (const auto& row : rows) {
+    EXPECT_TRUE(row.seed == 1 || row.seed == 3) << row.seed;
+    if (row.method == "spiral") spiralErrors.push_back(row.meanError);
+    if (row.method == "spiral") spiralSum += row.meanError;
+  }
+  ASSERT_EQ(spiralErrors.size(), 2u);
+  EXPECT_NE(spiralErrors[0], spiralErrors[1]) << "the seeds trained the same network";
+  EXPECT_TRUE(std::filesystem::exists(report / "models/spiral-d2.n3dmm"));
+  EXPECT_TRUE(std::filesystem::exists(report / "models/spiral-d2-seed3.n3dmm"));
+  EXPECT_EQ(n3dmm::loadCheckpoint(report / "models/spiral-d2-seed3.n3dmm").autoencoder->training.seed, 3u);
+  char mean[32];
+  std::snprintf(mean, sizeof(mean), "%.4f", spiralSum / 2);
+  const std::string table = fileText(report / "results.md");
+  EXPECT_NE(table.find("| spiral | " + std::string(mean) + " "), std::string::npos) << mean << "\n" << table;
+  EXPECT_NE(table.find("; 2 seeds]"), std::string::npos) << table;
+  EXPECT_NE(table.find("seeds 1, 3"), std::string::npos) << table;
+
+  // One seed alone: its rows are reused and reported, the other seed's stay in the file.
+  const Result one = run(options + " --seed 3");
+  ASSERT_EQ(one.status, 0) << one.output;
+  EXPECT_EQ(one.output.find("parameters\n"), std::string::npos) << one.output;
+  EXPECT_EQ(n3dmm::parseComparisonCsv(fileText(report / "results.csv"), "results.csv").size(), 4u);
+  const std::string single = fileText(report / "results.md");
+  EXPECT_EQ(single.find("seeds]"), std::string::npos) << single;
+  EXPECT_NE(single.find(", seed 3;"), std::string::npos) << single;
+
+  const Result twice = run(options + " --seed 2,2");
+  EXPECT_NE(twice.status, 0);
+  EXPECT_NE(twice.output.find("--seed: 2 is listed twice"), std::string::npos) << twice.output;
+}
+
 TEST_F(ResearchCliTest, CompareKilledMidRowResumesThatRowFromItsLastSaveToTheWeightsOfARunNeverKilled) {
   ASSERT_EQ(run("synth --out " + path("faces") + " --subjects 1 --frames 10 --expressions mouth_open,eyebrow,mouth_side --seed 4").status, 0);
   const std::string options = "compare --data " + path("faces") +
@@ -129,7 +171,7 @@ TEST_F(ResearchCliTest, CompareKilledMidRowResumesThatRowFromItsLastSaveToTheWei
 
   // The saved run belongs to these settings only: under another seed the row is trained afresh.
   std::filesystem::create_directories(path("other") + "/models");
-  std::filesystem::copy_file(model, path("other") + "/models/spiral-d2.n3dmm");
+  std::filesystem::copy_file(model, path("other") + "/models/spiral-d2-seed2.n3dmm");
   const Result other = run(options + path("other") + " --seed 2");
   ASSERT_EQ(other.status, 0) << other.output;
   EXPECT_NE(other.output.find("saved with other settings; training afresh"), std::string::npos) << other.output;

@@ -70,6 +70,30 @@ TEST(Comparison, MarkdownHasAColumnPerLatentAndARowPerMethod) {
   EXPECT_NE(table.find("Dataset X."), std::string::npos);
 }
 
+TEST(Comparison, CellsOfSeveralSeedsGiveTheirMeanAndRange) {
+  std::vector<ComparisonRow> rows = someRows();
+  rows.push_back({"spiral", 8, 30000, 25, 2, 0.612345, 0.5, 120.0});
+  rows.push_back({"spiral", 8, 30000, 22, 3, 0.412345, 0.3, 110.0});
+  const SeedSummary cell = summariseSeeds(rows, "spiral", 8);
+  EXPECT_EQ(cell.seeds, 3);
+  EXPECT_NEAR(cell.meanError, 0.512345, 1e-12);
+  EXPECT_DOUBLE_EQ(cell.lowestError, 0.412345);
+  EXPECT_DOUBLE_EQ(cell.highestError, 0.612345);
+  EXPECT_EQ(cell.parameters, 30000);
+  EXPECT_EQ(summariseSeeds(rows, "cheb", 16).seeds, 0);
+
+  const auto methods = comparisonMethods({"spiral", "cheb"}, {});
+  const std::string table = comparisonMarkdown(rows, methods, "mm", "Dataset X.");
+  EXPECT_NE(table.find("| spiral | 0.5123 mm [0.4123, 0.6123; 3 seeds] (30000) | 0.3000 mm (31000) |"),
+            std::string::npos) << table;
+  EXPECT_NE(table.find("lowest and highest seed's error"), std::string::npos) << table;
+  const LinePlot plot = comparisonPlot(rows, methods, "mm", "title");
+  ASSERT_EQ(plot.series[0].points.size(), 2u);
+  EXPECT_NEAR(plot.series[0].points[0].second, 0.512345, 1e-12);
+  // One seed per cell: no range, no note.
+  EXPECT_EQ(comparisonMarkdown(someRows(), methods, "mm", "X.").find("seed"), std::string::npos);
+}
+
 TEST(Comparison, PlotHasOneLinePerMethodWithItsPoints) {
   const auto methods = comparisonMethods({"spiral", "cheb"}, {});
   const LinePlot plot = comparisonPlot(someRows(), methods, "mm", "title");
