@@ -68,6 +68,25 @@ void GpuMesh::upload(const Mesh& mesh) {
   writePositions(mesh.positions.data(), reallocate);
   hasColours_ = false;
   glDisableVertexAttribArray(colourLocation);
+  coarseTriangleCount_ = 0;
+}
+
+void GpuMesh::setCoarseTriangles(const std::vector<Triangle>& triangles) {
+  for (const Triangle& triangle : triangles) {
+    for (int32_t vertex : triangle) {
+      if (vertex < 0 || static_cast<size_t>(vertex) >= vertexCount_) {
+        throw std::runtime_error("GpuMesh::setCoarseTriangles: vertex " + std::to_string(vertex) +
+                                 " of a mesh of " + std::to_string(vertexCount_) + " vertices");
+      }
+    }
+  }
+  // Filled through the array target: the element target is vertex array state, and the coarse buffer is bound
+  // to our vertex array only while drawing it.
+  GlStateGuard guard;
+  glBindBuffer(GL_ARRAY_BUFFER, coarseIndexBuffer_.id());
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(triangles.size() * sizeof(Triangle)), triangles.data(),
+               GL_STATIC_DRAW);
+  coarseTriangleCount_ = triangles.size();
 }
 
 void GpuMesh::updatePositions(const float* positions, size_t vertexCount) {
@@ -107,10 +126,17 @@ void GpuMesh::clearVertexColours() {
   hasColours_ = false;
 }
 
-void GpuMesh::draw() const {
+void GpuMesh::draw(bool coarse) const {
   if (triangles_.empty()) return;
   glBindVertexArray(vertexArray_.id());
-  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * triangles_.size()), GL_UNSIGNED_INT, nullptr);
+  if (!coarse || coarseTriangleCount_ == 0) {
+    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * triangles_.size()), GL_UNSIGNED_INT, nullptr);
+    return;
+  }
+  // The element buffer binding is vertex array state: swap in the coarse one and back.
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, coarseIndexBuffer_.id());
+  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * coarseTriangleCount_), GL_UNSIGNED_INT, nullptr);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, indexBuffer_.id());
 }
 
 }  // namespace n3dmm

@@ -14,6 +14,7 @@ struct MeshStyle {
   float wireframeWidth = 1.0f;  // pixels
   float specular = 0.25f;       // strength of the highlights
   float shininess = 28.0f;      // Blinn-Phong exponent
+  bool coarse = false;          // the mesh's coarse surface when it has one (the explorer while dragging)
 };
 
 // A vertical gradient behind the meshes.

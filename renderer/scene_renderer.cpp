@@ -307,7 +307,7 @@ void SceneRenderer::drawScene(const Scene& scene, const OrbitCamera& camera, con
       program.set("wireframeColour", style.wireframeColour);
       program.set("wireframeWidth", style.wireframeWidth);
     }
-    item.mesh->draw();
+    item.mesh->draw(style.coarse);
   }
 }
 

@@ -45,6 +45,12 @@ void ExplorerUi::drawSceneControls() {
   ImGui::Checkbox("flat shading", &display_.flatShading);
   ImGui::SameLine();
   ImGui::Checkbox("wireframe", &display_.wireframe);
+  ImGui::Checkbox("lighter while dragging", &display_.lighterWhileDragging);
+  items_.note("view/lighter-while-dragging");
+  if (ImGui::IsItemHovered()) {
+    ImGui::SetTooltip("While a slider or the camera is dragged, draw large meshes as a coarser level of the\n"
+                      "model's hierarchy, so that the frame keeps up; the full mesh returns on release");
+  }
   // The buttons on their own line: beside the boxes the last ones fell off a panel of the default width.
   if (ImGui::Button("Frame (F)")) requests_.frameCamera = true;
   ImGui::SameLine();

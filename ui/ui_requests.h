@@ -11,6 +11,8 @@ namespace n3dmm {
 struct DisplayStyle {
   bool flatShading = false;
   bool wireframe = false;
+  // Large meshes drawn as a coarser hierarchy level while a slider or the camera is dragged (--drag-triangles).
+  bool lighterWhileDragging = true;
 };
 
 // PNG frames of the 3D view, the camera going once round the mesh about the vertical axis.

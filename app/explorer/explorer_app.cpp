@@ -19,6 +19,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "model/core/installed_files.h"
+#include "model/geometry/mesh_hierarchy.h"
 #include "model/geometry/ray_pick.h"
 #include "model/nn/cpu_parallel.h"
 #include "renderer/offscreen_target.h"
@@ -174,19 +175,25 @@ void ExplorerApp::frame(double deltaSeconds) {
   if (pendingCameraView_) recallCameraView(*std::exchange(pendingCameraView_, std::nullopt));
   if (ui_->requests().saveCameraView) saveCameraView(*ui_->requests().saveCameraView);
   if (ui_->requests().recallCameraView) recallCameraView(*ui_->requests().recallCameraView);
-  handleCamera();
+  // A widget held with the mouse (a slider being dragged) or a camera drag.
+  const bool widgetHeld = ImGui::IsAnyItemActive() && ImGui::IsMouseDown(ImGuiMouseButton_Left);
+  dragging_ = handleCamera() || widgetHeld || benchDragging_;
   updateHover();
   ui_->drawOverlays(viewRects_);
   ImGui::Render();
   statistics_.interfaceMs.push_back(millisecondsSince(start));
 
   const glm::ivec2 size = window_->framebufferSize();
+  const auto drawStart = Clock::now();
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   glViewport(0, 0, size.x, size.y);
   glClearColor(0, 0, 0, 1);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  drawViews();
+  const bool lighter = dragging_ && ui_->display().lighterWhileDragging && !lighterSurface_.empty();
+  if (lighter) ++statistics_.lighterFrames;
+  statistics_.trianglesDrawn = drawViews(lighter);
   window_->renderImGui();
+  statistics_.drawMs.push_back(millisecondsSince(drawStart));
   const auto swapStart = Clock::now();
   window_->swapBuffers();
   statistics_.swapMs.push_back(millisecondsSince(swapStart));
@@ -253,9 +260,12 @@ void ExplorerApp::uploadViews() {
   uploadedVersion_ = explorer_.viewSet().viewsVersion();
   if (!explorer_.hasModel()) {
     meshes_.clear();
+    lighterSurface_.clear();
     return;
   }
-  const Mesh& topology = explorer_.model().checkpoint().templateMesh;
+  const Checkpoint& checkpoint = explorer_.model().checkpoint();
+  const Mesh& topology = checkpoint.templateMesh;
+  bool lighterSurfaceFound = false;
   const size_t vertexCount = topology.vertexCount();
   // Another number of views is another layout (side by side -> single view): frame it anew.
   if (meshes_.size() != views.size()) needsFraming_ = true;
@@ -267,6 +277,11 @@ void ExplorerApp::uploadViews() {
       mesh.updatePositions(views[i].positions.data(), vertexCount);  // in place
     } else {
       mesh.upload(Mesh{views[i].positions, topology.triangles});
+      if (!std::exchange(lighterSurfaceFound, true)) {
+        const auto budget = static_cast<size_t>(options_.dragTriangles);
+        lighterSurface_ = budget > 0 ? lighterSurface(checkpoint.hierarchy, budget) : std::vector<Triangle>();
+      }
+      mesh.setCoarseTriangles(lighterSurface_);
       needsFraming_ = true;
     }
     if (views[i].colours.empty()) {
@@ -310,11 +325,11 @@ void ExplorerApp::frameCameraOnViews() {
   needsFraming_ = false;
 }
 
-void ExplorerApp::handleCamera() {
+bool ExplorerApp::handleCamera() {
   const ImGuiIO& io = ImGui::GetIO();
   const ScreenRect scene = ui_->sceneArea();
   const bool inside = scene.contains(io.MousePos.x, io.MousePos.y);
-  if (io.WantCaptureMouse || !inside) return;
+  if (io.WantCaptureMouse || !inside) return false;
   const float dx = io.MouseDelta.x, dy = io.MouseDelta.y;
   const bool pan = ImGui::IsMouseDown(1) || (ImGui::IsMouseDown(0) && io.KeyShift);
   if (pan && (dx != 0 || dy != 0)) {
@@ -335,7 +350,9 @@ void ExplorerApp::handleCamera() {
       }
     }
   }
+  return ImGui::IsMouseDown(0) || ImGui::IsMouseDown(1);
 }
+
 
 std::optional<std::array<float, 6>> ExplorerApp::rayAt(float x, float y, size_t& view) const {
   for (size_t i = 0; i < viewRects_.size(); ++i) {
@@ -375,8 +392,10 @@ void ExplorerApp::updateHover() {
   hover = info;
 }
 
-void ExplorerApp::drawViews() {
+size_t ExplorerApp::drawViews(bool lighter) {
+  size_t triangles = 0;
   MeshStyle style;
+  style.coarse = lighter;
   style.flatShading = ui_->display().flatShading;
   style.wireframe = ui_->display().wireframe;
   for (size_t i = 0; i < meshes_.size() && i < viewports_.size(); ++i) {
@@ -385,9 +404,12 @@ void ExplorerApp::drawViews() {
     Scene scene;
     scene.items.push_back(SceneItem{meshes_[i].get(), itemStyle, glm::mat4(1.0f)});
     renderer_->drawScene(scene, camera_, viewports_[i]);
+    const GpuMesh& mesh = *meshes_[i];
+    triangles += itemStyle.coarse && mesh.coarseTriangleCount() > 0 ? mesh.coarseTriangleCount() : mesh.triangleCount();
   }
   // Behind the meshes and only in the scene (the views and the colour bar's strip): the panel covers the rest.
   renderer_->drawBackgroundBehindScene(Background{}, sceneViewport_);
+  return triangles;
 }
 
 Image ExplorerApp::screenshot() {
@@ -531,9 +553,10 @@ int ExplorerApp::run() {
     return 0;
   }
   const int frames = options_.benchFrames > 0 ? options_.benchFrames : options_.frames > 0 ? options_.frames : 3;
+  benchDragging_ = options_.benchFrames > 0;
   for (int i = 0; i < frames; ++i) {
     if (options_.benchFrames > 0 && explorer_.hasModel()) {
-      // A slider sweep: every frame moves one dimension, as a user dragging would.
+      // A slider sweep: every frame moves one dimension, as a user dragging would (and is drawn as a drag is).
       const int dimension = (i / 30) % explorer_.latent().size();
       explorer_.latent().setSliderValue(dimension, 2.5f * std::sin(0.2f * static_cast<float>(i)));
     }
@@ -557,15 +580,22 @@ int ExplorerApp::run() {
                                         statistics_.interfaceMs.end());
     const Summary frame = summarise(measured), decode = summarise(statistics_.decodeMs),
                   upload = summarise(statistics_.uploadMs), cpu = summarise(interface),
-                  swap = summarise(statistics_.swapMs);
+                  swap = summarise(statistics_.swapMs), draw = summarise(statistics_.drawMs);
     const glm::ivec2 size = window_->framebufferSize();
     std::printf("frames %zu at %d x %d: mean %.2f ms, p95 %.2f ms, max %.2f ms\n", measured.size(), size.x, size.y,
                 frame.mean, frame.p95, frame.max);
     std::printf("decode per change: mean %.2f ms, p95 %.2f ms; normals + upload: mean %.2f ms, p95 %.2f ms\n",
                 decode.mean, decode.p95, upload.mean, upload.p95);
-    std::printf("before drawing (events, panels, decode, upload): mean %.2f ms, p95 %.2f ms; swap (waits for the "
-                "drawing): mean %.2f ms, p95 %.2f ms\n",
-                cpu.mean, cpu.p95, swap.mean, swap.p95);
+    std::printf("before drawing (events, panels, decode, upload): mean %.2f ms, p95 %.2f ms; drawing calls: mean "
+                "%.2f ms, p95 %.2f ms; swap (waits for the drawing): mean %.2f ms, p95 %.2f ms\n",
+                cpu.mean, cpu.p95, draw.mean, draw.p95, swap.mean, swap.p95);
+    const size_t triangles = meshes_.empty() ? 0 : meshes_.front()->triangleCount();
+    if (statistics_.lighterFrames > 0) {
+      std::printf("dragging: %d frames drawn with the lighter surface (%zu of %zu triangles; --drag-triangles)\n",
+                  statistics_.lighterFrames, meshes_.front()->coarseTriangleCount(), triangles);
+    } else {
+      std::printf("dragging: every frame drawn in full (%zu triangles)\n", triangles);
+    }
   }
   if (!trainingFolder.empty()) finishBenchTraining(trainingFolder);
   return 0;

@@ -34,8 +34,11 @@ struct FrameStatistics {
   std::vector<double> frameMs;   // whole frames, event poll to swap
   std::vector<double> decodeMs;  // network decodes (frames whose code changed)
   std::vector<double> uploadMs;  // normals + colours + buffer updates of those frames
+  std::vector<double> drawMs;       // issuing the views' and the interface's drawing (llvmpipe: vertex work)
   std::vector<double> swapMs;       // the buffer swap, which waits for the GPU (or llvmpipe) to finish
   std::vector<double> interfaceMs;  // the part of each frame before drawing: events, panels, decode, upload
+  int lighterFrames = 0;            // frames whose meshes were drawn as their lighter surface (dragging)
+  size_t trianglesDrawn = 0;        // by the last frame's views
 };
 
 // The bundled model: next to an installed binary (../share/n3dmm/), else the source tree's resources/.
@@ -83,9 +86,13 @@ class ExplorerApp {
   void applyInjectedInput();
   void uploadViews();
   void layoutViews();
-  void handleCamera();
+  // Orbits, pans and zooms by the mouse over the scene; true while a button is held there (a camera drag).
+  bool handleCamera();
   void updateHover();
-  void drawViews();
+  // lighter: meshes that have a lighter surface are drawn as it (the frame loop while dragging). Returns the
+  // triangles drawn.
+  size_t drawViews(bool lighter = false);
+
   void frameCameraOnViews();
   std::optional<std::array<float, 6>> rayAt(float x, float y, size_t& view) const;
   // Between frames: the interface at the scale asked for (0: the monitor's), the side panel widened to match.
@@ -111,6 +118,10 @@ class ExplorerApp {
   int injectedKeyDown_ = 0;  // the key the last injected frame held, released when the next one does not
   bool previousLeft_ = false, previousRight_ = false;
   bool needsFraming_ = true;
+  // Whether this frame drags a slider, a value or the camera (or the benchmark's sweep does).
+  bool dragging_ = false, benchDragging_ = false;
+  // The uploaded template's lighter surface for dragging: none for small meshes or with --drag-triangles 0.
+  std::vector<Triangle> lighterSurface_;
   // A screenshot the UI asked for, taken in the next frame: the one that asked still draws its dialog.
   std::optional<std::filesystem::path> pendingScreenshot_;
   std::optional<std::string> pendingCameraView_;  // applied once the first frame has framed the mesh

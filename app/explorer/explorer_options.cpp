@@ -36,12 +36,15 @@ const char* explorerUsage() {
          "  --ui-scale S         text and widget scale, 0.5 to 4 (default: the monitor's, or View > Interface scale)\n"
          "  --width W --height H window size in screen coordinates\n"
          "  --msaa N             multisampling (0 to 16; default 4, none on a software rasteriser)\n"
+         "  --drag-triangles N   while a slider or the camera is dragged, draw meshes of more than N triangles\n"
+         "                       as their finest hierarchy level of at most N (default 60000; 0: never)\n"
          "Scripted runs (no interaction; they leave the saved settings alone):\n"
          "  --frames N           render N frames and exit 0\n"
          "  --screenshot FILE    write the last frame to a PNG (3 frames unless --frames says otherwise)\n"
          "  --turntable DIR      write PNG frames of the 3D view with the camera going once round the mesh\n"
          "  --turntable-frames N frames in the turntable (default 36)\n"
-         "  --bench-frames N     change the code every frame for N frames; print frame and decode times\n"
+         "  --bench-frames N     change the code every frame for N frames, as a drag of a slider would; print\n"
+         "                       frame and decode times\n"
          "  --bench-idle S       run the window's own frame loop for S seconds without input (it redraws only\n"
          "                       when something changes); print the frames drawn\n"
          "  --bench-training D   during either benchmark, train an autoencoder in the background on D (a\n"
@@ -97,6 +100,8 @@ ExplorerOptions parseExplorerOptions(int argc, const char* const* argv) {
       options.benchIdleSeconds = parseCount(word, value(), 1, 86400);
     } else if (word == "--bench-training") {
       options.benchTraining = value();
+    } else if (word == "--drag-triangles") {
+      options.dragTriangles = parseCount(word, value(), 0, 100000000);
     } else if (word == "--msaa") {
       options.msaa = parseCount(word, value(), 0, 16);
     } else if (word == "--width") {

@@ -24,6 +24,8 @@ struct ExplorerOptions {
   std::string benchTraining;    // with a benchmark: "default" or a dataset folder to train on meanwhile
   int width = 0, height = 0;  // 0: the remembered window size
   int msaa = -1;              // multisampling; -1: 4, or none on a software rasteriser
+  // While dragging, meshes of more triangles are drawn as their finest hierarchy level within it; 0: never.
+  int dragTriangles = 60000;
   bool help = false;
   bool version = false;
 

@@ -142,4 +142,28 @@ MeshHierarchy buildMeshHierarchy(const Mesh& templateMesh, const std::vector<int
   return hierarchy;
 }
 
+std::vector<Triangle> surfaceAtLevel(const MeshHierarchy& hierarchy, size_t level) {
+  if (level >= hierarchy.levels.size()) {
+    throw std::out_of_range("surfaceAtLevel: level " + std::to_string(level) + " of a hierarchy of " +
+                            std::to_string(hierarchy.levels.size()) + " levels");
+  }
+  std::vector<Triangle> triangles = hierarchy.levels[level].mesh.triangles;
+  // Walk the kept-vertex maps from the level down to the template.
+  for (size_t finer = level; finer-- > 0;) {
+    const std::vector<int32_t>& kept = hierarchy.keptVertices[finer];
+    for (Triangle& triangle : triangles) {
+      for (int32_t& vertex : triangle) vertex = kept[static_cast<size_t>(vertex)];
+    }
+  }
+  return triangles;
+}
+
+std::vector<Triangle> lighterSurface(const MeshHierarchy& hierarchy, size_t maxTriangles) {
+  if (hierarchy.levels.empty() || hierarchy.levels[0].mesh.triangles.size() <= maxTriangles) return {};
+  for (size_t level = 1; level < hierarchy.levels.size(); ++level) {
+    if (hierarchy.levels[level].mesh.triangles.size() <= maxTriangles) return surfaceAtLevel(hierarchy, level);
+  }
+  return {};
+}
+
 }  // namespace n3dmm

@@ -32,4 +32,12 @@ MeshHierarchy buildMeshHierarchy(const Mesh& templateMesh, const std::vector<int
 // the kept vertices and rebuild it with this.
 SparseMatrix selectionMatrix(const std::vector<int32_t>& kept, size_t fineCount);
 
+// The triangles of hierarchy level `level` (0: the template's) in the template's vertex numbering: every
+// coarse vertex is a kept template vertex, so the coarse surface can be drawn over a decoded full mesh (the
+// explorer's lighter mesh while dragging). Throws std::out_of_range for a level the hierarchy lacks.
+std::vector<Triangle> surfaceAtLevel(const MeshHierarchy& hierarchy, size_t level);
+// The surface of the finest coarse level with at most maxTriangles triangles, in the template's numbering;
+// empty when the template has no more than that already, or no level is that light.
+std::vector<Triangle> lighterSurface(const MeshHierarchy& hierarchy, size_t maxTriangles);
+
 }  // namespace n3dmm

@@ -28,6 +28,7 @@ TEST(ExplorerOptionsTest, BadValuesAreRefusedNamingTheOptionAndTheExpectation) {
   EXPECT_EQ(refusal({"--width", "100"}), "--width: expected an integer in [320, 8192], got '100'");
   EXPECT_EQ(refusal({"--height", "99999"}), "--height: expected an integer in [240, 8192], got '99999'");
   EXPECT_EQ(refusal({"--msaa", "32"}), "--msaa: expected an integer in [0, 16], got '32'");
+  EXPECT_EQ(refusal({"--drag-triangles", "-1"}), "--drag-triangles: expected an integer in [0, 100000000], got '-1'");
   EXPECT_EQ(refusal({"--bench-idle", "0"}), "--bench-idle: expected an integer in [1, 86400], got '0'");
   EXPECT_EQ(refusal({"--z"}), "--z needs a value (see --help)");
   EXPECT_EQ(refusal({"--bogus"}), "unknown option '--bogus' (see --help)");
@@ -43,7 +44,7 @@ TEST(ExplorerOptionsTest, GoodValuesAreKept) {
   const std::vector<const char*> arguments = {"n3dmm-explorer", "m.n3dmm", "--view", "side-by-side", "--sample",
                                               "bundled:2", "--bench-idle", "30", "--bench-training", "default",
                                               "--width", "1280", "--msaa", "0", "--ui-scale", "1.75",
-                                              "--camera-view", "left profile"};
+                                              "--camera-view", "left profile", "--drag-triangles", "0"};
   const ExplorerOptions options = parseExplorerOptions(static_cast<int>(arguments.size()), arguments.data());
   EXPECT_EQ(options.model, "m.n3dmm");
   EXPECT_EQ(options.view, "side-by-side");
@@ -54,6 +55,8 @@ TEST(ExplorerOptionsTest, GoodValuesAreKept) {
   EXPECT_EQ(options.msaa, 0);
   EXPECT_EQ(options.uiScale, 1.75f);
   EXPECT_EQ(options.cameraView, "left profile");
+  EXPECT_EQ(options.dragTriangles, 0);
+  EXPECT_EQ(ExplorerOptions().dragTriangles, 60000);
   EXPECT_TRUE(options.scripted());
 }
 

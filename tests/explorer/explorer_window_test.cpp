@@ -15,6 +15,7 @@
 #include "app/explorer/explorer_app.h"
 #include "model/data/synthetic_dataset.h"
 #include "model/format/checkpoint.h"
+#include "model/geometry/mesh_hierarchy.h"
 #include "model/latent/latent_gan.h"
 #include "model/latent/latent_sampling.h"
 #include "tests/model/io/export_test_support.h"
@@ -309,6 +310,70 @@ TEST_F(ExplorerWindowGLTest, DraggingALatentSliderMovesTheCodeAndTheFace) {
   EXPECT_GT(app_->explorer().latent().sliderValue(0), 1.5f);
   EXPECT_TRUE(app_->explorer().latent().canUndo()) << "a finished drag is one undo step";
   EXPECT_GT(differingPixels(before, app_->screenshot()), 500u);
+}
+
+TEST_F(ExplorerWindowGLTest, DraggingASliderOrTheCameraDrawsALargeMeshAsItsLighterSurfaceUntilReleased) {
+  // The bundled model's 12,824 triangles are over a budget of 5,000: its first coarse level is within it.
+  ExplorerOptions options;
+  options.frames = 1;
+  options.width = 1280;
+  options.height = 800;
+  options.dragTriangles = 5000;
+  app_ = std::make_unique<ExplorerApp>(options);
+  for (int i = 0; i < 3; ++i) frame();
+  const MeshHierarchy& hierarchy = app_->explorer().model().checkpoint().hierarchy;
+  const size_t full = hierarchy.levels[0].mesh.triangles.size(), lighter = lighterSurface(hierarchy, 5000).size();
+  ASSERT_GT(lighter, 0u);
+  ASSERT_LT(lighter, full / 2);
+  EXPECT_EQ(app_->statistics().trianglesDrawn, full);
+
+  reveal("latent/slider/0");
+  const ItemRect slider = item("latent/slider/0");
+  const ImVec2 from = slider.centre(), to(slider.min.x + 0.9f * (slider.max.x - slider.min.x), from.y);
+  pointer(from, false);
+  EXPECT_EQ(app_->statistics().trianglesDrawn, full) << "hovering is no drag";
+  pointer(from, true);
+  pointer(to, true);
+  EXPECT_EQ(app_->statistics().trianglesDrawn, lighter);
+  EXPECT_EQ(app_->statistics().lighterFrames, 2);
+  pointer(to, false);
+  EXPECT_EQ(app_->statistics().trianglesDrawn, full) << "the release frame is drawn in full";
+  EXPECT_GT(app_->explorer().latent().sliderValue(0), 1.5f);
+
+  // Orbiting the camera is a drag too; a screenshot taken meanwhile is in full.
+  const ScreenRect area = app_->ui().sceneArea();
+  const ImVec2 centre(area.x + 0.5f * area.width, area.y + 0.5f * area.height);
+  pointer(centre, false);
+  pointer(centre, true);
+  pointer(ImVec2(centre.x + 40, centre.y), true);
+  EXPECT_EQ(app_->statistics().trianglesDrawn, lighter);
+  const Image during = app_->sceneImage();
+  pointer(ImVec2(centre.x + 40, centre.y), false);
+  EXPECT_EQ(differingPixels(during, app_->sceneImage()), 0u) << "the scene image is the full mesh, drag or not";
+
+  // Switched off in the View section: every frame in full.
+  app_->ui().display().lighterWhileDragging = false;
+  const int before = app_->statistics().lighterFrames;
+  drag(centre, ImVec2(centre.x - 40, centre.y));
+  EXPECT_EQ(app_->statistics().lighterFrames, before);
+  EXPECT_EQ(app_->statistics().trianglesDrawn, full);
+}
+
+TEST(ExplorerLighterSurfaceGLTest, TheBundledModelIsAlwaysDrawnInFullUnderTheDefaultBudget) {
+  ExplorerOptions options;
+  options.frames = 1;
+  options.width = 1280;
+  options.height = 800;
+  ExplorerApp app(options);
+  for (int i = 0; i < 3; ++i) app.frame(1.0 / 60);
+  const ScreenRect area = app.ui().sceneArea();
+  const float x = area.x + 0.5f * area.width, y = area.y + 0.5f * area.height;
+  for (float dx : {0.0f, 20.0f, 40.0f}) {
+    app.setInjectedInput(InjectedInput{x + dx, y, true, false, 0});
+    app.frame(1.0 / 60);
+  }
+  EXPECT_EQ(app.statistics().lighterFrames, 0);
+  EXPECT_EQ(app.statistics().trianglesDrawn, app.explorer().model().checkpoint().templateMesh.triangles.size());
 }
 
 TEST_F(ExplorerWindowGLTest, ACodeOutsideTheTrainingCodesIsFlaggedUnderTheSliders) {

@@ -50,6 +50,45 @@ TEST_F(GpuMeshGLTest, ReuploadingADifferentMeshReplacesIt) {
   EXPECT_TRUE(isMeshPixel(image, 50, 50));
 }
 
+TEST_F(GpuMeshGLTest, CoarseTrianglesAreDrawnOverTheSameVerticesOnlyWhenAsked) {
+  // A 4 x 4 square; its coarse surface is one triangle over three corners: the lower-left half.
+  GpuMesh mesh;
+  mesh.upload(makeSquare(0.8f, 4));
+  const std::vector<Triangle> halfOfTheSquare{{0, 4, 20}};
+  mesh.setCoarseTriangles(halfOfTheSquare);
+  EXPECT_EQ(mesh.coarseTriangleCount(), 1u);
+  OrbitCamera camera;
+  camera.setDistance(6.0f);
+  const auto render = [&](bool coarse) {
+    MeshStyle style;
+    style.coarse = coarse;
+    Scene scene;
+    scene.items.push_back({&mesh, style, glm::mat4(1.0f)});
+    return renderOffscreen(*renderer(), scene, camera, 100, 100);
+  };
+  const Image full = render(false), coarse = render(true);
+  EXPECT_NEAR(coverage(full), 0.247, 0.02);
+  EXPECT_NEAR(coverage(coarse), 0.247 / 2, 0.02);
+  EXPECT_TRUE(isMeshPixel(coarse, 30, 70));   // lower left: inside the coarse triangle
+  EXPECT_FALSE(isMeshPixel(coarse, 70, 30));  // upper right: only the full surface covers it
+  EXPECT_TRUE(isMeshPixel(full, 70, 30));
+
+  // Positions move under both surfaces: the coarse one follows the vertices it shares.
+  Mesh moved = makeSquare(0.8f, 4);
+  for (size_t i = 0; i < moved.positions.size(); i += 3) moved.positions[i] -= 0.4f;
+  mesh.updatePositions(moved.positions.data(), moved.vertexCount());
+  EXPECT_FALSE(isMeshPixel(render(true), 70, 70));
+  EXPECT_TRUE(isMeshPixel(render(true), 20, 70));
+
+  // A bad index is refused and the coarse surface stays; a new upload drops it.
+  EXPECT_THROW(mesh.setCoarseTriangles({{0, 4, 25}}), std::runtime_error);
+  EXPECT_EQ(mesh.coarseTriangleCount(), 1u);
+  mesh.upload(makeSquare(0.8f, 4));
+  EXPECT_EQ(mesh.coarseTriangleCount(), 0u);
+  EXPECT_NEAR(coverage(render(true)), 0.247, 0.02);
+  EXPECT_EQ(glGetError(), static_cast<GLenum>(GL_NO_ERROR));
+}
+
 TEST_F(GpuMeshGLTest, RejectsMismatchedCountsAndBadIndices) {
   GpuMesh mesh;
   const Mesh square = makeSquare(1.0f, 2);

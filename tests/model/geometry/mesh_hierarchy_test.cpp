@@ -176,6 +176,38 @@ TEST(MeshHierarchy, CoarseLevelsKeepOutwardOrientation) {
   }
 }
 
+TEST(MeshHierarchy, SurfacesOfCoarseLevelsAreTheirTrianglesOverTheTemplatesVertices) {
+  const Mesh mesh = threeComponentHead();
+  const MeshHierarchy hierarchy = buildMeshHierarchy(mesh, {4, 4, 4});
+  EXPECT_EQ(surfaceAtLevel(hierarchy, 0), mesh.triangles);
+  for (size_t level = 1; level < hierarchy.levels.size(); ++level) {
+    const Mesh& coarse = hierarchy.levels[level].mesh;
+    const std::vector<Triangle> surface = surfaceAtLevel(hierarchy, level);
+    ASSERT_EQ(surface.size(), coarse.triangles.size()) << level;
+    // Each corner is the template vertex the coarse vertex was kept from: the same position, bit for bit.
+    for (size_t t = 0; t < surface.size(); ++t) {
+      for (int corner = 0; corner < 3; ++corner) {
+        const auto templateVertex = static_cast<size_t>(surface[t][corner]);
+        const auto coarseVertex = static_cast<size_t>(coarse.triangles[t][corner]);
+        ASSERT_LT(templateVertex, mesh.vertexCount());
+        for (int axis = 0; axis < 3; ++axis) {
+          ASSERT_EQ(mesh.positions[3 * templateVertex + axis], coarse.positions[3 * coarseVertex + axis])
+              << "level " << level << " triangle " << t;
+        }
+      }
+    }
+  }
+  EXPECT_THROW(surfaceAtLevel(hierarchy, hierarchy.levels.size()), std::out_of_range);
+
+  // The lighter surface is the finest level within the budget, and none when the template is within it.
+  const size_t level2 = hierarchy.levels[2].mesh.triangles.size();
+  ASSERT_LT(level2, hierarchy.levels[1].mesh.triangles.size());
+  EXPECT_EQ(lighterSurface(hierarchy, level2), surfaceAtLevel(hierarchy, 2));
+  EXPECT_EQ(lighterSurface(hierarchy, hierarchy.levels[1].mesh.triangles.size()), surfaceAtLevel(hierarchy, 1));
+  EXPECT_TRUE(lighterSurface(hierarchy, mesh.triangles.size()).empty());
+  EXPECT_TRUE(lighterSurface(hierarchy, 3).empty());
+}
+
 TEST(MeshHierarchy, SameTemplateGivesBitIdenticalHierarchy) {
   const Mesh mesh = threeComponentHead();
   const MeshHierarchy a = buildMeshHierarchy(mesh, {4, 4, 4, 4});
