@@ -183,17 +183,7 @@ void ExplorerApp::frame(double deltaSeconds) {
   ImGui::Render();
   statistics_.interfaceMs.push_back(millisecondsSince(start));
 
-  const glm::ivec2 size = window_->framebufferSize();
-  const auto drawStart = Clock::now();
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  glViewport(0, 0, size.x, size.y);
-  glClearColor(0, 0, 0, 1);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  const bool lighter = dragging_ && ui_->display().lighterWhileDragging && !lighterSurface_.empty();
-  if (lighter) ++statistics_.lighterFrames;
-  statistics_.trianglesDrawn = drawViews(lighter);
-  window_->renderImGui();
-  statistics_.drawMs.push_back(millisecondsSince(drawStart));
+  drawWindow();
   const auto swapStart = Clock::now();
   window_->swapBuffers();
   statistics_.swapMs.push_back(millisecondsSince(swapStart));
@@ -390,6 +380,20 @@ void ExplorerApp::updateHover() {
   info.vertex = hit->vertex;
   info.error = mesh.errors.empty() ? -1.0f : mesh.errors[static_cast<size_t>(hit->vertex)];
   hover = info;
+}
+
+void ExplorerApp::drawWindow() {
+  const glm::ivec2 size = window_->framebufferSize();
+  const auto drawStart = Clock::now();
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glViewport(0, 0, size.x, size.y);
+  glClearColor(0, 0, 0, 1);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  const bool lighter = dragging_ && ui_->display().lighterWhileDragging && !lighterSurface_.empty();
+  if (lighter) ++statistics_.lighterFrames;
+  statistics_.trianglesDrawn = drawViews(lighter);
+  window_->renderImGui();
+  statistics_.drawMs.push_back(millisecondsSince(drawStart));
 }
 
 size_t ExplorerApp::drawViews(bool lighter) {

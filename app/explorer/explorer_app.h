@@ -89,6 +89,8 @@ class ExplorerApp {
   // Orbits, pans and zooms by the mouse over the scene; true while a button is held there (a camera drag).
   bool handleCamera();
   void updateHover();
+  // Clears the window and draws the views (lighter while dragging) and the interface, timed.
+  void drawWindow();
   // lighter: meshes that have a lighter surface are drawn as it (the frame loop while dragging). Returns the
   // triangles drawn.
   size_t drawViews(bool lighter = false);
