@@ -44,6 +44,10 @@ const std::vector<OptionSpec> kTrainGanOptions = joinedOptions(
          "what the critic sees: data (deformations in data units over one global scale) or normalised "
          "(per-coordinate standardised, as the generator outputs)",
          "data"},
+        {"minibatch-std", "G",
+         "the critic also reads the minibatch standard deviation over groups of G meshes (Karras et al.), so "
+         "that it tells a batch of too alike meshes (0: off)",
+         "0"},
         {"lr", "RATE", "Adam learning rate of the critic (and of the generator without --g-lr)", "1e-4"},
         {"g-lr", "RATE", "Adam learning rate of the generator (default: --lr)", ""},
         {"beta1", "B1", "Adam beta1", "0"},
@@ -130,6 +134,7 @@ GanOptions ganOptionsFrom(const Arguments& arguments) {
     throw UsageError("n3dmm train-gan: --critic-input: expected data or normalised, got '" + criticInput + "'");
   }
   options.criticInDataUnits = criticInput == "data";
+  options.minibatchGroup = static_cast<int>(arguments.integer("minibatch-std", 0, 4096));
   options.learningRate = arguments.number("lr", 1e-8, 10.0);
   if (arguments.has("g-lr")) options.generatorLearningRate = arguments.number("g-lr", 1e-8, 10.0);
   options.validationSamples = static_cast<int>(arguments.integer("validation-samples", 2, 5000));
@@ -187,13 +192,15 @@ void printGanRunHeader(GanRun& run, const TrainingLength& length, bool resumed) 
   const Architecture& architecture = run.options().architecture;
   std::printf(
       "generator %lld and critic %lld parameters (%s preset, latent %d%s); batch %d, %d critic steps per "
-      "generator step after %d critic-only steps, gradient penalty %g, critic input in %s, Adam %g "
+      "generator step after %d critic-only steps, gradient penalty %g, critic input in %s%s, Adam %g "
       "(generator %g), betas %g, %g; %d threads\n",
       static_cast<long long>(parameterCount(*run.trainer().generator())),
       static_cast<long long>(parameterCount(*run.trainer().critic())), architecture.preset.c_str(),
       architecture.latentSize, run.options().warmStart ? ", generator from the autoencoder" : "", options.batchSize,
       options.criticSteps, options.criticWarmupSteps, options.gradientPenalty,
-      options.criticInDataUnits ? "data units" : "normalised units", options.learningRate,
+      options.criticInDataUnits ? "data units" : "normalised units",
+      options.minibatchGroup > 0 ? (", minibatch std over " + std::to_string(options.minibatchGroup)).c_str() : "",
+      options.learningRate,
       options.generatorLearningRate > 0 ? options.generatorLearningRate : options.learningRate, options.beta1,
       options.beta2, torch::get_num_threads());
   const Dataset& dataset = run.dataset();

@@ -245,12 +245,13 @@ void ProcessGroup::broadcastFromRoot(torch::Tensor& tensor, const std::string& w
   }
 }
 
-BatchShard batchShard(int64_t begin, int64_t end, int rank, int ranks) {
-  const int64_t count = end - begin;
-  const int64_t base = count / ranks, extra = count % ranks;
+BatchShard batchShard(int64_t begin, int64_t end, int rank, int ranks, int64_t granularity) {
+  const int64_t groups = (end - begin + granularity - 1) / granularity;
+  const int64_t base = groups / ranks, extra = groups % ranks;
+  const int64_t first = rank * base + std::min<int64_t>(rank, extra);
   BatchShard shard;
-  shard.begin = begin + rank * base + std::min<int64_t>(rank, extra);
-  shard.end = shard.begin + base + (rank < extra ? 1 : 0);
+  shard.begin = std::min(end, begin + first * granularity);
+  shard.end = std::min(end, shard.begin + (base + (rank < extra ? 1 : 0)) * granularity);
   return shard;
 }
 
@@ -258,9 +259,9 @@ double batchShare(const BatchShard& shard, int64_t globalCount) {
   return static_cast<double>(shard.count()) / static_cast<double>(globalCount);
 }
 
-BatchShard DataParallel::shard(int64_t begin, int64_t end) const {
+BatchShard DataParallel::shard(int64_t begin, int64_t end, int64_t granularity) const {
   if (!group_) return BatchShard{begin, end};
-  return batchShard(begin, end, group_->rank(), group_->size());
+  return batchShard(begin, end, group_->rank(), group_->size(), granularity);
 }
 
 void DataParallel::broadcastParameters(const std::vector<torch::Tensor>& parameters, const std::string& what) {

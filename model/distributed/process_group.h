@@ -93,7 +93,8 @@ struct BatchShard {
   int64_t end = 0;
   int64_t count() const { return end - begin; }
 };
-BatchShard batchShard(int64_t begin, int64_t end, int rank, int ranks);
+// Whole groups of `granularity` consecutive meshes go to one rank (a critic's minibatch statistic is per group).
+BatchShard batchShard(int64_t begin, int64_t end, int rank, int ranks, int64_t granularity = 1);
 // The shard's share of a global batch of globalCount meshes: the weight of its mean loss in the batch's
 // (exactly 1 for one process, whose shard is the batch).
 double batchShare(const BatchShard& shard, int64_t globalCount);
@@ -112,7 +113,7 @@ class DataParallel {
   bool active() const { return group_ != nullptr; }
   bool isRoot() const { return !group_ || group_->rank() == 0; }
   ProcessGroup* group() const { return group_; }
-  BatchShard shard(int64_t begin, int64_t end) const;
+  BatchShard shard(int64_t begin, int64_t end, int64_t granularity = 1) const;
 
   // Every rank's parameters become rank 0's (at the start of a run, as DDP does).
   void broadcastParameters(const std::vector<torch::Tensor>& parameters, const std::string& what);

@@ -60,7 +60,9 @@ torch::Tensor runConv(torch::nn::Module& conv, const torch::Tensor& x, const Sam
 }  // namespace
 
 SpiralEncoderImpl::SpiralEncoderImpl(const Architecture& architecture, const MeshOperators& templateOrder,
-                                     int64_t outputSize) {
+                                     int64_t outputSize, int64_t minibatchGroup)
+    : minibatchGroup_(minibatchGroup) {
+  if (minibatchGroup < 0) throw std::invalid_argument("SpiralEncoder: the minibatch group must be >= 0");
   checkOperators(architecture, templateOrder);
   const RenumberedOperators renumbered = renumberForLocality(templateOrder);
   const MeshOperators& operators = renumbered.operators;
@@ -76,7 +78,8 @@ SpiralEncoderImpl::SpiralEncoderImpl(const Architecture& architecture, const Mes
   coarseFeatures_ = operators.vertexCounts.back() * channels;
   register_module("convs", convs_);
   register_module("downs", downs_);
-  output_ = register_module("output", torch::nn::Linear(coarseFeatures_, outputSize));
+  output_ = register_module(
+      "output", torch::nn::Linear(coarseFeatures_ + (minibatchGroup_ > 0 ? 1 : 0), outputSize));
 }
 
 torch::Tensor SpiralEncoderImpl::forward(const torch::Tensor& x, const SampleSpirals& spirals) {
@@ -88,7 +91,21 @@ torch::Tensor SpiralEncoderImpl::forward(const torch::Tensor& x, const SampleSpi
   }
   // The linear layer reads the coarsest level in the template's order, as its weights were trained.
   h = selectVertices(h, numbering_.back().rank);
-  return output_->forward(h.reshape({h.size(0), coarseFeatures_}));
+  h = h.reshape({h.size(0), coarseFeatures_});
+  if (minibatchGroup_ > 0) h = torch::cat({h, minibatchDeviation(h, minibatchGroup_)}, 1);
+  return output_->forward(h);
+}
+
+torch::Tensor minibatchDeviation(const torch::Tensor& features, int64_t group) {
+  const int64_t rows = features.size(0);
+  std::vector<torch::Tensor> parts;
+  for (int64_t begin = 0; begin < rows; begin += group) {
+    const int64_t end = std::min(rows, begin + group);
+    const torch::Tensor members = features.slice(0, begin, end);
+    const torch::Tensor deviation = (members - members.mean(0, true)).square().mean(0).add(1e-8).sqrt().mean();
+    parts.push_back(deviation.expand({end - begin, 1}));
+  }
+  return torch::cat(parts, 0);
 }
 
 SpiralDecoderImpl::SpiralDecoderImpl(const Architecture& architecture, const MeshOperators& templateOrder) {

@@ -28,16 +28,25 @@ class SpiralEncoderImpl : public torch::nn::Module {
  public:
   // Throws std::invalid_argument when the architecture and the operators disagree on the levels.
   // templateOrder: the operators as buildMeshOperators gives them; the module runs on them renumbered.
-  SpiralEncoderImpl(const Architecture& architecture, const MeshOperators& templateOrder, int64_t outputSize);
+  // minibatchGroup > 0 (a GAN's critic): the linear layer also reads one more feature per sample, Karras et
+  // al.'s minibatch standard deviation: the mean over the coarsest features of their standard deviation
+  // across the sample's group of minibatchGroup consecutive samples of the batch (the last group may be
+  // smaller), so that the critic can tell a batch of meshes too alike to be the data's.
+  SpiralEncoderImpl(const Architecture& architecture, const MeshOperators& templateOrder, int64_t outputSize,
+                    int64_t minibatchGroup = 0);
   torch::Tensor forward(const torch::Tensor& x, const SampleSpirals& spirals = {});
 
  private:
   std::vector<LevelNumbering> numbering_;  // each level's, which the module runs on (vertex_locality.h)
   torch::nn::ModuleList convs_, downs_;
   torch::nn::Linear output_{nullptr};
-  int64_t inputVertices_, coarseFeatures_;
+  int64_t inputVertices_, coarseFeatures_, minibatchGroup_;
 };
 TORCH_MODULE(SpiralEncoder);
+
+// [B, F] features -> [B, 1]: for each group of `group` consecutive rows, the mean over the F columns of their
+// standard deviation across the group's rows (biased, +1e-8 under the root), repeated for each row.
+torch::Tensor minibatchDeviation(const torch::Tensor& features, int64_t group);
 
 // z [B, latent] -> [B, V_0, 3]: a Linear to the coarsest level with decoderFilters[0] channels, then per
 // level (coarse to fine) an up-sampling and a spiral convolution (ELU) with decoderFilters[i+1] channels,

@@ -74,13 +74,15 @@ std::vector<double> optionValues(const GanOptions& options) {
           options.beta1,
           options.beta2,
           static_cast<double>(options.validationSamples),
-          options.criticInDataUnits ? 1.0 : 0.0};
+          options.criticInDataUnits ? 1.0 : 0.0,
+          static_cast<double>(options.minibatchGroup)};
 }
 
 void setOptionValues(GanOptions& options, const torch::Tensor& values) {
-  if (values.dim() != 1 || values.size(0) != 10) {
+  // Runs saved before the minibatch group existed hold 10 values: theirs was off.
+  if (values.dim() != 1 || (values.size(0) != 10 && values.size(0) != 11)) {
     throw std::runtime_error("GAN resume state: 'options' holds " + std::to_string(values.numel()) +
-                             " values, expected 10");
+                             " values, expected 11");
   }
   const torch::Tensor v = values.to(torch::kFloat64).contiguous();
   const double* x = v.data_ptr<double>();
@@ -94,6 +96,7 @@ void setOptionValues(GanOptions& options, const torch::Tensor& values) {
   options.beta2 = x[7];
   options.validationSamples = static_cast<int>(x[8]);
   options.criticInDataUnits = x[9] != 0;
+  options.minibatchGroup = values.size(0) > 10 ? static_cast<int>(x[10]) : 0;
 }
 
 // Parameters of a module excluded from autograd for a scope: the generator step needs the critic's input
@@ -129,6 +132,7 @@ void validate(const GanOptions& options) {
         "GAN options: expected gradient penalty >= 0, learning rates > 0, betas in [0, 1)");
   }
   if (options.validationSamples < 2) throw std::invalid_argument("validation samples: expected >= 2");
+  if (options.minibatchGroup < 0) throw std::invalid_argument("minibatch group: expected >= 0 (0: off)");
   if (options.epochs < 0) throw std::invalid_argument("epochs: expected >= 0 (0: until convergence)");
   options.convergence.validate();
 }
@@ -165,15 +169,12 @@ GanTrainer::GanTrainer(const Dataset& dataset, const Architecture& architecture,
 
   torch::manual_seed(options_.seed);
   generator_ = SpiralDecoder(architecture_, operators_);
-  critic_ = SpiralEncoder(architecture_, operators_, 1);
   // No weight decay on either network: Gulrajani et al. use none, and on the critic it would fight the
   // gradient penalty.
-  const auto adam = [&](double rate) {
-    return torch::optim::AdamOptions(rate).betas({options_.beta1, options_.beta2});
-  };
-  generatorOptimizer_ =
-      std::make_unique<torch::optim::Adam>(generator_->parameters(), adam(generatorLearningRate()));
-  criticOptimizer_ = std::make_unique<torch::optim::Adam>(critic_->parameters(), adam(options_.learningRate));
+  generatorOptimizer_ = std::make_unique<torch::optim::Adam>(
+      generator_->parameters(),
+      torch::optim::AdamOptions(generatorLearningRate()).betas({options_.beta1, options_.beta2}));
+  buildCritic();
   schedule_.learningRate = options_.learningRate;
   schedule_.seed = options_.seed;
   trainData_ = normalisedTensor(dataset.train);
@@ -184,6 +185,18 @@ GanTrainer::GanTrainer(const Dataset& dataset, const Architecture& architecture,
     scale = scale / scale.square().mean().sqrt();
     criticScale_ = scale.to(torch::kFloat32).view({1, -1, 3});
   }
+}
+
+void GanTrainer::buildCritic() {
+  critic_ = SpiralEncoder(architecture_, operators_, 1, options_.minibatchGroup);
+  criticOptimizer_ = std::make_unique<torch::optim::Adam>(
+      critic_->parameters(), torch::optim::AdamOptions(options_.learningRate).betas({options_.beta1, options_.beta2}));
+}
+
+torch::Tensor GanTrainer::criticScores(const torch::Tensor& realInput, const torch::Tensor& fakeInput) {
+  // Grouped, a batch that is not a whole number of groups would put real and generated meshes in one group.
+  if (options_.minibatchGroup > 0) return torch::cat({critic_->forward(realInput), critic_->forward(fakeInput)}, 0);
+  return critic_->forward(torch::cat({realInput, fakeInput}, 0));
 }
 
 torch::Tensor GanTrainer::criticInput(const torch::Tensor& normalised) const {
@@ -301,7 +314,7 @@ bool GanTrainer::criticStep(const torch::Tensor& real, const BatchShard& shard, 
         torch::tensor(std::vector<float>(weights.begin() + shard.begin, weights.begin() + shard.end))
             .view({count, 1, 1});
     const torch::Tensor realInput = criticInput(real), fakeInput = criticInput(fake);
-    const torch::Tensor scores = critic_->forward(torch::cat({realInput, fakeInput}, 0));
+    const torch::Tensor scores = criticScores(realInput, fakeInput);
     const torch::Tensor realScore = scores.slice(0, 0, count).mean();
     const torch::Tensor fakeScore = scores.slice(0, count).mean();
     const torch::Tensor interpolated = epsilon * realInput + (1 - epsilon) * fakeInput;
@@ -327,7 +340,7 @@ bool GanTrainer::criticStep(const torch::Tensor& real, const BatchShard& shard, 
 bool GanTrainer::generatorStep(double& loss) {
   const auto step = static_cast<uint64_t>(schedule_.globalStep);
   generatorOptimizer_->zero_grad();
-  const BatchShard shard = parallel_.shard(0, options_.batchSize);
+  const BatchShard shard = parallel_.shard(0, options_.batchSize, shardGranularity());
   std::vector<double> values{0.0};
   if (shard.count() > 0) {
     const FrozenParameters frozen(*critic_);
@@ -450,7 +463,7 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
       if (stopAgreed || (!parallel_.active() && cancel.load())) return TrainingOutcome::Cancelled;
       const int64_t begin = schedule_.stepInEpoch * options_.batchSize;
       const int64_t end = std::min(trainCount, begin + options_.batchSize);
-      const BatchShard shard = parallel_.shard(begin, end);
+      const BatchShard shard = parallel_.shard(begin, end, shardGranularity());
       const torch::Tensor batch = trainData_.index_select(0, orderTensor.slice(0, shard.begin, shard.end));
       double estimate = 0, criticLoss = 0;
       stopAgreed = cancel.load();
@@ -547,7 +560,9 @@ void GanTrainer::resumeFrom(const TrainingState& state) {
     setOptionValues(options, storedOptions);
     options.seed = state.seed;
     validate(options);
+    const bool otherCritic = options.minibatchGroup != options_.minibatchGroup;
     options_ = options;
+    if (otherCritic) buildCritic();  // its weights and optimiser come from the state below
   }
   readOptimizer(archive, "generator_optimizer", *generatorOptimizer_);
   readOptimizer(archive, "critic_optimizer", *criticOptimizer_);

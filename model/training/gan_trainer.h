@@ -59,6 +59,10 @@ struct GanOptions {
   // validation meshes (fewer when the split is smaller); the epoch with the 1-NN accuracy nearest 0.5 is
   // the best one.
   int validationSamples = 128;
+  // > 0: the critic also reads Karras et al.'s minibatch standard deviation over groups of this many
+  // consecutive meshes of each batch (real and generated meshes grouped apart), so that a generator that
+  // draws too alike meshes is told; distributed runs give each rank whole groups. 0: off.
+  int minibatchGroup = 0;
   uint64_t seed = 1;
 };
 
@@ -152,6 +156,11 @@ class GanTrainer {
   bool criticStep(const torch::Tensor& real, const BatchShard& shard, int64_t globalCount, bool& stopRequested,
                   double& wasserstein, double& loss);
   bool generatorStep(double& loss);
+  // The critic with options_'s minibatch group, and its optimiser.
+  void buildCritic();
+  // Critic scores of real and generated critic inputs (one forward, or one each when grouped).
+  torch::Tensor criticScores(const torch::Tensor& realInput, const torch::Tensor& fakeInput);
+  int64_t shardGranularity() const { return std::max(1, options_.minibatchGroup); }
   // Why a run stopped on a non-finite step: the critic's estimate, else the generator's loss.
   std::string nonFiniteLossMessage(double estimate, double generatorLoss) const;
   // After an epoch's steps: validates (rank 0), records the epoch, keeps the best weights and reassesses

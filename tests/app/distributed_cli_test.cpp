@@ -116,18 +116,22 @@ TEST_F(DistributedCliTest, TwoAndThreeRanksTrainTheAutoencoderWeightsOfOneProces
 }
 
 TEST_F(DistributedCliTest, TwoAndThreeRanksTrainTheGanWeightsOfOneProcess) {
-  // Two critic steps per generator step, so that both networks' gradients are summed across ranks.
-  const std::string train =
-      "train-gan" + data_ + " --epochs 2 --critic-steps 2 --validation-samples 2 --save-every 0 --out ";
-  const Result single = run(train + path("one.n3dmm"));
-  ASSERT_EQ(single.status, 0) << single.output;
-  const n3dmm::Checkpoint one = n3dmm::loadCheckpoint(path("one.n3dmm"));
-  for (int ranks : {2, 3}) {
-    const n3dmm::Checkpoint many = trainOnRanks(train, ranks);
-    const double difference = largestDifference(withoutCriticBiases(one.generator->weights),
-                                                withoutCriticBiases(many.generator->weights));
-    std::printf("[ weights ] GAN, %d ranks against one process: largest difference %.3g\n", ranks, difference);
-    EXPECT_LT(difference, 1e-5) << ranks << " ranks";
+  // Two critic steps per generator step, so that both networks' gradients are summed across ranks; then with
+  // the critic's minibatch statistic over groups of 3, which ranks must not split (batches of 16: 6 groups).
+  for (const std::string grouping : {"", " --minibatch-std 3"}) {
+    const std::string train = "train-gan" + data_ + grouping +
+                              " --epochs 2 --critic-steps 2 --validation-samples 2 --save-every 0 --out ";
+    const Result single = run(train + path("one.n3dmm"));
+    ASSERT_EQ(single.status, 0) << single.output;
+    const n3dmm::Checkpoint one = n3dmm::loadCheckpoint(path("one.n3dmm"));
+    for (int ranks : {2, 3}) {
+      const n3dmm::Checkpoint many = trainOnRanks(train, ranks);
+      const double difference = largestDifference(withoutCriticBiases(one.generator->weights),
+                                                  withoutCriticBiases(many.generator->weights));
+      std::printf("[ weights ] GAN%s, %d ranks against one process: largest difference %.3g\n", grouping.c_str(),
+                  ranks, difference);
+      EXPECT_LT(difference, 1e-5) << ranks << " ranks" << grouping;
+    }
   }
 }
 

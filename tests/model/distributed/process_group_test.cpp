@@ -121,6 +121,22 @@ TEST(BatchShard, ShardsCoverTheBatchInOrderWithSizesDifferingByAtMostOne) {
   }
 }
 
+TEST(BatchShard, WithAGranularityEachRankGetsWholeGroups) {
+  const auto shards = [](int64_t count, int ranks, int64_t granularity) {
+    std::vector<std::pair<int64_t, int64_t>> result;
+    for (int rank = 0; rank < ranks; ++rank) {
+      const BatchShard shard = batchShard(0, count, rank, ranks, granularity);
+      result.emplace_back(shard.begin, shard.end);
+    }
+    return result;
+  };
+  using Shards = std::vector<std::pair<int64_t, int64_t>>;
+  EXPECT_EQ(shards(16, 3, 4), (Shards{{0, 8}, {8, 12}, {12, 16}}));
+  EXPECT_EQ(shards(10, 3, 4), (Shards{{0, 4}, {4, 8}, {8, 10}}));  // the last group is short
+  EXPECT_EQ(shards(3, 2, 4), (Shards{{0, 3}, {3, 3}}));
+  EXPECT_EQ(shards(16, 3, 1), (Shards{{0, 6}, {6, 11}, {11, 16}}));
+}
+
 // Runs body(rank, group) on `ranks` threads joined as one run; returns what each body returned.
 template <typename Body>
 auto onRanks(int ranks, Body body) {

@@ -59,9 +59,14 @@ void expectSaneMeshes(const std::vector<float>& samples, const std::vector<float
   }
 }
 
-TEST_F(GanTrainerTest, GradientPenaltyAndItsWeightGradientsMatchFiniteDifferences) {
+// With and without the minibatch standard deviation, whose group of two couples the samples' gradients.
+class GanPenaltyTest : public SingleThread, public ::testing::WithParamInterface<int> {};
+
+TEST_P(GanPenaltyTest, GradientPenaltyAndItsWeightGradientsMatchFiniteDifferences) {
   const Dataset dataset = smallDataset(4, 1, 2);
-  GanTrainer trainer(dataset, tinyArchitecture(), GanOptions());
+  GanOptions options;
+  options.minibatchGroup = GetParam();
+  GanTrainer trainer(dataset, tinyArchitecture(), options);
   trainer.critic()->to(torch::kFloat64);
   const auto v = static_cast<int64_t>(dataset.vertexCount());
   torch::manual_seed(5);
@@ -124,6 +129,37 @@ TEST_F(GanTrainerTest, GradientPenaltyAndItsWeightGradientsMatchFiniteDifference
   }
   EXPECT_GE(checked, 12);
   EXPECT_LE(unused, 1);
+}
+
+INSTANTIATE_TEST_SUITE_P(MinibatchGroup, GanPenaltyTest, ::testing::Values(0, 2));
+
+TEST_F(GanTrainerTest, TheMinibatchDeviationIsEachGroupsMeanFeatureSpreadAndCouplesOnlyItsGroup) {
+  const torch::Tensor features = torch::tensor({{1.0, 2.0}, {3.0, 6.0}, {5.0, 6.0}}, torch::kFloat64);
+  const torch::Tensor deviation = minibatchDeviation(features, 2);
+  ASSERT_EQ(deviation.sizes(), (std::vector<int64_t>{3, 1}));
+  // Rows 0 and 1: column spreads 1 and 2 (biased), mean 1.5; row 2 alone: no spread (the root of 1e-8).
+  EXPECT_NEAR(deviation[0][0].item<double>(), 1.5, 1e-8);
+  EXPECT_NEAR(deviation[1][0].item<double>(), 1.5, 1e-8);
+  EXPECT_NEAR(deviation[2][0].item<double>(), 1e-4, 1e-12);
+
+  // A critic's score of one mesh moves with the other mesh of its group, not with a mesh of another group.
+  const Dataset dataset = smallDataset(4, 1, 2);
+  GanOptions options;
+  options.minibatchGroup = 2;
+  GanTrainer trainer(dataset, tinyArchitecture(), options);
+  torch::NoGradGuard noGrad;
+  torch::manual_seed(3);
+  const auto v = static_cast<int64_t>(dataset.vertexCount());
+  const torch::Tensor meshes = torch::randn({4, v, 3});
+  const torch::Tensor scores = trainer.critic()->forward(meshes);
+  torch::Tensor changed = meshes.clone();
+  changed[1] += 0.5;
+  const torch::Tensor moved = trainer.critic()->forward(changed);
+  EXPECT_NE(moved[0].item<float>(), scores[0].item<float>());
+  EXPECT_EQ(moved[2].item<float>(), scores[2].item<float>());
+  EXPECT_EQ(moved[3].item<float>(), scores[3].item<float>());
+  EXPECT_EQ(trainer.critic()->named_parameters()["output.weight"].size(1),
+            GanTrainer(dataset, tinyArchitecture(), GanOptions()).critic()->named_parameters()["output.weight"].size(1) + 1);
 }
 
 TEST_F(GanTrainerTest, ShortRunLowersTheWassersteinEstimateAndBringsSamplesCloser) {
@@ -224,6 +260,7 @@ TEST_F(GanTrainerTest, ResumingGivesTheSameWeightsAsTrainingStraightThrough) {
   options.criticWarmupSteps = 1;
   options.generatorLearningRate = 3e-4;
   options.validationSamples = 4;
+  options.minibatchGroup = 3;  // batches of 8: groups of 3, 3 and 2
   const std::atomic<bool> cancel{false};
   GanTrainer straight(dataset, tinyArchitecture(), options);
   ASSERT_EQ(straight.run(cancel, nullptr), TrainingOutcome::Finished);
@@ -245,8 +282,10 @@ TEST_F(GanTrainerTest, ResumingGivesTheSameWeightsAsTrainingStraightThrough) {
   other.gradientPenalty = 1;
   other.generatorLearningRate = 0;
   other.learningRate = 1e-3;
+  other.minibatchGroup = 0;  // another critic: the resume builds the run's own
   GanTrainer second(dataset, tinyArchitecture(), other);
   second.resumeFrom(state);
+  EXPECT_EQ(second.options().minibatchGroup, 3);
   EXPECT_EQ(second.options().criticSteps, 2);
   EXPECT_EQ(second.options().criticWarmupSteps, 1);
   EXPECT_EQ(second.options().gradientPenalty, 10);
