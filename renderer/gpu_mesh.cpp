@@ -129,13 +129,14 @@ void GpuMesh::clearVertexColours() {
 void GpuMesh::draw(bool coarse) const {
   if (triangles_.empty()) return;
   glBindVertexArray(vertexArray_.id());
-  if (!coarse || coarseTriangleCount_ == 0) {
-    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * triangles_.size()), GL_UNSIGNED_INT, nullptr);
+  const size_t count = drawnTriangleCount(coarse);
+  if (!drawsCoarse(coarse)) {
+    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * count), GL_UNSIGNED_INT, nullptr);
     return;
   }
   // The element buffer binding is vertex array state: swap in the coarse one and back.
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, coarseIndexBuffer_.id());
-  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * coarseTriangleCount_), GL_UNSIGNED_INT, nullptr);
+  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * count), GL_UNSIGNED_INT, nullptr);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, indexBuffer_.id());
 }
 

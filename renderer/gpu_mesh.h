@@ -32,6 +32,10 @@ class GpuMesh {
   size_t vertexCount() const { return vertexCount_; }
   size_t triangleCount() const { return triangles_.size(); }
   size_t coarseTriangleCount() const { return coarseTriangleCount_; }
+  // What draw(coarse) draws: the coarse triangles when asked and set, else the full ones.
+  size_t drawnTriangleCount(bool coarse) const {
+    return drawsCoarse(coarse) ? coarseTriangleCount_ : triangles_.size();
+  }
   bool hasVertexColours() const { return hasColours_; }
   const BoundingBox& bounds() const { return bounds_; }  // of the current positions
 
@@ -41,6 +45,7 @@ class GpuMesh {
 
  private:
   void writePositions(const float* positions, bool reallocate);
+  bool drawsCoarse(bool coarse) const { return coarse && coarseTriangleCount_ > 0; }
 
   GlVertexArray vertexArray_;
   GlBuffer positionBuffer_;

@@ -131,14 +131,22 @@ CompareSetup compareSetupFrom(const Arguments& arguments) {
   return setup;
 }
 
-// The rows of an existing results.csv: those of this comparison's length and seeds are reused and reported
-// (none with --retrain); the others are kept in the file as they are.
-struct ExistingRows {
-  std::vector<ComparisonRow> reusable, kept;
+// The comparison's rows: those reported (reused or measured in this run) and those of other seeds or lengths
+// that results.csv keeps.
+struct ComparisonTable {
+  std::vector<ComparisonRow> reported, kept;
+  bool has(const std::string& method, int latent, uint64_t seed) const {
+    for (const ComparisonRow& row : reported) {
+      if (row.method == method && row.latentSize == latent && row.seed == seed) return true;
+    }
+    return false;
+  }
 };
 
-ExistingRows existingRows(const std::filesystem::path& csvPath, const CompareSetup& setup) {
-  ExistingRows existing;
+// The rows of an existing results.csv: those of this comparison's length and seeds are reused and reported
+// (none with --retrain); the others are kept in the file as they are.
+ComparisonTable existingRows(const std::filesystem::path& csvPath, const CompareSetup& setup) {
+  ComparisonTable existing;
   if (!std::filesystem::exists(csvPath)) return existing;
   std::ifstream file(csvPath, std::ios::binary);
   std::stringstream text;
@@ -152,7 +160,7 @@ ExistingRows existingRows(const std::filesystem::path& csvPath, const CompareSet
     if (!current) {
       existing.kept.push_back(row);
     } else if (!setup.retrain) {
-      existing.reusable.push_back(row);
+      existing.reported.push_back(row);
     }
   }
   return existing;
@@ -177,18 +185,6 @@ std::string seedsText(const std::vector<uint64_t>& seeds) {
   for (size_t i = 0; i < seeds.size(); ++i) text += (i ? ", " : "") + std::to_string(seeds[i]);
   return text;
 }
-
-// The comparison's rows: those reported (reused or measured in this run) and those of other seeds or lengths
-// that results.csv keeps.
-struct ComparisonTable {
-  std::vector<ComparisonRow> reported, kept;
-  bool has(const std::string& method, int latent, uint64_t seed) const {
-    for (const ComparisonRow& row : reported) {
-      if (row.method == method && row.latentSize == latent && row.seed == seed) return true;
-    }
-    return false;
-  }
-};
 
 void writeReport(const CompareSetup& setup, const ComparisonTable& table, const std::string& settings) {
   const auto writeText = [](const std::filesystem::path& path, const std::string& text) {
@@ -355,8 +351,7 @@ int runCompare(const std::vector<std::string>& words) {
   if (loaded.test.count == 0) throw std::runtime_error(loaded.description + ": has no test meshes to compare on");
   std::filesystem::create_directories(setup.out / "models");
   const std::filesystem::path csvPath = setup.out / "results.csv";
-  ExistingRows existing = existingRows(csvPath, setup);
-  ComparisonTable table{std::move(existing.reusable), std::move(existing.kept)};
+  ComparisonTable table = existingRows(csvPath, setup);
 
   interrupted.store(false);
   std::signal(SIGINT, onInterrupt);

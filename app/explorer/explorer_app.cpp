@@ -343,7 +343,6 @@ bool ExplorerApp::handleCamera() {
   return ImGui::IsMouseDown(0) || ImGui::IsMouseDown(1);
 }
 
-
 std::optional<std::array<float, 6>> ExplorerApp::rayAt(float x, float y, size_t& view) const {
   for (size_t i = 0; i < viewRects_.size(); ++i) {
     const ScreenRect& rect = viewRects_[i];
@@ -408,8 +407,7 @@ size_t ExplorerApp::drawViews(bool lighter) {
     Scene scene;
     scene.items.push_back(SceneItem{meshes_[i].get(), itemStyle, glm::mat4(1.0f)});
     renderer_->drawScene(scene, camera_, viewports_[i]);
-    const GpuMesh& mesh = *meshes_[i];
-    triangles += itemStyle.coarse && mesh.coarseTriangleCount() > 0 ? mesh.coarseTriangleCount() : mesh.triangleCount();
+    triangles += meshes_[i]->drawnTriangleCount(itemStyle.coarse);
   }
   // Behind the meshes and only in the scene (the views and the colour bar's strip): the panel covers the rest.
   renderer_->drawBackgroundBehindScene(Background{}, sceneViewport_);

@@ -94,7 +94,6 @@ class ExplorerApp {
   // lighter: meshes that have a lighter surface are drawn as it (the frame loop while dragging). Returns the
   // triangles drawn.
   size_t drawViews(bool lighter = false);
-
   void frameCameraOnViews();
   std::optional<std::array<float, 6>> rayAt(float x, float y, size_t& view) const;
   // Between frames: the interface at the scale asked for (0: the monitor's), the side panel widened to match.
