@@ -9,6 +9,7 @@
 #include "model/data/synthetic_heads.h"
 #include "model/geometry/mesh_hierarchy.h"
 #include "model/geometry/subdivision.h"
+#include "model/nn/cpu_parallel.h"
 #include "model/nn/mesh_operators.h"
 #include "model/nn/network_timings.h"
 #include "model/inference/morphable_model.h"
@@ -61,7 +62,9 @@ int runBench(const std::vector<std::string>& words) {
   if (printHelpIfAsked(words, "bench",
                        "Times decoding one mesh (on one thread and on --threads), decoding a batch and one training\n"
                        "step (L1, Adam) of a spiral autoencoder, and prints a table. Started as several ranks\n"
-                       "(torchrun, srun, RANK/WORLD_SIZE), times the all-reduce of the network's gradients instead.",
+                       "(torchrun, srun, RANK/WORLD_SIZE), times the all-reduce of the network's gradients instead.\n"
+                       "The first line names the build of the kernels in use: AVX2 + FMA on CPUs that have both,\n"
+                       "baseline (SSE2) otherwise or with N3DMM_KERNELS=baseline in the environment.",
                        kBenchOptions)) {
     return 0;
   }
@@ -101,7 +104,7 @@ int runBench(const std::vector<std::string>& words) {
                   " (" + std::to_string(templateMesh.vertexCount()) + " vertices)";
     timings = measureNetworkTimings(network, options);
   }
-  std::printf("%s\n", description.c_str());
+  std::printf("%s; kernels: %s\n", description.c_str(), kernelInstructionsName(kernelInstructions()).c_str());
   std::printf("measure                              threads   time\n");
   if (hierarchyMs >= 0) std::printf("build the hierarchy                  %7d   %8.1f ms\n", 1, hierarchyMs);
   std::printf("decode one mesh                      %7d   %8.3f ms\n", 1, timings.decodeOneMs);

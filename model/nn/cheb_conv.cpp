@@ -36,44 +36,77 @@ SampleRows<T> blockRows(const torch::Tensor& block) {  // block [V, B, C]
   return {block.data_ptr<T>(), block.stride(0), block.stride(1)};
 }
 
+// One Laplacian step's arguments: out = scale * L~ in + plus - minus (plus and minus absent when their
+// data is null).
+template <typename T>
+struct LaplacianStepRows {
+  const int64_t *rowStart, *columns;
+  const float* values;
+  int64_t samples, width;
+  T scale;
+  SampleRows<T> in, plus, minus, out;
+};
+
+// Rows [begin, end) of a step; always inlined, so that each caller's instruction set compiles it. The
+// arguments are copied to locals: read through the struct, they would be reloaded after every row's store,
+// which might alias them. The usual widths (kFixed > 0) sum on the stack, where the compiler keeps the row
+// in registers.
+template <typename T, int64_t kFixed>
+struct LaplacianRows {
+  [[gnu::always_inline]] static void run(const LaplacianStepRows<T>& step, int64_t begin, int64_t end) {
+    const int64_t width = kFixed > 0 ? kFixed : step.width, samples = step.samples;
+    const int64_t* const rowStart = step.rowStart;
+    const int64_t* const columns = step.columns;
+    const float* const values = step.values;
+    const T scale = step.scale;
+    const SampleRows<T> in = step.in, plus = step.plus, minus = step.minus, out = step.out;
+    T fixedSum[kFixed > 0 ? kFixed : 1];
+    T* sum = kFixed > 0 ? fixedSum : threadScratch<T>(0, static_cast<size_t>(width));
+    for (int64_t v = begin; v < end; ++v) {
+      const int64_t firstEdge = rowStart[v], lastEdge = rowStart[v + 1];
+      for (int64_t b = 0; b < samples; ++b) {
+        std::fill(sum, sum + width, T(0));
+        for (int64_t e = firstEdge; e < lastEdge; ++e) {
+          const T* __restrict source = in.at(columns[e], b);
+          const T weight = static_cast<T>(values[e]);
+          for (int64_t c = 0; c < width; ++c) sum[c] += weight * source[c];
+        }
+        for (int64_t c = 0; c < width; ++c) sum[c] *= scale;
+        if (plus.data) {
+          const T* __restrict added = plus.at(v, b);
+          for (int64_t c = 0; c < width; ++c) sum[c] += added[c];
+        }
+        if (minus.data) {
+          const T* subtracted = minus.at(v, b);  // may be the target row
+          for (int64_t c = 0; c < width; ++c) sum[c] -= subtracted[c];
+        }
+        T* __restrict target = out.at(v, b);
+        for (int64_t c = 0; c < width; ++c) target[c] = sum[c];
+      }
+    }
+  }
+};
+
 // out = scale * L~ in + plus - minus, row by row. `minus` may be `out` itself (each row is read before it
 // is written); `in` never is, since neighbours' rows are read.
 template <typename T>
 void laplacianStep(const ScaledLaplacian& laplacian, int64_t samples, int64_t channels, T scale,
                    const SampleRows<T>& in, const SampleRows<T>* plus, const SampleRows<T>* minus,
                    const SampleRows<T>& out) {
-  const int64_t* rowStart = laplacian.rowStart.data_ptr<int64_t>();
-  const int64_t* columns = laplacian.columns.data_ptr<int64_t>();
-  const float* values = laplacian.values.data_ptr<float>();
+  const LaplacianStepRows<T> step{laplacian.rowStart.data_ptr<int64_t>(),
+                                  laplacian.columns.data_ptr<int64_t>(),
+                                  laplacian.values.data_ptr<float>(),
+                                  samples,
+                                  channels,
+                                  scale,
+                                  in,
+                                  plus ? *plus : SampleRows<T>{},
+                                  minus ? *minus : SampleRows<T>{},
+                                  out};
   withChannelCount(channels, [&](auto fixed) {
     constexpr int64_t kFixed = decltype(fixed)::value;
-    const int64_t width = kFixed > 0 ? kFixed : channels;
-    parallelChunks(laplacian.vertexCount, grainForWork(7 * samples * width), [&](int64_t begin, int64_t end) {
-      // The usual widths sum on the stack, where the compiler keeps the row in registers.
-      T fixedSum[kFixed > 0 ? kFixed : 1];
-      T* sum = kFixed > 0 ? fixedSum : threadScratch<T>(0, static_cast<size_t>(width));
-      for (int64_t v = begin; v < end; ++v) {
-        for (int64_t b = 0; b < samples; ++b) {
-          std::fill(sum, sum + width, T(0));
-          for (int64_t e = rowStart[v]; e < rowStart[v + 1]; ++e) {
-            const T* __restrict source = in.at(columns[e], b);
-            const T weight = static_cast<T>(values[e]);
-            for (int64_t c = 0; c < width; ++c) sum[c] += weight * source[c];
-          }
-          T* target = out.at(v, b);
-          for (int64_t c = 0; c < width; ++c) sum[c] *= scale;
-          if (plus) {
-            const T* added = plus->at(v, b);
-            for (int64_t c = 0; c < width; ++c) sum[c] += added[c];
-          }
-          if (minus) {
-            const T* subtracted = minus->at(v, b);
-            for (int64_t c = 0; c < width; ++c) sum[c] -= subtracted[c];
-          }
-          std::copy(sum, sum + width, target);
-        }
-      }
-    });
+    parallelChunks(laplacian.vertexCount, grainForWork(7 * samples * channels),
+                   [&](int64_t begin, int64_t end) { runKernel<LaplacianRows<T, kFixed>>(step, begin, end); });
   });
 }
 

@@ -4,7 +4,10 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cstdlib>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 
 namespace n3dmm {
@@ -28,6 +31,43 @@ void useSingleThreadedBlas() {
     if (void* symbol = dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))
       reinterpret_cast<SetThreads>(symbol)(1);
   });
+}
+
+bool cpuHasAvx2AndFma() {
+#if defined(__x86_64__)
+  static const bool supported = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return supported;
+#else
+  return false;
+#endif
+}
+
+namespace {
+
+KernelInstructions initialKernelInstructions() {
+  const char* requested = std::getenv("N3DMM_KERNELS");
+  const bool baselineAsked = requested && std::string(requested) == "baseline";
+  return cpuHasAvx2AndFma() && !baselineAsked ? KernelInstructions::avx2 : KernelInstructions::baseline;
+}
+
+std::atomic<KernelInstructions>& selectedKernelInstructions() {
+  static std::atomic<KernelInstructions> selected{initialKernelInstructions()};
+  return selected;
+}
+
+}  // namespace
+
+KernelInstructions kernelInstructions() { return selectedKernelInstructions().load(std::memory_order_relaxed); }
+
+void setKernelInstructions(KernelInstructions instructions) {
+  if (instructions == KernelInstructions::avx2 && !cpuHasAvx2AndFma()) {
+    throw std::invalid_argument("the AVX2 kernels need a CPU with AVX2 and FMA, which this one lacks");
+  }
+  selectedKernelInstructions().store(instructions);
+}
+
+std::string kernelInstructionsName(KernelInstructions instructions) {
+  return instructions == KernelInstructions::avx2 ? "AVX2 + FMA" : "baseline (SSE2)";
 }
 
 }  // namespace n3dmm

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <type_traits>
 #include <vector>
 
@@ -87,5 +88,40 @@ class ScopedThreadCount {
 // parallelise over samples and vertex blocks themselves; BLAS threads inside those loops would fight
 // them for the cores. Idempotent and cheap after the first call.
 void useSingleThreadedBlas();
+
+// The hand-written kernels' inner loops are compiled twice: for baseline x86-64 (SSE2, which the package
+// targets so that it runs on any x86-64 machine) and for AVX2 with FMA (8-wide fused multiply-adds). They
+// run the AVX2 build on CPUs that have both, unless N3DMM_KERNELS=baseline is set.
+enum class KernelInstructions { baseline, avx2 };
+KernelInstructions kernelInstructions();
+bool cpuHasAvx2AndFma();
+// For benchmarks and tests of both builds; throws std::invalid_argument for AVX2 on a CPU without it.
+void setKernelInstructions(KernelInstructions instructions);
+std::string kernelInstructionsName(KernelInstructions instructions);  // "baseline (SSE2)", "AVX2 + FMA"
+
+#if defined(__x86_64__)
+#define N3DMM_AVX2_TARGET [[gnu::target("avx2,fma")]]
+#else
+#define N3DMM_AVX2_TARGET
+#endif
+
+// Calls Kernel::run(args...) in the build kernelInstructions() selects. Kernel::run must be
+// [[gnu::always_inline]], so that each caller's instruction set compiles its body.
+template <typename Kernel, typename... Args>
+N3DMM_AVX2_TARGET void runAvx2Build(const Args&... args) {
+  Kernel::run(args...);
+}
+template <typename Kernel, typename... Args>
+void runBaselineBuild(const Args&... args) {
+  Kernel::run(args...);
+}
+template <typename Kernel, typename... Args>
+void runKernel(const Args&... args) {
+  if (kernelInstructions() == KernelInstructions::avx2) {
+    runAvx2Build<Kernel>(args...);
+  } else {
+    runBaselineBuild<Kernel>(args...);
+  }
+}
 
 }  // namespace n3dmm

@@ -154,6 +154,53 @@ TEST(ChebConv, BatchesSplitIntoSampleGroupsEqualSamplesAlone) {
   }
 }
 
+// Selects one build of the hand-written kernels for a scope.
+class ScopedKernelInstructions {
+ public:
+  explicit ScopedKernelInstructions(KernelInstructions instructions) : previous_(kernelInstructions()) {
+    setKernelInstructions(instructions);
+  }
+  ~ScopedKernelInstructions() { setKernelInstructions(previous_); }
+  ScopedKernelInstructions(const ScopedKernelInstructions&) = delete;
+  ScopedKernelInstructions& operator=(const ScopedKernelInstructions&) = delete;
+
+ private:
+  KernelInstructions previous_;
+};
+
+// The networks' layers in float32 at the widths the kernels compile for (3, 16 and 32 channels; terms first and
+// weights first): each build of the kernels gives the dense float64 recurrence's output and input gradient.
+TEST(ChebConv, BothKernelBuildsMatchTheDenseRecurrenceInFloat32) {
+  const Mesh mesh = testing::gridMesh(12, 10);
+  const auto v = static_cast<int64_t>(mesh.vertexCount());
+  const int64_t order = 6;
+  const torch::Tensor l = denseOf(scaledLaplacian(mesh));
+  std::vector<KernelInstructions> builds{KernelInstructions::baseline};
+  if (cpuHasAvx2AndFma()) builds.push_back(KernelInstructions::avx2);
+  for (const KernelInstructions build : builds) {
+    const ScopedKernelInstructions selected(build);
+    for (const auto& [in, out] : {std::pair<int64_t, int64_t>{3, 16}, {16, 32}, {16, 3}}) {
+      SCOPED_TRACE(kernelInstructionsName(build) + ", " + std::to_string(in) + " -> " + std::to_string(out));
+      torch::manual_seed(16);
+      ChebConv conv(ChebConvOptions(in, out, scaledLaplacian(mesh)).order(order).elu(false));
+      const torch::Tensor x = torch::randn({2, v, in}).requires_grad_(true);
+      const torch::Tensor r = torch::randn({2, v, out});
+      const torch::Tensor y = conv->forward(x);
+      (y * r).sum().backward();
+
+      const torch::Tensor xRef = x.detach().to(torch::kFloat64).requires_grad_(true);
+      std::vector<torch::Tensor> terms{xRef, torch::matmul(l, xRef)};
+      for (int64_t k = 2; k < order; ++k) terms.push_back(2 * torch::matmul(l, terms[k - 1]) - terms[k - 2]);
+      const torch::Tensor weight = conv->linear()->weight.detach().to(torch::kFloat64);
+      torch::Tensor expected = conv->linear()->bias.detach().to(torch::kFloat64).view({1, 1, out});
+      for (int64_t k = 0; k < order; ++k) expected = expected + torch::matmul(terms[k], weight.narrow(1, k * in, in).t());
+      (expected * r.to(torch::kFloat64)).sum().backward();
+      EXPECT_LT((y.to(torch::kFloat64) - expected).abs().max().item<double>(), 1e-5);
+      EXPECT_LT((x.grad().to(torch::kFloat64) - xRef.grad()).abs().max().item<double>(), 1e-4);
+    }
+  }
+}
+
 // Central differences of loss = sum(y * r) in double for the input and every weight, and the gradient
 // of an input-gradient penalty (the GAN critic's), which differentiates the product's backward again.
 void expectGradientsMatchFiniteDifferences(int64_t in, int64_t out) {
