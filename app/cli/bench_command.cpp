@@ -63,8 +63,9 @@ int runBench(const std::vector<std::string>& words) {
                        "Times decoding one mesh (on one thread and on --threads), decoding a batch and one training\n"
                        "step (L1, Adam) of a spiral autoencoder, and prints a table. Started as several ranks\n"
                        "(torchrun, srun, RANK/WORLD_SIZE), times the all-reduce of the network's gradients instead.\n"
-                       "The first line names the build of the kernels in use: AVX2 + FMA on CPUs that have both,\n"
-                       "baseline (SSE2) otherwise or with N3DMM_KERNELS=baseline in the environment.",
+                       "The first line names the build of the kernels in use (AVX2 + FMA on CPUs that have both,\n"
+                       "baseline (SSE2) otherwise or with N3DMM_KERNELS=baseline in the environment) and the\n"
+                       "kernels OpenBLAS runs (its choice for the CPU, or the one OPENBLAS_CORETYPE names).",
                        kBenchOptions)) {
     return 0;
   }
@@ -104,7 +105,9 @@ int runBench(const std::vector<std::string>& words) {
                   " (" + std::to_string(templateMesh.vertexCount()) + " vertices)";
     timings = measureNetworkTimings(network, options);
   }
-  std::printf("%s; kernels: %s\n", description.c_str(), kernelInstructionsName(kernelInstructions()).c_str());
+  const std::string blasCore = openBlasCoreName();
+  std::printf("%s; kernels: %s; BLAS: %s\n", description.c_str(), kernelInstructionsName(kernelInstructions()).c_str(),
+              blasCore.empty() ? "not OpenBLAS" : ("OpenBLAS " + blasCore).c_str());
   std::printf("measure                              threads   time\n");
   if (hierarchyMs >= 0) std::printf("build the hierarchy                  %7d   %8.1f ms\n", 1, hierarchyMs);
   std::printf("decode one mesh                      %7d   %8.3f ms\n", 1, timings.decodeOneMs);

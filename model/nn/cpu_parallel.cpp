@@ -33,6 +33,13 @@ void useSingleThreadedBlas() {
   });
 }
 
+std::string openBlasCoreName() {
+  using CoreName = char* (*)();
+  auto coreName = reinterpret_cast<CoreName>(dlsym(RTLD_DEFAULT, "openblas_get_corename"));
+  const char* name = coreName ? coreName() : nullptr;
+  return name ? name : "";
+}
+
 bool cpuHasAvx2AndFma() {
 #if defined(__x86_64__)
   static const bool supported = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");

@@ -89,6 +89,10 @@ class ScopedThreadCount {
 // them for the cores. Idempotent and cheap after the first call.
 void useSingleThreadedBlas();
 
+// The kernels OpenBLAS runs ("Haswell", "SkylakeX", ...: its own choice for the CPU, or OPENBLAS_CORETYPE's),
+// or "" when torch's BLAS is another.
+std::string openBlasCoreName();
+
 // The hand-written kernels' inner loops are compiled twice: for baseline x86-64 (SSE2, which the package
 // targets so that it runs on any x86-64 machine) and for AVX2 with FMA (8-wide fused multiply-adds). They
 // run the AVX2 build on CPUs that have both, unless N3DMM_KERNELS=baseline is set.
