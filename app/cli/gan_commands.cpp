@@ -48,6 +48,10 @@ const std::vector<OptionSpec> kTrainGanOptions = joinedOptions(
          "the critic also reads the minibatch standard deviation over groups of G meshes (Karras et al.), so "
          "that it tells a batch of too alike meshes (0: off)",
          "0"},
+        {"pack", "M",
+         "the critic judges packs of M meshes side by side (PacGAN), so that it tells a generator of too alike "
+         "meshes; the batch must be a multiple of M (1: off)",
+         "1"},
         {"lr", "RATE", "Adam learning rate of the critic (and of the generator without --g-lr)", "1e-4"},
         {"g-lr", "RATE", "Adam learning rate of the generator (default: --lr)", ""},
         {"beta1", "B1", "Adam beta1", "0"},
@@ -135,6 +139,11 @@ GanOptions ganOptionsFrom(const Arguments& arguments) {
   }
   options.criticInDataUnits = criticInput == "data";
   options.minibatchGroup = static_cast<int>(arguments.integer("minibatch-std", 0, 4096));
+  options.packing = static_cast<int>(arguments.integer("pack", 1, 4096));
+  if (options.batchSize % options.packing != 0) {
+    throw UsageError("n3dmm train-gan: --pack: " + std::to_string(options.packing) + " does not divide the batch size " +
+                     std::to_string(options.batchSize) + " (batches are whole packs)");
+  }
   options.learningRate = arguments.number("lr", 1e-8, 10.0);
   if (arguments.has("g-lr")) options.generatorLearningRate = arguments.number("g-lr", 1e-8, 10.0);
   options.validationSamples = static_cast<int>(arguments.integer("validation-samples", 2, 5000));
@@ -181,6 +190,14 @@ GanRunOptions ganRunOptionsFrom(const Arguments& arguments, const std::vector<st
   return options;
 }
 
+// The header's note of the critic's optional views: ", minibatch std over 4, packs of 2", or nothing.
+std::string criticExtras(const GanOptions& options) {
+  std::string extras;
+  if (options.minibatchGroup > 0) extras += ", minibatch std over " + std::to_string(options.minibatchGroup);
+  if (options.packing > 1) extras += ", packs of " + std::to_string(options.packing);
+  return extras;
+}
+
 void printGanRunHeader(GanRun& run, const TrainingLength& length, bool resumed) {
   if (resumed) {
     std::printf("resuming at epoch %lld (the run's own batch, critic steps, warm-up, penalty and "
@@ -199,7 +216,7 @@ void printGanRunHeader(GanRun& run, const TrainingLength& length, bool resumed) 
       architecture.latentSize, run.options().warmStart ? ", generator from the autoencoder" : "", options.batchSize,
       options.criticSteps, options.criticWarmupSteps, options.gradientPenalty,
       options.criticInDataUnits ? "data units" : "normalised units",
-      options.minibatchGroup > 0 ? (", minibatch std over " + std::to_string(options.minibatchGroup)).c_str() : "",
+      criticExtras(options).c_str(),
       options.learningRate,
       options.generatorLearningRate > 0 ? options.generatorLearningRate : options.learningRate, options.beta1,
       options.beta2, torch::get_num_threads());

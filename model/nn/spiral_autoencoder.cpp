@@ -60,15 +60,16 @@ torch::Tensor runConv(torch::nn::Module& conv, const torch::Tensor& x, const Sam
 }  // namespace
 
 SpiralEncoderImpl::SpiralEncoderImpl(const Architecture& architecture, const MeshOperators& templateOrder,
-                                     int64_t outputSize, int64_t minibatchGroup)
-    : minibatchGroup_(minibatchGroup) {
+                                     int64_t outputSize, int64_t minibatchGroup, int64_t inputChannels)
+    : inputChannels_(inputChannels), minibatchGroup_(minibatchGroup) {
   if (minibatchGroup < 0) throw std::invalid_argument("SpiralEncoder: the minibatch group must be >= 0");
+  if (inputChannels < 1) throw std::invalid_argument("SpiralEncoder: the input channels must be >= 1");
   checkOperators(architecture, templateOrder);
   const RenumberedOperators renumbered = renumberForLocality(templateOrder);
   const MeshOperators& operators = renumbered.operators;
   numbering_ = renumbered.levels;
   const size_t levels = architecture.levelCount();
-  int64_t channels = 3;
+  int64_t channels = inputChannels;
   for (size_t level = 0; level + 1 < levels; ++level) {
     convs_->push_back(levelConv(architecture, operators, level, channels, architecture.encoderFilters[level], true));
     downs_->push_back(DownSample(operators.downIndices[level], operators.vertexCounts[level]));
@@ -83,7 +84,7 @@ SpiralEncoderImpl::SpiralEncoderImpl(const Architecture& architecture, const Mes
 }
 
 torch::Tensor SpiralEncoderImpl::forward(const torch::Tensor& x, const SampleSpirals& spirals) {
-  checkInput(x, inputVertices_, 3, "SpiralEncoder");
+  checkInput(x, inputVertices_, inputChannels_, "SpiralEncoder");
   const SampleSpirals localSpirals = renumberedSampleSpirals(spirals, numbering_);
   torch::Tensor h = selectVertices(x, numbering_.front().order);
   for (size_t level = 0; level < convs_->size(); ++level) {

@@ -31,16 +31,17 @@ class SpiralEncoderImpl : public torch::nn::Module {
   // minibatchGroup > 0 (a GAN's critic): the linear layer also reads one more feature per sample, Karras et
   // al.'s minibatch standard deviation: the mean over the coarsest features of their standard deviation
   // across the sample's group of minibatchGroup consecutive samples of the batch (the last group may be
-  // smaller), so that the critic can tell a batch of meshes too alike to be the data's.
+  // smaller), so that the critic can tell a batch of meshes too alike to be the data's. inputChannels: 3 per
+  // mesh; a packing critic reads several meshes' coordinates side by side (3 per mesh).
   SpiralEncoderImpl(const Architecture& architecture, const MeshOperators& templateOrder, int64_t outputSize,
-                    int64_t minibatchGroup = 0);
+                    int64_t minibatchGroup = 0, int64_t inputChannels = 3);
   torch::Tensor forward(const torch::Tensor& x, const SampleSpirals& spirals = {});
 
  private:
   std::vector<LevelNumbering> numbering_;  // each level's, which the module runs on (vertex_locality.h)
   torch::nn::ModuleList convs_, downs_;
   torch::nn::Linear output_{nullptr};
-  int64_t inputVertices_, coarseFeatures_, minibatchGroup_;
+  int64_t inputVertices_, inputChannels_, coarseFeatures_, minibatchGroup_;
 };
 TORCH_MODULE(SpiralEncoder);
 

@@ -75,14 +75,15 @@ std::vector<double> optionValues(const GanOptions& options) {
           options.beta2,
           static_cast<double>(options.validationSamples),
           options.criticInDataUnits ? 1.0 : 0.0,
-          static_cast<double>(options.minibatchGroup)};
+          static_cast<double>(options.minibatchGroup),
+          static_cast<double>(options.packing)};
 }
 
 void setOptionValues(GanOptions& options, const torch::Tensor& values) {
-  // Runs saved before the minibatch group existed hold 10 values: theirs was off.
-  if (values.dim() != 1 || (values.size(0) != 10 && values.size(0) != 11)) {
+  // Runs saved before the minibatch group (10 values) or the packing (11) existed had them off.
+  if (values.dim() != 1 || values.size(0) < 10 || values.size(0) > 12) {
     throw std::runtime_error("GAN resume state: 'options' holds " + std::to_string(values.numel()) +
-                             " values, expected 11");
+                             " values, expected 12");
   }
   const torch::Tensor v = values.to(torch::kFloat64).contiguous();
   const double* x = v.data_ptr<double>();
@@ -97,6 +98,7 @@ void setOptionValues(GanOptions& options, const torch::Tensor& values) {
   options.validationSamples = static_cast<int>(x[8]);
   options.criticInDataUnits = x[9] != 0;
   options.minibatchGroup = values.size(0) > 10 ? static_cast<int>(x[10]) : 0;
+  options.packing = values.size(0) > 11 ? static_cast<int>(x[11]) : 1;
 }
 
 // Parameters of a module excluded from autograd for a scope: the generator step needs the critic's input
@@ -133,11 +135,27 @@ void validate(const GanOptions& options) {
   }
   if (options.validationSamples < 2) throw std::invalid_argument("validation samples: expected >= 2");
   if (options.minibatchGroup < 0) throw std::invalid_argument("minibatch group: expected >= 0 (0: off)");
+  if (options.packing < 1 || options.batchSize % options.packing != 0) {
+    throw std::invalid_argument("packing: expected >= 1 (1: off) and a batch size (" +
+                                std::to_string(options.batchSize) + ") of whole packs, got " +
+                                std::to_string(options.packing));
+  }
   if (options.epochs < 0) throw std::invalid_argument("epochs: expected >= 0 (0: until convergence)");
   options.convergence.validate();
 }
 
 }  // namespace
+
+torch::Tensor packMeshes(const torch::Tensor& meshes, int64_t packing) {
+  if (meshes.dim() != 3 || packing < 1 || meshes.size(0) % packing != 0) {
+    throw std::invalid_argument("packMeshes: expected [B, V, C] meshes with B a multiple of " +
+                                std::to_string(packing) + ", got " + c10::str(meshes.sizes()));
+  }
+  if (packing == 1) return meshes;
+  const int64_t packs = meshes.size(0) / packing, vertices = meshes.size(1), channels = meshes.size(2);
+  return meshes.reshape({packs, packing, vertices, channels}).permute({0, 2, 1, 3}).reshape(
+      {packs, vertices, packing * channels});
+}
 
 GanTrainer::GanTrainer(const Dataset& dataset, const Architecture& architecture, const GanOptions& options,
                        const SharedStructure* shared)
@@ -146,6 +164,10 @@ GanTrainer::GanTrainer(const Dataset& dataset, const Architecture& architecture,
   tuneAllocatorForTensors();  // else every step maps its multi-MB temporaries afresh and faults them in
   validate(options_);
   if (dataset.train.count == 0) throw std::invalid_argument("the training split is empty");
+  if (static_cast<int64_t>(dataset.train.count) < options_.packing) {
+    throw std::invalid_argument("the training split holds " + std::to_string(dataset.train.count) +
+                                " meshes, fewer than one pack of " + std::to_string(options_.packing));
+  }
   if (shared) {
     if (shared->hierarchy.levels.size() != architecture_.levelCount()) {
       throw std::invalid_argument(
@@ -188,15 +210,24 @@ GanTrainer::GanTrainer(const Dataset& dataset, const Architecture& architecture,
 }
 
 void GanTrainer::buildCritic() {
-  critic_ = SpiralEncoder(architecture_, operators_, 1, options_.minibatchGroup);
+  critic_ = SpiralEncoder(architecture_, operators_, 1, options_.minibatchGroup, 3 * int64_t{options_.packing});
   criticOptimizer_ = std::make_unique<torch::optim::Adam>(
       critic_->parameters(), torch::optim::AdamOptions(options_.learningRate).betas({options_.beta1, options_.beta2}));
 }
 
 torch::Tensor GanTrainer::criticScores(const torch::Tensor& realInput, const torch::Tensor& fakeInput) {
   // Grouped, a batch that is not a whole number of groups would put real and generated meshes in one group.
-  if (options_.minibatchGroup > 0) return torch::cat({critic_->forward(realInput), critic_->forward(fakeInput)}, 0);
-  return critic_->forward(torch::cat({realInput, fakeInput}, 0));
+  if (options_.minibatchGroup > 0) return torch::cat({criticOf(realInput), criticOf(fakeInput)}, 0);
+  return criticOf(torch::cat({realInput, fakeInput}, 0));
+}
+
+torch::Tensor GanTrainer::criticOf(const torch::Tensor& inputs) {
+  return critic_->forward(packMeshes(inputs, options_.packing));
+}
+
+int64_t GanTrainer::epochMeshCount() const {
+  const auto count = static_cast<int64_t>(dataset_.train.count);
+  return count - count % options_.packing;
 }
 
 torch::Tensor GanTrainer::criticInput(const torch::Tensor& normalised) const {
@@ -277,7 +308,7 @@ void GanTrainer::initialiseGenerator(const AutoencoderPart& autoencoder) {
 }
 
 torch::Tensor GanTrainer::gradientPenalty(const torch::Tensor& criticInputs) {
-  const torch::Tensor x = criticInputs.detach().requires_grad_(true);
+  const torch::Tensor x = packMeshes(criticInputs.detach(), options_.packing).requires_grad_(true);
   const torch::Tensor scores = critic_->forward(x);
   const torch::Tensor gradient =
       torch::autograd::grad({scores.sum()}, {x}, {}, /*retain_graph=*/true, /*create_graph=*/true)[0];
@@ -315,8 +346,9 @@ bool GanTrainer::criticStep(const torch::Tensor& real, const BatchShard& shard, 
             .view({count, 1, 1});
     const torch::Tensor realInput = criticInput(real), fakeInput = criticInput(fake);
     const torch::Tensor scores = criticScores(realInput, fakeInput);
-    const torch::Tensor realScore = scores.slice(0, 0, count).mean();
-    const torch::Tensor fakeScore = scores.slice(0, count).mean();
+    const int64_t realScores = count / options_.packing;
+    const torch::Tensor realScore = scores.slice(0, 0, realScores).mean();
+    const torch::Tensor fakeScore = scores.slice(0, realScores).mean();
     const torch::Tensor interpolated = epsilon * realInput + (1 - epsilon) * fakeInput;
     const double share = batchShare(shard, globalCount);
     const torch::Tensor value =
@@ -346,7 +378,7 @@ bool GanTrainer::generatorStep(double& loss) {
     const FrozenParameters frozen(*critic_);
     const torch::Tensor z = codes(options_.batchSize, streamSeed(options_.seed, Stream::GeneratorCodes, step));
     const torch::Tensor fake = generator_->forward(z.slice(0, shard.begin, shard.end));
-    const torch::Tensor value = -critic_->forward(criticInput(fake)).mean() * batchShare(shard, options_.batchSize);
+    const torch::Tensor value = -criticOf(criticInput(fake)).mean() * batchShare(shard, options_.batchSize);
     values[0] = value.item<double>();
     if (std::isfinite(values[0])) value.backward();
   }
@@ -360,15 +392,16 @@ bool GanTrainer::generatorStep(double& loss) {
 
 double GanTrainer::wassersteinEstimate(int64_t count) {
   c10::InferenceMode inference;
-  const int64_t n = std::min<int64_t>(count, trainData_.size(0));
+  const int64_t packing = options_.packing, batch = kEvaluationBatch - kEvaluationBatch % packing;
+  const int64_t n = std::min<int64_t>(count, trainData_.size(0)) / packing * packing;
   double realSum = 0, fakeSum = 0;
   const torch::Tensor z = codes(n, streamSeed(options_.seed, Stream::EstimateCodes, 0));
-  for (int64_t begin = 0; begin < n; begin += kEvaluationBatch) {
-    const int64_t end = std::min(n, begin + kEvaluationBatch);
-    realSum += critic_->forward(criticInput(trainData_.slice(0, begin, end))).sum().item<double>();
-    fakeSum += critic_->forward(criticInput(generator_->forward(z.slice(0, begin, end)))).sum().item<double>();
+  for (int64_t begin = 0; begin < n; begin += batch) {
+    const int64_t end = std::min(n, begin + batch);
+    realSum += criticOf(criticInput(trainData_.slice(0, begin, end))).sum().item<double>();
+    fakeSum += criticOf(criticInput(generator_->forward(z.slice(0, begin, end)))).sum().item<double>();
   }
-  return (realSum - fakeSum) / static_cast<double>(n);
+  return (realSum - fakeSum) / static_cast<double>(n / packing);
 }
 
 std::vector<float> GanTrainer::generate(int64_t count, uint64_t seed) {
@@ -436,7 +469,7 @@ double GanTrainer::endEpoch(const MeshSet& validation, double trainLoss) {
 TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
                                 const std::function<void(const TrainingProgress&)>& onProgress,
                                 int untilEpoch) {
-  const auto trainCount = static_cast<int64_t>(dataset_.train.count);
+  const int64_t trainCount = epochMeshCount();
   const int64_t stepsPerEpoch = this->stepsPerEpoch();
   const MeshSet& validation = dataset_.validation.count > 0 ? dataset_.validation : dataset_.train;
   auto lastGoodWeights = copyOfWeights();
@@ -511,7 +544,7 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
 }
 
 int64_t GanTrainer::stepsPerEpoch() const {
-  return (static_cast<int64_t>(dataset_.train.count) + options_.batchSize - 1) / options_.batchSize;
+  return (epochMeshCount() + options_.batchSize - 1) / options_.batchSize;
 }
 
 void GanTrainer::assessConvergence() {
@@ -560,7 +593,7 @@ void GanTrainer::resumeFrom(const TrainingState& state) {
     setOptionValues(options, storedOptions);
     options.seed = state.seed;
     validate(options);
-    const bool otherCritic = options.minibatchGroup != options_.minibatchGroup;
+    const bool otherCritic = options.minibatchGroup != options_.minibatchGroup || options.packing != options_.packing;
     options_ = options;
     if (otherCritic) buildCritic();  // its weights and optimiser come from the state below
   }

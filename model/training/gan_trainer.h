@@ -63,6 +63,11 @@ struct GanOptions {
   // consecutive meshes of each batch (real and generated meshes grouped apart), so that a generator that
   // draws too alike meshes is told; distributed runs give each rank whole groups. 0: off.
   int minibatchGroup = 0;
+  // > 1: the critic judges packs of this many meshes, their coordinates side by side per vertex (Lin et
+  // al.'s PacGAN), real and generated packed apart; a generator that draws too alike meshes makes packs of
+  // look-alikes, which the data's packs are not. Batches must be whole packs; each epoch leaves out the
+  // remainder of its shuffled order that would not fill one. 1: off.
+  int packing = 1;
   uint64_t seed = 1;
 };
 
@@ -72,6 +77,10 @@ struct SharedStructure {
   std::vector<SpiralSet> spirals;
   Normalisation normalisation;
 };
+
+// Meshes [B, V, C] -> packs [B / m, V, m * C]: pack p holds meshes p * m .. p * m + m - 1, mesh j's channels
+// at j * C .. j * C + C - 1. Throws std::invalid_argument unless B is a multiple of m.
+torch::Tensor packMeshes(const torch::Tensor& meshes, int64_t packing);
 
 class GanTrainer {
  public:
@@ -106,8 +115,8 @@ class GanTrainer {
   // What the critic sees of normalised meshes [B, V, 3] (see GanOptions::criticInDataUnits).
   torch::Tensor criticInput(const torch::Tensor& normalised) const;
   // The critic's gradient penalty lambda-free term mean_i (||grad_x D(x_i)||_2 - 1)^2 at the given critic
-  // inputs [B, V, 3] (criticInput of normalised meshes), differentiable in the critic's weights
-  // (create_graph).
+  // inputs [B, V, 3] (criticInput of normalised meshes; x_i a pack of them when packing), differentiable in
+  // the critic's weights (create_graph).
   torch::Tensor gradientPenalty(const torch::Tensor& criticInputs);
   // The current critic's E[D(real)] - E[D(G(z))] on the first `count` training meshes and as many fixed
   // codes, without gradients: the Wasserstein estimate the critic reports.
@@ -158,9 +167,15 @@ class GanTrainer {
   bool generatorStep(double& loss);
   // The critic with options_'s minibatch group, and its optimiser.
   void buildCritic();
-  // Critic scores of real and generated critic inputs (one forward, or one each when grouped).
+  // Critic scores of real and generated critic inputs (one forward, or one each when grouped or packed):
+  // one per mesh, or per pack.
   torch::Tensor criticScores(const torch::Tensor& realInput, const torch::Tensor& fakeInput);
-  int64_t shardGranularity() const { return std::max(1, options_.minibatchGroup); }
+  // The critic on critic inputs [B, V, 3], packed when options_.packing > 1 (B a whole number of packs).
+  torch::Tensor criticOf(const torch::Tensor& inputs);
+  // Ranks get whole packs, and whole groups of packs for the minibatch statistic.
+  int64_t shardGranularity() const { return int64_t{options_.packing} * std::max(1, options_.minibatchGroup); }
+  // The training meshes an epoch uses: all of them, or the whole packs' worth.
+  int64_t epochMeshCount() const;
   // Why a run stopped on a non-finite step: the critic's estimate, else the generator's loss.
   std::string nonFiniteLossMessage(double estimate, double generatorLoss) const;
   // After an epoch's steps: validates (rank 0), records the epoch, keeps the best weights and reassesses

@@ -117,9 +117,12 @@ TEST_F(DistributedCliTest, TwoAndThreeRanksTrainTheAutoencoderWeightsOfOneProces
 
 TEST_F(DistributedCliTest, TwoAndThreeRanksTrainTheGanWeightsOfOneProcess) {
   // Two critic steps per generator step, so that both networks' gradients are summed across ranks; then with
-  // the critic's minibatch statistic over groups of 3, which ranks must not split (batches of 16: 6 groups).
-  for (const std::string grouping : {"", " --minibatch-std 3"}) {
-    const std::string train = "train-gan" + data_ + grouping +
+  // the critic's minibatch statistic over groups of 3, which ranks must not split (batches of 5: 3 and 2), and
+  // with packs of 2 meshes in batches of 6, which they must not split either.
+  for (const std::string grouping : {"", " --minibatch-std 3", " --pack 2"}) {
+    std::string data = data_;
+    if (grouping == " --pack 2") data.replace(data.find(" --batch 5"), 10, " --batch 6");
+    const std::string train = "train-gan" + data + grouping +
                               " --epochs 2 --critic-steps 2 --validation-samples 2 --save-every 0 --out ";
     const Result single = run(train + path("one.n3dmm"));
     ASSERT_EQ(single.status, 0) << single.output;

@@ -131,7 +131,7 @@ TEST_F(GanCliTest, BadRequestsFailWithOneClearLine) {
   const Result badSource = run("sample --model x.n3dmm --out " + path("s") + " --source gaussian");
   EXPECT_EQ(badSource.status, 2);
   EXPECT_NE(badSource.output.find("--source"), std::string::npos) << badSource.output;
-  for (const char* option : {"--critic-input pixels", "--keep middle"}) {
+  for (const char* option : {"--critic-input pixels", "--keep middle", "--pack 3"}) {
     const Result bad = run("train-gan --data " + path("nothing") + " --out " + path("g.n3dmm") + " " + option);
     EXPECT_EQ(bad.status, 2) << option << "\n" << bad.output;
     EXPECT_NE(bad.output.find(std::string(option).substr(0, std::string(option).find(' '))), std::string::npos)

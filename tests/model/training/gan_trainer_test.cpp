@@ -59,25 +59,28 @@ void expectSaneMeshes(const std::vector<float>& samples, const std::vector<float
   }
 }
 
-// With and without the minibatch standard deviation, whose group of two couples the samples' gradients.
-class GanPenaltyTest : public SingleThread, public ::testing::WithParamInterface<int> {};
+// Plain; with the minibatch standard deviation, whose group of two couples the samples' gradients; with
+// packs of two meshes, whose penalty is per pack ({minibatch group, packing}).
+class GanPenaltyTest : public SingleThread, public ::testing::WithParamInterface<std::pair<int, int>> {};
 
 TEST_P(GanPenaltyTest, GradientPenaltyAndItsWeightGradientsMatchFiniteDifferences) {
   const Dataset dataset = smallDataset(4, 1, 2);
   GanOptions options;
-  options.minibatchGroup = GetParam();
+  options.minibatchGroup = GetParam().first;
+  options.packing = GetParam().second;
   GanTrainer trainer(dataset, tinyArchitecture(), options);
   trainer.critic()->to(torch::kFloat64);
   const auto v = static_cast<int64_t>(dataset.vertexCount());
   torch::manual_seed(5);
-  const torch::Tensor points = torch::randn({2, v, 3}, torch::kFloat64);
+  const torch::Tensor points = torch::randn({4, v, 3}, torch::kFloat64);
+  const torch::Tensor packed = packMeshes(points, options.packing);  // what the critic reads
 
   // First order: the critic's input gradient, whose norm the penalty uses.
-  const torch::Tensor x = points.clone().requires_grad_(true);
+  const torch::Tensor x = packed.clone().requires_grad_(true);
   const torch::Tensor inputGradient = torch::autograd::grad({trainer.critic()->forward(x).sum()}, {x})[0];
   const double h = 1e-6;
-  for (const int64_t index : {int64_t{0}, 3 * v / 2, 3 * v + 7}) {
-    torch::Tensor plus = points.clone(), minus = points.clone();
+  for (const int64_t index : {int64_t{0}, packed.numel() / 3, packed.numel() - 5}) {
+    torch::Tensor plus = packed.clone(), minus = packed.clone();
     plus.view(-1)[index] += h;
     minus.view(-1)[index] -= h;
     torch::NoGradGuard noGrad;
@@ -131,7 +134,43 @@ TEST_P(GanPenaltyTest, GradientPenaltyAndItsWeightGradientsMatchFiniteDifference
   EXPECT_LE(unused, 1);
 }
 
-INSTANTIATE_TEST_SUITE_P(MinibatchGroup, GanPenaltyTest, ::testing::Values(0, 2));
+INSTANTIATE_TEST_SUITE_P(CriticViews, GanPenaltyTest,
+                         ::testing::Values(std::pair<int, int>{0, 1}, std::pair<int, int>{2, 1},
+                                           std::pair<int, int>{0, 2}));
+
+TEST_F(GanTrainerTest, PacksHoldConsecutiveMeshesSideBySideAndTheCriticReadsThemTogether) {
+  const torch::Tensor meshes = torch::arange(4 * 2 * 3, torch::kFloat32).view({4, 2, 3});
+  const torch::Tensor packs = packMeshes(meshes, 2);
+  ASSERT_EQ(packs.sizes(), (std::vector<int64_t>{2, 2, 6}));
+  for (int64_t pack = 0; pack < 2; ++pack) {
+    for (int64_t member = 0; member < 2; ++member) {
+      EXPECT_TRUE(torch::equal(packs[pack].slice(1, 3 * member, 3 * member + 3), meshes[2 * pack + member]))
+          << "pack " << pack << ", mesh " << member;
+    }
+  }
+  EXPECT_TRUE(torch::equal(packMeshes(meshes, 1), meshes));
+  EXPECT_THROW(packMeshes(meshes, 3), std::invalid_argument);
+
+  // A packing critic reads 6 channels, scores one value per pack, and a pack's score moves with either mesh.
+  const Dataset dataset = smallDataset(6, 1, 2);
+  GanOptions options;
+  options.packing = 2;
+  options.batchSize = 4;
+  GanTrainer trainer(dataset, tinyArchitecture(), options);
+  torch::NoGradGuard noGrad;
+  torch::manual_seed(4);
+  const auto v = static_cast<int64_t>(dataset.vertexCount());
+  const torch::Tensor x = torch::randn({4, v, 3});
+  const torch::Tensor scores = trainer.critic()->forward(packMeshes(x, 2));
+  ASSERT_EQ(scores.sizes(), (std::vector<int64_t>{2, 1}));
+  torch::Tensor changed = x.clone();
+  changed[1] += 0.5;
+  const torch::Tensor moved = trainer.critic()->forward(packMeshes(changed, 2));
+  EXPECT_NE(moved[0].item<float>(), scores[0].item<float>());
+  EXPECT_EQ(moved[1].item<float>(), scores[1].item<float>());
+  options.batchSize = 5;
+  EXPECT_THROW(GanTrainer(dataset, tinyArchitecture(), options), std::invalid_argument);
+}
 
 TEST_F(GanTrainerTest, TheMinibatchDeviationIsEachGroupsMeanFeatureSpreadAndCouplesOnlyItsGroup) {
   const torch::Tensor features = torch::tensor({{1.0, 2.0}, {3.0, 6.0}, {5.0, 6.0}}, torch::kFloat64);
@@ -262,42 +301,48 @@ TEST_F(GanTrainerTest, ResumingGivesTheSameWeightsAsTrainingStraightThrough) {
   options.validationSamples = 4;
   options.minibatchGroup = 3;  // batches of 8: groups of 3, 3 and 2
   const std::atomic<bool> cancel{false};
-  GanTrainer straight(dataset, tinyArchitecture(), options);
-  ASSERT_EQ(straight.run(cancel, nullptr), TrainingOutcome::Finished);
-  EXPECT_FALSE(straight.isGeneratorStep(0));  // warm-up
-  EXPECT_FALSE(straight.isGeneratorStep(1));
-  EXPECT_TRUE(straight.isGeneratorStep(2));
-  EXPECT_FALSE(straight.isGeneratorStep(3));
-  EXPECT_TRUE(straight.isGeneratorStep(4));
+  for (const int packing : {1, 2}) {
+    SCOPED_TRACE(packing == 1 ? "meshes alone" : "packs of two (groups of 3 packs)");
+    options.packing = packing;
+    GanTrainer straight(dataset, tinyArchitecture(), options);
+    ASSERT_EQ(straight.run(cancel, nullptr), TrainingOutcome::Finished);
+    EXPECT_FALSE(straight.isGeneratorStep(0));  // warm-up
+    EXPECT_FALSE(straight.isGeneratorStep(1));
+    EXPECT_TRUE(straight.isGeneratorStep(2));
+    EXPECT_FALSE(straight.isGeneratorStep(3));
+    EXPECT_TRUE(straight.isGeneratorStep(4));
 
-  GanTrainer first(dataset, tinyArchitecture(), options);
-  ASSERT_EQ(first.run(cancel, nullptr, 1), TrainingOutcome::Finished);
-  const TrainingState state = first.trainingState();
-  EXPECT_EQ(state.epoch, 1);
-  EXPECT_EQ(state.globalStep, 3);
-  // The run's options travel with its state: a resume with other settings still continues the same run.
-  GanOptions other = options;
-  other.criticSteps = 3;
-  other.criticWarmupSteps = 0;
-  other.gradientPenalty = 1;
-  other.generatorLearningRate = 0;
-  other.learningRate = 1e-3;
-  other.minibatchGroup = 0;  // another critic: the resume builds the run's own
-  GanTrainer second(dataset, tinyArchitecture(), other);
-  second.resumeFrom(state);
-  EXPECT_EQ(second.options().minibatchGroup, 3);
-  EXPECT_EQ(second.options().criticSteps, 2);
-  EXPECT_EQ(second.options().criticWarmupSteps, 1);
-  EXPECT_EQ(second.options().gradientPenalty, 10);
-  EXPECT_EQ(second.options().learningRate, options.learningRate);
-  EXPECT_EQ(second.options().generatorLearningRate, 3e-4);
-  ASSERT_EQ(second.run(cancel, nullptr), TrainingOutcome::Finished);
+    GanTrainer first(dataset, tinyArchitecture(), options);
+    ASSERT_EQ(first.run(cancel, nullptr, 1), TrainingOutcome::Finished);
+    const TrainingState state = first.trainingState();
+    EXPECT_EQ(state.epoch, 1);
+    EXPECT_EQ(state.globalStep, 3);
+    // The run's options travel with its state: a resume with other settings still continues the same run.
+    GanOptions other = options;
+    other.criticSteps = 3;
+    other.criticWarmupSteps = 0;
+    other.gradientPenalty = 1;
+    other.generatorLearningRate = 0;
+    other.learningRate = 1e-3;
+    other.minibatchGroup = 0;  // another critic: the resume builds the run's own
+    other.packing = 3 - packing;
+    GanTrainer second(dataset, tinyArchitecture(), other);
+    second.resumeFrom(state);
+    EXPECT_EQ(second.options().minibatchGroup, 3);
+    EXPECT_EQ(second.options().packing, packing);
+    EXPECT_EQ(second.options().criticSteps, 2);
+    EXPECT_EQ(second.options().criticWarmupSteps, 1);
+    EXPECT_EQ(second.options().gradientPenalty, 10);
+    EXPECT_EQ(second.options().learningRate, options.learningRate);
+    EXPECT_EQ(second.options().generatorLearningRate, 3e-4);
+    ASSERT_EQ(second.run(cancel, nullptr), TrainingOutcome::Finished);
 
-  const NamedTensors a = straight.currentWeights(), b = second.currentWeights();
-  ASSERT_EQ(a.size(), b.size());
-  for (size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(torch::equal(a[i].second, b[i].second)) << a[i].first;
-  EXPECT_EQ(straight.schedule().trainLossPerEpoch, second.schedule().trainLossPerEpoch);
-  EXPECT_EQ(straight.schedule().validationErrorPerEpoch, second.schedule().validationErrorPerEpoch);
+    const NamedTensors a = straight.currentWeights(), b = second.currentWeights();
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(torch::equal(a[i].second, b[i].second)) << a[i].first;
+    EXPECT_EQ(straight.schedule().trainLossPerEpoch, second.schedule().trainLossPerEpoch);
+    EXPECT_EQ(straight.schedule().validationErrorPerEpoch, second.schedule().validationErrorPerEpoch);
+  }
 }
 
 TEST_F(GanTrainerTest, CancelStopsBetweenStepsAndNonFiniteLossKeepsTheLastGoodWeights) {
