@@ -84,10 +84,17 @@ const std::vector<OptionSpec> kSampleMetricsOptions =
     joinedOptions({{"model", "M.n3dmm", "model file", ""}}, datasetOptionSpecs(),
                   {{"count", "K", "samples per method (default: as many as test meshes)", ""},
                    {"seed", "S", "random seed", "1"},
+                   {"draws", "R",
+                    "score each route over R independent draws (seeds S, S + 1, ...) and report their mean "
+                    "and range: with few test meshes one draw's coverage varies more than routes differ",
+                    "1"},
                    {"truncation", "T", "scale of the standard normal draws", "1"},
                    {"threads", "N", "CPU threads (0: all cores)", "0"},
                    {"json", "", "print JSON instead of a table", ""},
-                   {"csv", "F.csv", "also write the table as CSV: method,samples,mmd,cov,nna", ""},
+                   {"csv", "F.csv",
+                    "also write the table as CSV: method,samples,mmd,cov,nna (means), with --draws > 1 also "
+                    "draws and each metric's lowest and highest draw",
+                    ""},
                    {"markdown", "F.md", "also write the table as Markdown", ""}});
 
 constexpr int64_t kSampleChunk = 256;
@@ -396,18 +403,36 @@ double secondsSince(Clock::time_point from) {
   return std::chrono::duration<double>(Clock::now() - from).count();
 }
 
-// One generative route's samples scored against the test split.
+// One generative route's samples scored against the test split: the mean over the draws, and each metric's
+// lowest and highest draw.
 struct RouteScore {
+  RouteScore(std::string routeName, int64_t sampleCount) : name(std::move(routeName)), samples(sampleCount) {}
+
   std::string name;
   int64_t samples = 0;
-  SampleMetrics metrics;
+  int64_t draws = 0;
+  SampleMetrics metrics, low, high;
   double seconds = 0;
+
+  void add(const SampleMetrics& draw, double drawSeconds) {
+    const auto fold = [&](double SampleMetrics::*field) {
+      low.*field = draws == 0 ? draw.*field : std::min(low.*field, draw.*field);
+      high.*field = draws == 0 ? draw.*field : std::max(high.*field, draw.*field);
+      metrics.*field = (metrics.*field * static_cast<double>(draws) + draw.*field) / static_cast<double>(draws + 1);
+    };
+    fold(&SampleMetrics::minimumMatchingDistance);
+    fold(&SampleMetrics::coverage);
+    fold(&SampleMetrics::nearestNeighbourAccuracy);
+    ++draws;
+    seconds += drawSeconds;
+  }
 };
 
 // Every route the file has, then real training meshes as "samples" (what an ideal model would score with
-// this many), each against the test meshes; referenceSeconds: the test x test distances' time.
+// this many; the draw of seed S takes every (N / count)-th mesh from mesh S - 1 on), each against the test meshes, over
+// `draws` draws (seeds seed, seed + 1, ...); referenceSeconds: the test x test distances' time.
 std::vector<RouteScore> scoreRoutes(const Checkpoint& checkpoint, const Dataset& dataset, int64_t count,
-                                    uint64_t seed, double truncation, double& referenceSeconds) {
+                                    uint64_t seed, int64_t draws, double truncation, double& referenceSeconds) {
   const size_t v = dataset.vertexCount();
   const torch::Tensor references =
       meshesTensor(dataset.test.positions, static_cast<int64_t>(dataset.test.count), v);
@@ -415,50 +440,81 @@ std::vector<RouteScore> scoreRoutes(const Checkpoint& checkpoint, const Dataset&
   const torch::Tensor referenceDistances = meshDistances(references, references);
   referenceSeconds = secondsSince(referencesStarted);
   std::vector<RouteScore> rows;
-  auto score = [&](const std::string& name, const std::vector<float>& positions, int64_t n) {
-    const torch::Tensor samples = meshesTensor(positions, n, v);
+  auto score = [&](RouteScore& row, const std::vector<float>& positions) {
+    const torch::Tensor samples = meshesTensor(positions, row.samples, v);
     const auto started = Clock::now();
-    const SampleMetrics metrics = sampleMetricsFromDistances(
-        meshDistances(samples, references), meshDistances(samples, samples), referenceDistances);
-    rows.push_back({name, n, metrics, secondsSince(started)});
+    row.add(sampleMetricsFromDistances(meshDistances(samples, references), meshDistances(samples, samples),
+                                       referenceDistances),
+            secondsSince(started));
   };
   for (const SampleSource source : kSampleSources) {
-    if (canSample(checkpoint, source))
-      score(sampleSourceName(source), drawSamples(checkpoint, source, count, seed, truncation), count);
+    if (!canSample(checkpoint, source)) continue;
+    RouteScore row(sampleSourceName(source), count);
+    for (int64_t draw = 0; draw < draws; ++draw) {
+      score(row, drawSamples(checkpoint, source, count, seed + static_cast<uint64_t>(draw), truncation));
+    }
+    rows.push_back(row);
   }
-  const int64_t n = std::min<int64_t>(count, static_cast<int64_t>(dataset.train.count));
-  std::vector<float> train;
-  for (int64_t k = 0; k < n; ++k) {
-    const float* mesh = dataset.train.mesh(static_cast<size_t>(k) * dataset.train.count / static_cast<size_t>(n), v);
-    train.insert(train.end(), mesh, mesh + v * 3);
+  const auto trainCount = static_cast<int64_t>(dataset.train.count);
+  RouteScore train("train split", std::min(count, trainCount));
+  // Seed S's draw starts at mesh S - 1, so that a run of several draws scores what runs of their seeds do.
+  const auto offset = [&](int64_t draw) {
+    return (static_cast<int64_t>(seed % static_cast<uint64_t>(trainCount)) + draw + trainCount - 1) % trainCount;
+  };
+  for (int64_t draw = 0; draw < draws; ++draw) {
+    std::vector<float> meshes;
+    for (int64_t k = 0; k < train.samples; ++k) {
+      const int64_t index = (k * trainCount / train.samples + offset(draw)) % trainCount;
+      const float* mesh = dataset.train.mesh(static_cast<size_t>(index), v);
+      meshes.insert(meshes.end(), mesh, mesh + v * 3);
+    }
+    score(train, meshes);
   }
-  score("train split", train, n);
+  rows.push_back(train);
   return rows;
 }
 
 // The --csv and --markdown files, each written whole or not at all (before anything is printed, so that a
 // table the user asked for is never lost to a later printing error). Each has its own row format over the
-// same fields: name, samples, MMD, COV, 1-NNA.
+// same fields: name, samples, MMD, COV, 1-NNA (means over the draws), then with several draws their ranges.
 void writeScoreTables(const Arguments& arguments, const std::vector<RouteScore>& rows,
                       const std::string& markdownHeading) {
+  const bool several = !rows.empty() && rows.front().draws > 1;  // then each metric's range follows
   const auto writeTable = [&](const std::string& option, const std::string& preamble, const char* rowFormat) {
     if (!arguments.has(option)) return;
     writeFileAtomically(arguments.text(option), [&](std::ostream& out) {
       out << preamble;
-      char line[200];
+      char line[400];
       for (const RouteScore& row : rows) {
         std::snprintf(line, sizeof line, rowFormat, row.name.c_str(), static_cast<long long>(row.samples),
                       row.metrics.minimumMatchingDistance, row.metrics.coverage, row.metrics.nearestNeighbourAccuracy);
         out << line;
+        if (several && option == "csv") {
+          std::snprintf(line, sizeof line, ",%lld,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f", static_cast<long long>(row.draws),
+                        row.low.minimumMatchingDistance, row.high.minimumMatchingDistance, row.low.coverage,
+                        row.high.coverage, row.low.nearestNeighbourAccuracy, row.high.nearestNeighbourAccuracy);
+          out << line;
+        }
+        if (several && option == "markdown") {
+          std::snprintf(line, sizeof line, " %.4f-%.4f | %.3f-%.3f | %.3f-%.3f |", row.low.minimumMatchingDistance,
+                        row.high.minimumMatchingDistance, row.low.coverage, row.high.coverage,
+                        row.low.nearestNeighbourAccuracy, row.high.nearestNeighbourAccuracy);
+          out << line;
+        }
+        out << "\n";
       }
     });
   };
-  writeTable("csv", "method,samples,mmd,cov,nna\n", "%s,%lld,%.6f,%.6f,%.6f\n");
+  writeTable("csv",
+             std::string("method,samples,mmd,cov,nna") +
+                 (several ? ",draws,mmd_low,mmd_high,cov_low,cov_high,nna_low,nna_high" : "") + "\n",
+             "%s,%lld,%.6f,%.6f,%.6f");
   writeTable("markdown",
              markdownHeading + "\n\n" +
-                 "| route | samples | MMD (lower is better) | COV (higher is better) | 1-NNA (0.5 is ideal) |\n" +
-                 "| --- | ---: | ---: | ---: | ---: |\n",
-             "| %s | %lld | %.4f | %.3f | %.3f |\n");
+                 "| route | samples | MMD (lower is better) | COV (higher is better) | 1-NNA (0.5 is ideal) |" +
+                 (several ? " MMD range | COV range | 1-NNA range |\n| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n"
+                          : "\n| --- | ---: | ---: | ---: | ---: |\n"),
+             "| %s | %lld | %.4f | %.3f | %.3f |");
 }
 
 void printScoresJson(const std::string& modelPath, int64_t testCount, int64_t count, double truncation,
@@ -469,19 +525,29 @@ void printScoresJson(const std::string& modelPath, int64_t testCount, int64_t co
   std::printf("  \"reference_distance_seconds\": %.3f,\n  \"methods\": {\n", referenceSeconds);
   for (size_t i = 0; i < rows.size(); ++i) {
     const RouteScore& row = rows[i];
-    std::printf("    \"%s\": {\"mmd\": %.6f, \"cov\": %.6f, \"nna\": %.6f, \"seconds\": %.3f}%s\n", row.name.c_str(),
-                row.metrics.minimumMatchingDistance, row.metrics.coverage, row.metrics.nearestNeighbourAccuracy,
-                row.seconds, i + 1 < rows.size() ? "," : "");
+    std::printf("    \"%s\": {\"mmd\": %.6f, \"cov\": %.6f, \"nna\": %.6f, \"draws\": %lld, \"mmd_range\": [%.6f, %.6f], "
+                "\"cov_range\": [%.6f, %.6f], \"nna_range\": [%.6f, %.6f], \"seconds\": %.3f}%s\n",
+                row.name.c_str(), row.metrics.minimumMatchingDistance, row.metrics.coverage,
+                row.metrics.nearestNeighbourAccuracy, static_cast<long long>(row.draws), row.low.minimumMatchingDistance,
+                row.high.minimumMatchingDistance, row.low.coverage, row.high.coverage, row.low.nearestNeighbourAccuracy,
+                row.high.nearestNeighbourAccuracy, row.seconds, i + 1 < rows.size() ? "," : "");
   }
   std::printf("  }\n}\n");
 }
 
 void printScoresTable(const std::vector<RouteScore>& rows, double referenceSeconds) {
-  std::printf(
-      "method        MMD       COV     1-NNA   distances (s)   (mean per-vertex euclidean, data units)\n");
+  const bool several = !rows.empty() && rows.front().draws > 1;
+  std::printf("method        MMD       COV     1-NNA   distances (s)   (mean per-vertex euclidean, data units%s)\n",
+              several ? "; means over the draws, then each metric's lowest and highest draw" : "");
   for (const RouteScore& row : rows) {
-    std::printf("%-12s %8.4f  %6.3f  %7.3f  %8.1f\n", row.name.c_str(), row.metrics.minimumMatchingDistance,
+    std::printf("%-12s %8.4f  %6.3f  %7.3f  %8.1f", row.name.c_str(), row.metrics.minimumMatchingDistance,
                 row.metrics.coverage, row.metrics.nearestNeighbourAccuracy, row.seconds);
+    if (several) {
+      std::printf("   MMD %.4f-%.4f  COV %.3f-%.3f  1-NNA %.3f-%.3f", row.low.minimumMatchingDistance,
+                  row.high.minimumMatchingDistance, row.low.coverage, row.high.coverage,
+                  row.low.nearestNeighbourAccuracy, row.high.nearestNeighbourAccuracy);
+    }
+    std::printf("\n");
   }
   std::printf("test x test distances: %.1f s on %d threads\n", referenceSeconds, torch::get_num_threads());
 }
@@ -501,6 +567,7 @@ int runSampleMetrics(const std::vector<std::string>& words) {
   const Arguments arguments("sample-metrics", kSampleMetricsOptions, words);
   const std::string modelPath = arguments.requiredText("model");
   const auto seed = static_cast<uint64_t>(arguments.integer("seed", 0, 1LL << 62));
+  const int64_t draws = arguments.integer("draws", 1, 1000);
   const double truncation = arguments.number("truncation", 1e-6, 100.0);
   setTorchThreads(arguments);
   const Checkpoint checkpoint = loadCheckpoint(modelPath);
@@ -511,19 +578,21 @@ int runSampleMetrics(const std::vector<std::string>& words) {
                             : std::min<int64_t>(5000, static_cast<int64_t>(dataset.test.count));
   const auto testCount = static_cast<int64_t>(dataset.test.count);
   double referenceSeconds = 0;
-  const std::vector<RouteScore> rows = scoreRoutes(checkpoint, dataset, count, seed, truncation, referenceSeconds);
+  const std::vector<RouteScore> rows =
+      scoreRoutes(checkpoint, dataset, count, seed, draws, truncation, referenceSeconds);
+  const std::string drawsText = draws > 1 ? "; means of " + std::to_string(draws) + " draws" : "";
 
   std::ostringstream heading;
   heading << "Samples of " << modelPath << " against " << testCount << " test meshes of " << dataset.description
-          << " (truncation " << truncation << "); distances are mean per-vertex euclidean, data units.";
+          << " (truncation " << truncation << drawsText << "); distances are mean per-vertex euclidean, data units.";
   writeScoreTables(arguments, rows, heading.str());
   if (arguments.has("json")) {
     printScoresJson(modelPath, testCount, count, truncation, referenceSeconds, rows);
     return 0;
   }
-  std::printf("model %s; %lld samples per method against %lld test meshes of %s (truncation %g)\n",
+  std::printf("model %s; %lld samples per method against %lld test meshes of %s (truncation %g%s)\n",
               modelPath.c_str(), static_cast<long long>(count), static_cast<long long>(testCount),
-              dataset.description.c_str(), truncation);
+              dataset.description.c_str(), truncation, drawsText.c_str());
   printScoresTable(rows, referenceSeconds);
   return 0;
 }

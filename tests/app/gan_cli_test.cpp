@@ -1,9 +1,11 @@
 // End-to-end tests of the GAN commands: train-gan beside an autoencoder, resume, sample, sample-metrics.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -117,6 +119,61 @@ TEST_F(GanCliTest, TrainsBesideAnAutoencoderResumesSamplesAndScores) {
   markdown << std::ifstream(path("metrics.md")).rdbuf();
   EXPECT_NE(markdown.str().find("| route | samples | MMD (lower is better) |"), std::string::npos) << markdown.str();
   EXPECT_NE(markdown.str().find("| gmm | 3 | "), std::string::npos) << markdown.str();
+}
+
+// The CSV rows of a sample-metrics table: route -> its numbers after the name.
+std::map<std::string, std::vector<double>> csvRows(const std::string& file) {
+  std::map<std::string, std::vector<double>> rows;
+  std::ifstream csv(file);
+  std::string line;
+  std::getline(csv, line);
+  while (std::getline(csv, line)) {
+    std::stringstream fields(line);
+    std::string name, field;
+    std::getline(fields, name, ',');
+    while (std::getline(fields, field, ',')) rows[name].push_back(std::stod(field));
+  }
+  return rows;
+}
+
+TEST_F(GanCliTest, SeveralDrawsReportTheMeanAndRangeOfTheDrawsSeedBySeed) {
+  ASSERT_EQ(run("synth --out " + path("faces") + " --subjects 1 --frames 10 --expressions mouth_open,eyebrow --seed 3").status, 0);
+  const std::string data = " --data " + path("faces") + " --threads 1";
+  ASSERT_EQ(run("train" + data + " --out " + path("ae.n3dmm") + " --epochs 1 --samples 2 --latent-gan-steps 0").status, 0);
+  const std::string metrics = "sample-metrics --model " + path("ae.n3dmm") + data + " --count 3";
+  const Result several = run(metrics + " --seed 4 --draws 3 --csv " + path("three.csv"));
+  ASSERT_EQ(several.status, 0) << several.output;
+  EXPECT_NE(several.output.find("means of 3 draws"), std::string::npos) << several.output;
+  std::ifstream header(path("three.csv"));
+  std::string columns;
+  std::getline(header, columns);
+  EXPECT_EQ(columns, "method,samples,mmd,cov,nna,draws,mmd_low,mmd_high,cov_low,cov_high,nna_low,nna_high");
+  const auto rows = csvRows(path("three.csv"));
+  std::vector<std::map<std::string, std::vector<double>>> singles;
+  for (int seed : {4, 5, 6}) {
+    const std::string file = path("seed" + std::to_string(seed) + ".csv");
+    ASSERT_EQ(run(metrics + " --seed " + std::to_string(seed) + " --csv " + file).status, 0);
+    singles.push_back(csvRows(file));
+  }
+  ASSERT_EQ(rows.size(), singles.front().size());
+  for (const auto& [route, values] : rows) {
+    ASSERT_EQ(values.size(), 11u) << route;
+    EXPECT_EQ(values[4], 3) << route;
+    for (int metric = 0; metric < 3; ++metric) {  // mmd, cov, nna: the mean and range of the three single draws
+      double sum = 0, low = 1e30, high = -1e30;
+      for (const auto& single : singles) {
+        const double value = single.at(route)[static_cast<size_t>(1 + metric)];
+        sum += value;
+        low = std::min(low, value);
+        high = std::max(high, value);
+      }
+      EXPECT_NEAR(values[static_cast<size_t>(1 + metric)], sum / 3, 1e-5) << route << " metric " << metric;
+      EXPECT_NEAR(values[static_cast<size_t>(5 + 2 * metric)], low, 1e-6) << route << " metric " << metric;
+      EXPECT_NEAR(values[static_cast<size_t>(6 + 2 * metric)], high, 1e-6) << route << " metric " << metric;
+    }
+  }
+  EXPECT_LT(rows.at("pca")[5], rows.at("pca")[6]);  // different draws, different distances
+  EXPECT_LT(rows.at("train split")[5], rows.at("train split")[6]);
 }
 
 TEST_F(GanCliTest, BadRequestsFailWithOneClearLine) {
