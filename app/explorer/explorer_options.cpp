@@ -37,7 +37,7 @@ const char* explorerUsage() {
          "  --width W --height H window size in screen coordinates\n"
          "  --msaa N             multisampling (0 to 16; default 4, none on a software rasteriser)\n"
          "  --drag-triangles N   while a slider or the camera is dragged, draw meshes of more than N triangles\n"
-         "                       as their finest hierarchy level of at most N (default 60000; 0: never)\n"
+         "                       as their finest hierarchy level of at most N (default 20000; 0: never)\n"
          "Scripted runs (no interaction; they leave the saved settings alone):\n"
          "  --frames N           render N frames and exit 0\n"
          "  --screenshot FILE    write the last frame to a PNG (3 frames unless --frames says otherwise)\n"

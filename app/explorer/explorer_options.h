@@ -25,7 +25,9 @@ struct ExplorerOptions {
   int width = 0, height = 0;  // 0: the remembered window size
   int msaa = -1;              // multisampling; -1: 4, or none on a software rasteriser
   // While dragging, meshes of more triangles are drawn as their finest hierarchy level within it; 0: never.
-  int dragTriangles = 60000;
+  // Under llvmpipe at 1280 x 800 a 50,000-triangle level still cost a 101,841-vertex model's frame 33-34 ms
+  // (p95), its 12,700-triangle level 25-27 ms.
+  int dragTriangles = 20000;
   bool help = false;
   bool version = false;
 

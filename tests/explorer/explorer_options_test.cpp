@@ -56,7 +56,7 @@ TEST(ExplorerOptionsTest, GoodValuesAreKept) {
   EXPECT_EQ(options.uiScale, 1.75f);
   EXPECT_EQ(options.cameraView, "left profile");
   EXPECT_EQ(options.dragTriangles, 0);
-  EXPECT_EQ(ExplorerOptions().dragTriangles, 60000);
+  EXPECT_EQ(ExplorerOptions().dragTriangles, 20000);
   EXPECT_TRUE(options.scripted());
 }
 
