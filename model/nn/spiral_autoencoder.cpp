@@ -169,20 +169,24 @@ SpiralAutoencoderImpl::SpiralAutoencoderImpl(const Architecture& architecture, c
   decoder_ = register_module("decoder", SpiralDecoder(architecture, operators));
 }
 
-int64_t SpiralAutoencoderImpl::samplesPerGroup() const {
+int64_t SpiralAutoencoderImpl::samplesPerDecodeGroup() const {
   // The widest activations are on the finest level: the first encoder and the last decoder convolution's.
-  // A group holds at least a sample per thread: the backward kernels share a group's samples among the
-  // threads, so a group of one large mesh ran its backward on one core.
   const int channels = std::max({3, architecture_.encoderFilters.front(), architecture_.decoderFilters.back()});
-  const int64_t fitting = kGroupBytes / (vertexCount_ * channels * static_cast<int64_t>(sizeof(float)));
-  return std::max<int64_t>({1, at::get_num_threads(), fitting});
+  return std::max<int64_t>(1, kGroupBytes / (vertexCount_ * channels * static_cast<int64_t>(sizeof(float))));
+}
+
+int64_t SpiralAutoencoderImpl::samplesPerGroup() const {
+  // A step's group holds at least a sample per thread: the backward kernels share a group's samples among
+  // the threads, so a group of one large mesh ran its backward on one core. A decode's groups run one per
+  // thread instead, and two 101,841-vertex meshes a group took 18.3 ms a mesh against 8.1 for one.
+  return std::max<int64_t>(at::get_num_threads(), samplesPerDecodeGroup());
 }
 
 torch::Tensor SpiralAutoencoderImpl::decode(const torch::Tensor& z) {
-  // Samples are independent, so without a graph to keep they go through in groups (samplesPerGroup), one
-  // group per thread at a time, each group's own work single-threaded (nested parallel
-  // regions run inline).
-  const int64_t group = samplesPerGroup();
+  // Samples are independent, so without a graph to keep they go through in groups (samplesPerDecodeGroup),
+  // one group per thread at a time, each group's own work single-threaded (nested parallel regions run
+  // inline).
+  const int64_t group = samplesPerDecodeGroup();
   const int64_t batch = z.dim() == 2 ? z.size(0) : 0;
   if (torch::GradMode::is_enabled() || batch <= group) return decoder_->forward(z);
   const std::vector<std::pair<int64_t, int64_t>> groups = sampleGroups(0, batch, group);

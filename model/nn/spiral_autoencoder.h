@@ -83,9 +83,12 @@ class SpiralAutoencoderImpl : public torch::nn::Module {
 
   const Architecture& architecture() const { return architecture_; }
   int64_t vertexCount() const { return vertexCount_; }
-  // How many samples go through together for speed: their widest activations stay below a few MB.
-  // Decoding without autograd and the trainers' steps work in groups of at most this many.
+  // How many samples go through together for speed: their widest activations stay below a few MB, and
+  // a training step's group holds at least a sample per thread. The trainers' steps work in groups of at
+  // most samplesPerGroup(); decoding without autograd, whose groups run one per thread, in groups of at most
+  // samplesPerDecodeGroup().
   int64_t samplesPerGroup() const;
+  int64_t samplesPerDecodeGroup() const;
   SpiralEncoder& encoder() { return encoder_; }
   SpiralDecoder& decoder() { return decoder_; }
 

@@ -302,8 +302,9 @@ TEST(SampleGroups, CutARangeIntoTheFewestNearEqualContiguousGroups) {
 }
 
 // The backward kernels share a group's samples among the threads: a mesh too large for two samples in the
-// group budget (65,538 vertices at 16 channels: 4.2 MB a sample) still gets a sample per thread.
-TEST(SpiralAutoencoder, GroupsHoldASamplePerThreadEvenForLargeMeshes) {
+// group budget (65,538 vertices at 16 channels: 4.2 MB a sample) still gets a sample per thread in a step's
+// group, while a decode's groups, which run one per thread, hold one such mesh each.
+TEST(SpiralAutoencoder, StepGroupsHoldASamplePerThreadEvenForLargeMeshesAndDecodeGroupsOneMesh) {
   const Architecture architecture = Architecture::fromPreset("simple", 8);
   const MeshHierarchy hierarchy = buildMeshHierarchy(unitSphere(7), architecture.factors);
   SpiralAutoencoder network(architecture, buildMeshOperators(hierarchy, architecture));
@@ -311,6 +312,7 @@ TEST(SpiralAutoencoder, GroupsHoldASamplePerThreadEvenForLargeMeshes) {
   for (const int threads : {1, 2, 3}) {
     const ScopedThreadCount scope(threads);
     EXPECT_EQ(network->samplesPerGroup(), threads);
+    EXPECT_EQ(network->samplesPerDecodeGroup(), 1);
   }
 }
 
@@ -318,7 +320,7 @@ TEST(SpiralAutoencoder, ABatchDecodedInGroupsOnTwoThreadsMatchesTheWholeBatchAnd
   const TinySetup setup;
   torch::manual_seed(9);
   SpiralAutoencoder network(setup.architecture, setup.operators);
-  const int64_t group = network->samplesPerGroup();
+  const int64_t group = network->samplesPerDecodeGroup();
   ASSERT_GE(group, 1);
   const torch::Tensor z = torch::randn({2 * group + 3, setup.architecture.latentSize});
   torch::Tensor whole;
