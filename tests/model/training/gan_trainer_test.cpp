@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <utility>
 
 #include "model/core/random.h"
 #include "model/training/gan_export.h"
@@ -57,6 +58,17 @@ void expectSaneMeshes(const std::vector<float>& samples, const std::vector<float
     EXPECT_GT(sampleLow[k], low[k] - margin) << "axis " << k;
     EXPECT_LT(sampleHigh[k], high[k] + margin) << "axis " << k;
   }
+}
+
+// The critic's scores of the meshes (packed as the trainer packs them), and again with mesh 1 moved by 0.5:
+// what a score couples to shows in which scores move.
+std::pair<torch::Tensor, torch::Tensor> criticScoresBeforeAndAfterMovingMeshOne(GanTrainer& trainer,
+                                                                               const torch::Tensor& meshes) {
+  const int64_t packing = trainer.options().packing;
+  torch::Tensor changed = meshes.clone();
+  changed[1] += 0.5;
+  return {trainer.critic()->forward(packMeshes(meshes, packing)),
+          trainer.critic()->forward(packMeshes(changed, packing))};
 }
 
 // Plain; with the minibatch standard deviation, whose group of two couples the samples' gradients; with
@@ -160,12 +172,8 @@ TEST_F(GanTrainerTest, PacksHoldConsecutiveMeshesSideBySideAndTheCriticReadsThem
   torch::NoGradGuard noGrad;
   torch::manual_seed(4);
   const auto v = static_cast<int64_t>(dataset.vertexCount());
-  const torch::Tensor x = torch::randn({4, v, 3});
-  const torch::Tensor scores = trainer.critic()->forward(packMeshes(x, 2));
+  const auto [scores, moved] = criticScoresBeforeAndAfterMovingMeshOne(trainer, torch::randn({4, v, 3}));
   ASSERT_EQ(scores.sizes(), (std::vector<int64_t>{2, 1}));
-  torch::Tensor changed = x.clone();
-  changed[1] += 0.5;
-  const torch::Tensor moved = trainer.critic()->forward(packMeshes(changed, 2));
   EXPECT_NE(moved[0].item<float>(), scores[0].item<float>());
   EXPECT_EQ(moved[1].item<float>(), scores[1].item<float>());
   options.batchSize = 5;
@@ -189,11 +197,7 @@ TEST_F(GanTrainerTest, TheMinibatchDeviationIsEachGroupsMeanFeatureSpreadAndCoup
   torch::NoGradGuard noGrad;
   torch::manual_seed(3);
   const auto v = static_cast<int64_t>(dataset.vertexCount());
-  const torch::Tensor meshes = torch::randn({4, v, 3});
-  const torch::Tensor scores = trainer.critic()->forward(meshes);
-  torch::Tensor changed = meshes.clone();
-  changed[1] += 0.5;
-  const torch::Tensor moved = trainer.critic()->forward(changed);
+  const auto [scores, moved] = criticScoresBeforeAndAfterMovingMeshOne(trainer, torch::randn({4, v, 3}));
   EXPECT_NE(moved[0].item<float>(), scores[0].item<float>());
   EXPECT_EQ(moved[2].item<float>(), scores[2].item<float>());
   EXPECT_EQ(moved[3].item<float>(), scores[3].item<float>());
