@@ -24,6 +24,13 @@ foreach(layer IN LISTS N3DMM_MODEL_LAYERS)
   n3dmm_model_library(${layer})
 endforeach()
 
+# oneDNN's sgemm runs the kernels' matrix products (model/nn/matrix_product.h): Debian's LibTorch links the
+# same library for its own CPU kernels.
+find_library(N3DMM_DNNL_LIBRARY dnnl REQUIRED)
+find_path(N3DMM_DNNL_INCLUDE_DIR oneapi/dnnl/dnnl.h REQUIRED)
+target_include_directories(n3dmm_model_nn SYSTEM PRIVATE ${N3DMM_DNNL_INCLUDE_DIR})
+target_link_libraries(n3dmm_model_nn PRIVATE ${N3DMM_DNNL_LIBRARY})
+
 # OpenMesh's half-edge structure carries the isotropic remesher that builds the default head template.
 find_package(OpenMesh REQUIRED)
 target_link_libraries(n3dmm_model_geometry PRIVATE OpenMeshCore)

@@ -9,7 +9,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
 packages=(
   build-essential cmake ninja-build pkg-config
-  libtorch-dev libopenblas0-pthread libgloo-dev
+  libtorch-dev libopenblas0-pthread libgloo-dev libdnnl-dev
   libglfw3-dev libimgui-dev libglm-dev libgl-dev libepoxy-dev
   libopenmesh-dev libtinygltf-dev libstb-dev nlohmann-json3-dev
   googletest libgtest-dev universal-ctags

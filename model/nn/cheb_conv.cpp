@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "model/nn/cpu_parallel.h"
+#include "model/nn/matrix_product.h"
 
 namespace n3dmm {
 namespace {
@@ -238,9 +239,9 @@ torch::Tensor rowBlockProduct(const torch::Tensor& a, const torch::Tensor& b, co
       const int64_t first = block * rowsPerBlock, count = std::min(rowsPerBlock, rows - first);
       torch::Tensor target = out.narrow(0, first, count);
       if (bias.defined()) {
-        at::addmm_out(target, bias, a.narrow(0, first, count), b);
+        multiplyAddBias(target, a.narrow(0, first, count), b, bias);
       } else {
-        at::mm_out(target, a.narrow(0, first, count), b);
+        multiplyInto(target, a.narrow(0, first, count), b);
       }
     }
   });
@@ -257,7 +258,7 @@ torch::Tensor rowBlockTransposedProduct(const torch::Tensor& a, const torch::Ten
     torch::Tensor sum = partial.select(0, at::get_thread_num());
     for (int64_t block = begin; block < end; ++block) {
       const int64_t first = block * rowsPerBlock, count = std::min(rowsPerBlock, rows - first);
-      sum.addmm_(a.narrow(0, first, count).t(), g.narrow(0, first, count));
+      multiplyInto(sum, a.narrow(0, first, count).t(), g.narrow(0, first, count), 1.0F);
     }
   });
   return partial.sum(0);

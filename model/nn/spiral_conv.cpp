@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "model/nn/cpu_parallel.h"
+#include "model/nn/matrix_product.h"
 
 namespace n3dmm {
 namespace {
@@ -169,7 +170,7 @@ torch::Tensor narrowingSpiralForward(const torch::Tensor& x, const torch::Tensor
       const int64_t b = task / tasksPerSample, row0 = (task % tasksPerSample) * rowsPerTask;
       const int64_t first = b * s.vertices + row0, rows = std::min(rowsPerTask, s.vertices - row0);
       torch::Tensor target = positions.narrow(0, first, rows);
-      at::mm_out(target, rowsIn.narrow(0, first, rows), byPosition);
+      multiplyInto(target, rowsIn.narrow(0, first, rows), byPosition);
     }
   });
   AT_DISPATCH_FLOATING_TYPES(x.scalar_type(), "SpiralConv narrowing forward", [&] {
@@ -211,7 +212,7 @@ torch::Tensor spiralForward(const torch::Tensor& x, const torch::Tensor& weight,
           gatherBlock<decltype(channels)::value>(xData + b * s.vertices * s.in, spiralData + b * stride, s, row0,
                                                  rows, block);
           torch::Tensor out = y.select(0, b).narrow(0, row0, rows);
-          at::addmm_out(out, bias, blockTensor(block, rows, s.width, x), weightT);
+          multiplyAddBias(out, blockTensor(block, rows, s.width, x), weightT, bias);
           if (elu) at::elu_(out);
         }
       });
@@ -259,10 +260,10 @@ tensor_list narrowingSpiralBackward(const torch::Tensor& gradY, const torch::Ten
             }
           }
         });
-        gradByPosition.addmm_(x.select(0, b).t(), gradPositionRows);
+        multiplyInto(gradByPosition, x.select(0, b).t(), gradPositionRows, 1.0F);
         if (wantInputGrad) {
           torch::Tensor gradXb = gradX.select(0, b);
-          at::mm_out(gradXb, gradPositionRows, byPosition.t());
+          multiplyInto(gradXb, gradPositionRows, byPosition.t());
         }
       }
     });
@@ -311,10 +312,10 @@ tensor_list spiralBackward(const torch::Tensor& gradY, const torch::Tensor& x, c
             const torch::Tensor g = blockTensor(const_cast<scalar_t*>(gradOut), rows, s.out, x);
             gatherBlock<decltype(channels)::value>(xData + b * s.vertices * s.in, spiralData + b * stride, s, row0,
                                                    rows, block);
-            gradWeight.addmm_(g.t(), blockTensor(block, rows, s.width, x));
+            multiplyInto(gradWeight, g.t(), blockTensor(block, rows, s.width, x), 1.0F);
             if (wantInputGrad) {
               torch::Tensor gradBlock = blockTensor(block, rows, s.width, x);
-              at::mm_out(gradBlock, g, weight);
+              multiplyInto(gradBlock, g, weight);
               scatterBlock<decltype(channels)::value>(block, spiralData + b * stride, s, row0, rows,
                                                       gradX.data_ptr<scalar_t>() + b * s.vertices * s.in);
             }
