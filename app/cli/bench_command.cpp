@@ -10,6 +10,7 @@
 #include "model/geometry/mesh_hierarchy.h"
 #include "model/geometry/subdivision.h"
 #include "model/nn/cpu_parallel.h"
+#include "model/nn/matrix_product.h"
 #include "model/nn/mesh_operators.h"
 #include "model/nn/network_timings.h"
 #include "model/inference/morphable_model.h"
@@ -106,7 +107,8 @@ int runBench(const std::vector<std::string>& words) {
     timings = measureNetworkTimings(network, options);
   }
   const std::string blasCore = openBlasCoreName();
-  std::printf("%s; kernels: %s; BLAS: %s\n", description.c_str(), kernelInstructionsName(kernelInstructions()).c_str(),
+  std::printf("%s; kernels: %s; products: %s; BLAS: %s\n", description.c_str(),
+              kernelInstructionsName(kernelInstructions()).c_str(), productKernelsName().c_str(),
               blasCore.empty() ? "not OpenBLAS" : ("OpenBLAS " + blasCore).c_str());
   std::printf("measure                              threads   time\n");
   if (hierarchyMs >= 0) std::printf("build the hierarchy                  %7d   %8.1f ms\n", 1, hierarchyMs);

@@ -87,4 +87,27 @@ void multiplyAddBias(const torch::Tensor& out, const torch::Tensor& a, const tor
   multiplyInto(out, a, b, 1.0F);
 }
 
+std::string productKernelsName() {
+  switch (dnnl_get_effective_cpu_isa()) {
+    case dnnl_cpu_isa_sse41:
+      return "oneDNN SSE4.1";
+    case dnnl_cpu_isa_avx:
+      return "oneDNN AVX";
+    case dnnl_cpu_isa_avx2:
+      return "oneDNN AVX2";
+    case dnnl_cpu_isa_avx2_vnni:
+      return "oneDNN AVX2 + VNNI";
+    case dnnl_cpu_isa_avx512_core:
+      return "oneDNN AVX-512";
+    case dnnl_cpu_isa_avx512_core_vnni:
+      return "oneDNN AVX-512 + VNNI";
+    case dnnl_cpu_isa_avx512_core_bf16:
+      return "oneDNN AVX-512 + BF16";
+    case dnnl_cpu_isa_avx512_core_amx:
+      return "oneDNN AVX-512 + AMX";
+    default:
+      return "oneDNN";
+  }
+}
+
 }  // namespace n3dmm

@@ -4,6 +4,8 @@
 // driver (and any core type OPENBLAS_CORETYPE pins) runs at half the speed or less.
 #include <torch/torch.h>
 
+#include <string>
+
 namespace n3dmm {
 
 // out = a b + beta out for 2-D a [M, K], b [K, N] and out [M, N] (beta 0: out's old values are ignored,
@@ -14,5 +16,9 @@ void multiplyInto(const torch::Tensor& out, const torch::Tensor& a, const torch:
 
 // out = a b + bias (bias [N], broadcast over the rows).
 void multiplyAddBias(const torch::Tensor& out, const torch::Tensor& a, const torch::Tensor& b, const torch::Tensor& bias);
+
+// The instruction set oneDNN's kernels use on this CPU ("oneDNN AVX-512 + BF16", "oneDNN AVX2", ...), for
+// benchmark headers; DNNL_MAX_CPU_ISA lowers it.
+std::string productKernelsName();
 
 }  // namespace n3dmm

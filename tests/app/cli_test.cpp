@@ -111,6 +111,8 @@ TEST_F(CliTest, BenchOfASubdividedTemplateTimesItsHierarchyAndOneMeshOnEveryThre
   ASSERT_EQ(bench.status, 0) << bench.output;
   // The default template's 6,402 vertices, subdivided once: every edge gains its midpoint.
   EXPECT_NE(bench.output.find("default template subdivided (25508 vertices)"), std::string::npos) << bench.output;
+  // The header names what runs the convolutions' products, so that figures from two machines compare.
+  EXPECT_NE(bench.output.find("; products: oneDNN"), std::string::npos) << bench.output;
   for (const char* row : {"build the hierarchy                        1",
                           "decode one mesh                            1",
                           "decode one mesh                            2",
