@@ -17,6 +17,10 @@ using torch::autograd::tensor_list;
 
 // glibc maps blocks above 32 MB (its largest mmap threshold) afresh on every allocation.
 constexpr int64_t kTermBytesPerGroup = 16 * 1024 * 1024;
+// Without a backward to keep them for, a group's terms are read once right after they are written: a group
+// that fits the caches (one finest-level sample of the default template, 2.5 MB) decodes a batch at up to
+// twice the speed of the training budget's, whose passes wait on memory.
+constexpr int64_t kInferenceTermBytesPerGroup = 3 * 1024 * 1024;
 
 // Per-vertex rows of B samples x C channels inside a larger tensor: the Chebyshev terms [V, B, K, C]
 // (one term's slice) or a plain [V, B, C] block. Channels are contiguous.
@@ -371,12 +375,13 @@ torch::Tensor ChebConvImpl::forward(const torch::Tensor& x) {
   // first and sums T_k(L~) (x W_k) by Clenshaw's recurrence, so its Laplacian passes run over the fewer
   // channels. Samples go in groups whose terms stay below glibc's mmap threshold: larger blocks are mapped
   // fresh on every step, and their page faults cost more than the arithmetic (a 6,402-vertex batch of 16
-  // at 16 channels and K = 6 is 39 MB).
+  // at 16 channels and K = 6 is 39 MB), and, when no backward will read them, that fit the caches.
   const int64_t batch = x.size(0), vertices = x.size(1);
   const bool weightsFirst = outChannels_ < inChannels_;
   const int64_t termChannels = weightsFirst ? outChannels_ : inChannels_;
   const int64_t bytesPerSample = vertices * order_ * termChannels * static_cast<int64_t>(x.element_size());
-  const int64_t groupSize = std::max<int64_t>(1, kTermBytesPerGroup / bytesPerSample);
+  const int64_t budget = torch::GradMode::is_enabled() ? kTermBytesPerGroup : kInferenceTermBytesPerGroup;
+  const int64_t groupSize = std::max<int64_t>(1, budget / bytesPerSample);
   const torch::Tensor& weight = linear_->weight;  // [Cout, K * Cin], term major
   const torch::Tensor weightsByTerm =             // [Cin, K * Cout], term major
       weightsFirst ? weight.view({outChannels_, order_, inChannels_}).permute({2, 1, 0}).reshape(

@@ -154,6 +154,27 @@ TEST(ChebConv, BatchesSplitIntoSampleGroupsEqualSamplesAlone) {
   }
 }
 
+// Without gradients a batch goes through in smaller groups (their terms fit the caches: 3 MB, here 3 of the
+// 8 samples of 836 KB each) than the training budget's (16 MB, all 8 at once): the outputs are the same.
+TEST(ChebConv, InferenceGroupsGiveTheOutputsOfTheTrainingGroups) {
+  const Mesh mesh = testing::gridMesh(33, 33);
+  const auto v = static_cast<int64_t>(mesh.vertexCount());
+  for (const auto& [in, out] : {std::pair<int64_t, int64_t>{16, 16}, {16, 3}}) {
+    SCOPED_TRACE(std::to_string(in) + " -> " + std::to_string(out) + " channels");
+    torch::manual_seed(15);
+    ChebConv conv(ChebConvOptions(in, out, scaledLaplacian(mesh)).order(6).elu(true));
+    conv->to(torch::kFloat64);
+    const torch::Tensor x = torch::randn({8, v, in}, torch::kFloat64);
+    const torch::Tensor training = conv->forward(x.clone().requires_grad_(true));
+    torch::Tensor inference;
+    {
+      torch::NoGradGuard noGrad;
+      inference = conv->forward(x);
+    }
+    EXPECT_LT((training.detach() - inference).abs().max().item<double>(), 1e-12);
+  }
+}
+
 // Selects one build of the hand-written kernels for a scope.
 class ScopedKernelInstructions {
  public:
