@@ -186,6 +186,14 @@ std::string seedsText(const std::vector<uint64_t>& seeds) {
   return text;
 }
 
+// Whether every method's cell at every latent size holds a row of each of `seeds` seeds.
+bool everyCellHasEverySeed(const std::vector<ComparisonRow>& rows, size_t seeds) {
+  for (const ComparisonRow& row : rows) {
+    if (static_cast<size_t>(summariseSeeds(rows, row.method, row.latentSize).seeds) < seeds) return false;
+  }
+  return true;
+}
+
 void writeReport(const CompareSetup& setup, const ComparisonTable& table, const std::string& settings) {
   const auto writeText = [](const std::filesystem::path& path, const std::string& text) {
     writeFileAtomically(path, [&](std::ostream& stream) { stream << text; });
@@ -197,7 +205,11 @@ void writeReport(const CompareSetup& setup, const ComparisonTable& table, const 
   writeText(setup.out / "results.md", comparisonMarkdown(rows, setup.methods, setup.units, settings));
   std::string length = setup.training.epochs > 0 ? std::to_string(setup.training.epochs) + " epochs"
                                                  : std::string("trained until convergence");
-  if (setup.seeds.size() > 1) length += "; mean of " + seedsText(setup.seeds);
+  if (setup.seeds.size() > 1) {
+    // A cell short of some seeds (a comparison grown by seeds at some sizes) averages the ones it has.
+    length += everyCellHasEverySeed(rows, setup.seeds.size()) ? "; mean of " + seedsText(setup.seeds)
+                                                               : "; " + seedsText(setup.seeds) + " where run";
+  }
   const RgbImage plot =
       renderLinePlot(comparisonPlot(rows, setup.methods, setup.units, "Test error by latent size (" + length + ")"),
                      960, 600);
