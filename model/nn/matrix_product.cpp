@@ -63,12 +63,9 @@ void multiplyInto(const torch::Tensor& out, const torch::Tensor& a, const torch:
                             out.scalar_type() == torch::kFloat32 && (out.stride(1) == 1 || columns == 1) &&
                             rowMajorLayout(a, transposeA, leadingA) && rowMajorLayout(b, transposeB, leadingB);
   if (!oneDnnLayout || rows == 0 || columns == 0 || inner == 0) {
+    // torch ignores the old values when beta is 0, NaNs included, as oneDNN does.
     torch::Tensor target = out;
-    if (beta == 0.0F) {
-      at::mm_out(target, a, b);
-    } else {
-      target.mul_(beta).addmm_(a, b);
-    }
+    target.addmm_(a, b, beta);
     return;
   }
   const int64_t leadingOut = rows == 1 ? std::max<int64_t>(1, columns) : out.stride(0);

@@ -62,11 +62,12 @@ TEST(MatrixProduct, BiasIsAddedToEveryRowAndOutputViewsKeepTheirNeighbours) {
   EXPECT_EQ(whole.narrow(0, 40, 10).abs().sum().item<float>(), 0.0F);
 }
 
-// Double (the gradient checks) and layouts without a unit stride go to torch; the result is the same.
+// Double (the gradient checks) and layouts without a unit stride go to torch; the result is the same, and beta
+// 0 overwrites NaNs there too.
 TEST(MatrixProduct, DoubleAndStridedInputsFallBackToTorch) {
   torch::manual_seed(6);
   const torch::Tensor a = torch::randn({20, 10}, torch::kFloat64), b = torch::randn({10, 6}, torch::kFloat64);
-  const torch::Tensor out = torch::empty({20, 6}, torch::kFloat64);
+  const torch::Tensor out = torch::full({20, 6}, std::numeric_limits<double>::quiet_NaN(), torch::kFloat64);
   multiplyInto(out, a, b);
   EXPECT_LT((out - a.mm(b)).abs().max().item<double>(), 1e-12);
   const torch::Tensor everyOther = torch::randn({20, 20}).slice(1, 0, 20, 2);  // strides (20, 2)
