@@ -52,6 +52,10 @@ const std::vector<OptionSpec> kTrainGanOptions = joinedOptions(
          "the critic judges packs of M meshes side by side (PacGAN), so that it tells a generator of too alike "
          "meshes; the batch must be a multiple of M (1: off)",
          "1"},
+        {"generator-average", "DECAY",
+         "the generator the file keeps and validates is the running average of the trained one's weights, "
+         "with this decay per generator step (0: the trained weights)",
+         "0"},
         {"lr", "RATE", "Adam learning rate of the critic (and of the generator without --g-lr)", "1e-4"},
         {"g-lr", "RATE", "Adam learning rate of the generator (default: --lr)", ""},
         {"beta1", "B1", "Adam beta1", "0"},
@@ -63,7 +67,7 @@ const std::vector<OptionSpec> kTrainGanOptions = joinedOptions(
         {"threads", "N", "CPU threads (0: all cores)", "0"},
         {"save-every", "K", "also save the model every K epochs (0: only at the end)", "5"},
         {"samples", "N", "test meshes stored in the model file for the explorer (without --beside)", "32"},
-        {"keep", "WHICH", "generator the file carries: best (validation epoch) or last", "best"},
+        {"keep", "WHICH", "generator the file carries: last (epoch) or best (validation epoch)", "last"},
         {"resume", "",
          "continue the run saved in --out (optimisers, schedule and the options above but --epochs)", ""},
     }));
@@ -151,6 +155,7 @@ GanOptions ganOptionsFrom(const Arguments& arguments) {
     throw UsageError("n3dmm train-gan: --pack: " + std::to_string(options.packing) + " does not divide the batch size " +
                      std::to_string(options.batchSize) + " (batches are whole packs)");
   }
+  options.generatorAverage = arguments.number("generator-average", 0.0, 0.999999);
   options.learningRate = arguments.number("lr", 1e-8, 10.0);
   if (arguments.has("g-lr")) options.generatorLearningRate = arguments.number("g-lr", 1e-8, 10.0);
   options.validationSamples = static_cast<int>(arguments.integer("validation-samples", 2, 5000));
@@ -205,6 +210,14 @@ std::string criticExtras(const GanOptions& options) {
   return extras;
 }
 
+// The header's note of which generator is validated and kept.
+std::string keptGeneratorText(const GanOptions& options) {
+  if (options.generatorAverage <= 0) return "the trained generator";
+  std::ostringstream text;
+  text << "the running average of the generator (decay " << options.generatorAverage << " per step)";
+  return text.str();
+}
+
 void printGanRunHeader(GanRun& run, const TrainingLength& length, bool resumed) {
   if (resumed) {
     std::printf("resuming at epoch %lld (the run's own batch, critic steps, warm-up, penalty and "
@@ -231,12 +244,12 @@ void printGanRunHeader(GanRun& run, const TrainingLength& length, bool resumed) 
   std::printf(
       "loss: the critic's Wasserstein estimate (%s; rises while the critic learns, then falls as the "
       "generator catches up); validation: 1-NN accuracy of %d samples against as many validation meshes "
-      "(0.5 is ideal); the file keeps the %s epoch's generator\n",
+      "(0.5 is ideal) of %s; the file keeps the %s epoch's\n",
       options.criticInDataUnits ? "data units over the rms of the per-coordinate std" : "normalised units",
       std::min<int>(options.validationSamples,
                     static_cast<int>(dataset.validation.count > 0 ? dataset.validation.count
                                                                   : dataset.train.count)),
-      run.options().keepBestEpoch ? "best" : "last");
+      keptGeneratorText(options).c_str(), run.options().keepBestEpoch ? "best" : "last");
 }
 
 void printSampleMetrics(const char* label, const SampleMetrics& metrics) {

@@ -76,14 +76,16 @@ std::vector<double> optionValues(const GanOptions& options) {
           static_cast<double>(options.validationSamples),
           options.criticInDataUnits ? 1.0 : 0.0,
           static_cast<double>(options.minibatchGroup),
-          static_cast<double>(options.packing)};
+          static_cast<double>(options.packing),
+          options.generatorAverage};
 }
 
 void setOptionValues(GanOptions& options, const torch::Tensor& values) {
-  // Runs saved before the minibatch group (10 values) or the packing (11) existed had them off.
-  if (values.dim() != 1 || values.size(0) < 10 || values.size(0) > 12) {
+  // Runs saved before the minibatch group (10 values), the packing (11) or the generator average (12)
+  // existed had them off.
+  if (values.dim() != 1 || values.size(0) < 10 || values.size(0) > 13) {
     throw std::runtime_error("GAN resume state: 'options' holds " + std::to_string(values.numel()) +
-                             " values, expected 12");
+                             " values, expected 13");
   }
   const torch::Tensor v = values.to(torch::kFloat64).contiguous();
   const double* x = v.data_ptr<double>();
@@ -99,6 +101,7 @@ void setOptionValues(GanOptions& options, const torch::Tensor& values) {
   options.criticInDataUnits = x[9] != 0;
   options.minibatchGroup = values.size(0) > 10 ? static_cast<int>(x[10]) : 0;
   options.packing = values.size(0) > 11 ? static_cast<int>(x[11]) : 1;
+  options.generatorAverage = values.size(0) > 12 ? x[12] : 0.0;
 }
 
 // Parameters of a module excluded from autograd for a scope: the generator step needs the critic's input
@@ -139,6 +142,10 @@ void validate(const GanOptions& options) {
     throw std::invalid_argument("packing: expected >= 1 (1: off) and a batch size (" +
                                 std::to_string(options.batchSize) + ") of whole packs, got " +
                                 std::to_string(options.packing));
+  }
+  if (!(options.generatorAverage >= 0 && options.generatorAverage < 1)) {
+    throw std::invalid_argument("generator average: expected a decay in [0, 1) (0: off), got " +
+                                std::to_string(options.generatorAverage));
   }
   if (options.epochs < 0) throw std::invalid_argument("epochs: expected >= 0 (0: until convergence)");
   options.convergence.validate();
@@ -197,6 +204,11 @@ GanTrainer::GanTrainer(const Dataset& dataset, const Architecture& architecture,
       generator_->parameters(),
       torch::optim::AdamOptions(generatorLearningRate()).betas({options_.beta1, options_.beta2}));
   buildCritic();
+  // Built after the critic so that the critic's initial weights do not depend on whether there is one.
+  averagedGenerator_ = SpiralDecoder(architecture_, operators_);
+  for (auto& parameter : averagedGenerator_->parameters()) parameter.set_requires_grad(false);
+  averagedGenerator_->eval();
+  restartAverage();
   schedule_.learningRate = options_.learningRate;
   schedule_.seed = options_.seed;
   trainData_ = normalisedTensor(dataset.train);
@@ -266,6 +278,42 @@ NamedTensors GanTrainer::copyOfWeights() const {
   return weights;
 }
 
+NamedTensors GanTrainer::sampledWeights() const {
+  if (!averaging()) return copyOfWeights();
+  NamedTensors weights;
+  for (const auto& item : averagedGenerator_->named_parameters()) {
+    weights.emplace_back(kGeneratorPrefix + item.key(), item.value().detach().clone());
+  }
+  for (const auto& item : critic_->named_parameters()) {
+    weights.emplace_back(kCriticPrefix + item.key(), item.value().detach().clone());
+  }
+  return weights;
+}
+
+void GanTrainer::loadAverage(const NamedTensors& weights) {
+  if (!averaging()) return;
+  torch::NoGradGuard noGrad;
+  auto parameters = averagedGenerator_->named_parameters();
+  for (const auto& [name, value] : withoutPrefix(weights, kGeneratorPrefix)) parameters[name].copy_(value);
+}
+
+void GanTrainer::restartAverage() {
+  torch::NoGradGuard noGrad;
+  const auto trained = generator_->parameters();
+  const auto averaged = averagedGenerator_->parameters();
+  for (size_t i = 0; i < trained.size(); ++i) averaged[i].copy_(trained[i]);
+}
+
+void GanTrainer::updateAverage(int64_t update) {
+  if (!averaging()) return;
+  const double n = static_cast<double>(update);
+  const double decay = std::min(options_.generatorAverage, (1 + n) / (10 + n));
+  torch::NoGradGuard noGrad;
+  const auto trained = generator_->parameters();
+  const auto averaged = averagedGenerator_->parameters();
+  for (size_t i = 0; i < trained.size(); ++i) averaged[i].lerp_(trained[i], 1 - decay);
+}
+
 void GanTrainer::loadWeights(const NamedTensors& weights) {
   torch::NoGradGuard noGrad;
   auto generatorParameters = generator_->named_parameters();
@@ -305,6 +353,7 @@ void GanTrainer::initialiseGenerator(const AutoencoderPart& autoencoder) {
   *inputBias = (inputBias->to(torch::kFloat64) + torch::matmul(w, mean)).to(torch::kFloat32);
   *inputWeight = torch::matmul(w, factor).to(torch::kFloat32);
   loadParameters(*generator_, weights, "autoencoder");
+  restartAverage();
 }
 
 torch::Tensor GanTrainer::gradientPenalty(const torch::Tensor& criticInputs) {
@@ -321,6 +370,7 @@ void GanTrainer::distribute(ProcessGroup& group) {
   std::vector<torch::Tensor> parameters = generator_->parameters();
   for (const torch::Tensor& parameter : critic_->parameters()) parameters.push_back(parameter);
   parallel_.broadcastParameters(parameters, "the initial weights");
+  restartAverage();
 }
 
 bool GanTrainer::criticStep(const torch::Tensor& real, const BatchShard& shard, int64_t globalCount,
@@ -387,6 +437,7 @@ bool GanTrainer::generatorStep(double& loss) {
   loss = values[0];
   if (!std::isfinite(loss)) return false;
   generatorOptimizer_->step();
+  updateAverage((schedule_.globalStep - options_.criticWarmupSteps + 1) / options_.criticSteps);
   return true;
 }
 
@@ -411,7 +462,7 @@ std::vector<float> GanTrainer::generate(int64_t count, uint64_t seed) {
   std::vector<float> out(static_cast<size_t>(count * v * 3));
   for (int64_t begin = 0; begin < count; begin += kEvaluationBatch) {
     const int64_t end = std::min(count, begin + kEvaluationBatch);
-    const torch::Tensor x = generator_->forward(z.slice(0, begin, end)).contiguous();
+    const torch::Tensor x = sampledGenerator()->forward(z.slice(0, begin, end)).contiguous();
     std::copy_n(x.data_ptr<float>(), x.numel(), out.begin() + begin * v * 3);
   }
   shared_.normalisation.denormalise(out.data(), static_cast<size_t>(count));
@@ -460,7 +511,7 @@ double GanTrainer::endEpoch(const MeshSet& validation, double trainLoss) {
       std::abs(validationAccuracy - 0.5) < std::abs(schedule_.bestValidationError - 0.5)) {
     schedule_.bestValidationError = validationAccuracy;
     schedule_.bestEpoch = schedule_.epoch;
-    bestWeights_ = copyOfWeights();
+    bestWeights_ = sampledWeights();
   }
   assessConvergence();
   return validationAccuracy;
@@ -473,6 +524,7 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
   const int64_t stepsPerEpoch = this->stepsPerEpoch();
   const MeshSet& validation = dataset_.validation.count > 0 ? dataset_.validation : dataset_.train;
   auto lastGoodWeights = copyOfWeights();
+  auto lastGoodSampled = sampledWeights();
   const auto started = std::chrono::steady_clock::now();
   const double secondsBefore = schedule_.secondsTrained;
   const int64_t stepsBefore = schedule_.globalStep;
@@ -505,6 +557,7 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
       if (finite && isGeneratorStep(schedule_.globalStep)) finite = generatorStep(generatorLoss);
       if (!finite) {
         loadWeights(lastGoodWeights);
+        loadAverage(lastGoodSampled);
         lastError_ = nonFiniteLossMessage(estimate, generatorLoss);
         return TrainingOutcome::NonFinite;
       }
@@ -526,6 +579,7 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
     const double validationAccuracy =
         endEpoch(validation, estimateCount > 0 ? estimateSum / static_cast<double>(estimateCount) : 0.0);
     lastGoodWeights = copyOfWeights();
+    lastGoodSampled = sampledWeights();
     if (onProgress) {
       progress.epochs = static_cast<int>(runEpochs(options_.epochs, convergence_));
       progress.stepInEpoch = stepsPerEpoch;
@@ -574,6 +628,11 @@ TrainingState GanTrainer::trainingState() {
   torch::serialize::OutputArchive best;
   for (const auto& [name, value] : bestWeights_) best.write(name, value);
   archive.write("best", best);
+  torch::serialize::OutputArchive average;
+  for (const auto& item : averagedGenerator_->named_parameters()) {
+    average.write(kGeneratorPrefix + item.key(), item.value().detach());
+  }
+  archive.write("average", average);
   std::ostringstream stream;
   archive.save_to(stream);
   TrainingState state = schedule_;
@@ -616,6 +675,20 @@ void GanTrainer::resumeFrom(const TrainingState& state) {
     if (best.try_read(name, bestValue)) bestWeights_.emplace_back(name, bestValue);
   }
   loadWeights(currentWeights);
+  restartAverage();  // runs saved before the average existed, or without one
+  torch::serialize::InputArchive average;
+  if (archive.try_read("average", average)) {
+    NamedTensors averageWeights;
+    for (const auto& [name, value] : withoutPrefix(currentWeights, kGeneratorPrefix)) {
+      torch::Tensor stored;
+      average.read(kGeneratorPrefix + name, stored);
+      if (stored.sizes() != value.sizes()) {
+        throw std::runtime_error("GAN resume state: averaged weight '" + name + "' does not fit the architecture");
+      }
+      averageWeights.emplace_back(kGeneratorPrefix + name, stored);
+    }
+    loadAverage(averageWeights);
+  }
   schedule_ = state;
   schedule_.optimizerState.clear();
   options_.seed = state.seed;

@@ -68,6 +68,11 @@ struct GanOptions {
   // look-alikes, which the data's packs are not. Batches must be whole packs; each epoch leaves out the
   // remainder of its shuffled order that would not fill one. 1: off.
   int packing = 1;
+  // > 0: the generator that is validated, kept and sampled is the exponential moving average of the trained
+  // one's weights, with this decay per generator step (at most (1 + n) / (10 + n) after n steps, so that
+  // it follows the early steps; Karras et al., Yazici et al.): the trained generator circles between the shapes its critic currently misses, and
+  // the average sits in the middle of the circle. 0: the trained weights themselves.
+  double generatorAverage = 0;
   uint64_t seed = 1;
 };
 
@@ -129,13 +134,16 @@ class GanTrainer {
   const SampleMetrics& lastValidation() const { return lastValidation_; }
   // Whether the critic step with this global index is followed by a generator step.
   bool isGeneratorStep(int64_t globalStep) const;
-  // count meshes from the prior N(0, I) in data units (count * V * 3), seeded, without gradients.
+  // count meshes of the sampled generator (see sampledGenerator()) from the prior N(0, I) in data units
+  // (count * V * 3), seeded, without gradients.
   std::vector<float> generate(int64_t count, uint64_t seed);
 
-  // Generator and critic weights, prefixed as mesh_generator.h says: the best validation epoch's (the
-  // current ones before the first validation), or the current ones.
-  NamedTensors bestOrCurrentWeights() const { return bestWeights_.empty() ? copyOfWeights() : bestWeights_; }
-  NamedTensors currentWeights() const { return copyOfWeights(); }
+  // Generator and critic weights, prefixed as mesh_generator.h says, the generator's being the sampled
+  // one's: the best validation epoch's (the current ones before the first validation), or the current ones.
+  NamedTensors bestOrCurrentWeights() const { return bestWeights_.empty() ? sampledWeights() : bestWeights_; }
+  NamedTensors currentWeights() const { return sampledWeights(); }
+  // The trained generator's and the critic's current weights, prefixed the same way.
+  NamedTensors trainedWeights() const { return copyOfWeights(); }
   // The schedule with both optimisers' state, current and best weights as its opaque blob, and back.
   TrainingState trainingState();
   void resumeFrom(const TrainingState& state);
@@ -144,7 +152,10 @@ class GanTrainer {
   // bestEpoch is false), this run's state and the prior N(0, I).
   GeneratorPart generatorPart(bool bestEpoch = true);
 
+  // The trained generator, and the one that is validated, kept and sampled: its running average when
+  // options().generatorAverage > 0, else the trained one.
   SpiralDecoder& generator() { return generator_; }
+  SpiralDecoder& sampledGenerator() { return averaging() ? averagedGenerator_ : generator_; }
   SpiralEncoder& critic() { return critic_; }
   const Architecture& architecture() const { return architecture_; }
   const Normalisation& normalisation() const { return shared_.normalisation; }
@@ -157,8 +168,17 @@ class GanTrainer {
  private:
   torch::Tensor normalisedTensor(const MeshSet& meshes) const;
   torch::Tensor codes(int64_t count, uint64_t stream) const;
+  // The trained generator's and the critic's weights; sampledWeights() has the averaged generator's instead.
   NamedTensors copyOfWeights() const;
+  NamedTensors sampledWeights() const;
   void loadWeights(const NamedTensors& weights);
+  bool averaging() const { return options_.generatorAverage > 0; }
+  // The average takes the generator weights of sampledWeights(), or restarts at the trained generator's
+  // (a new start, a broadcast, a warm start).
+  void loadAverage(const NamedTensors& sampled);
+  void restartAverage();
+  // Moves the average towards the trained generator after generator step number `update` (from 1).
+  void updateAverage(int64_t update);
   // One critic step on this rank's shard (rows of the global batch of globalCount meshes) of the real
   // batch; loss and wasserstein come back as the global batch's, stopRequested (this rank's on the way in)
   // as whether any rank of a distributed run asked to stop. False: not finite (no step taken).
@@ -191,6 +211,7 @@ class GanTrainer {
   SharedStructure shared_;
   MeshOperators operators_;
   SpiralDecoder generator_{nullptr};
+  SpiralDecoder averagedGenerator_{nullptr};  // its parameters never take gradients
   SpiralEncoder critic_{nullptr};
   std::unique_ptr<torch::optim::Adam> generatorOptimizer_, criticOptimizer_;
   DataParallel parallel_;  // one process unless distribute() was called

@@ -85,7 +85,9 @@ struct GanRunOptions {
   std::filesystem::path output;
   int saveEveryEpochs = 5;
   size_t sampleCount = 32;   // test meshes stored in a file of the generator alone
-  bool keepBestEpoch = true;  // the file's generator: the best validation epoch's, else the last
+  // The file's generator: the last epoch's, or the best validation epoch's. The last by default: on small
+  // validation splits the best epoch is the noise's pick, and a GAN from scratch improves with training.
+  bool keepBestEpoch = false;
   // Start the generator from the autoencoder's decoder and latent Gaussian of the file it joins.
   bool warmStart = false;
   Metadata metadata;

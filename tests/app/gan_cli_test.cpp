@@ -33,7 +33,7 @@ TEST_F(GanCliTest, TrainsBesideAnAutoencoderResumesSamplesAndScores) {
       << autoencoder.output;
 
   const Result gan =
-      run("train-gan" + data + " --beside " + path("ae.n3dmm") + " --out " + path("both.n3dmm") + " --keep last" +
+      run("train-gan" + data + " --beside " + path("ae.n3dmm") + " --out " + path("both.n3dmm") + " --keep best" +
           " --epochs 1 --batch 8 --critic-steps 2 --critic-warmup 1 --g-lr 5e-4 --latent 8 --save-every 0");
   ASSERT_EQ(gan.status, 0) << gan.output;
   EXPECT_NE(gan.output.find("epoch 1/1"), std::string::npos) << gan.output;
@@ -42,7 +42,7 @@ TEST_F(GanCliTest, TrainsBesideAnAutoencoderResumesSamplesAndScores) {
       if (key == "gan_kept") return value;
     return std::string("(none)");
   };
-  EXPECT_EQ(kept(n3dmm::loadCheckpoint(path("both.n3dmm"))), "last epoch 1");
+  EXPECT_EQ(kept(n3dmm::loadCheckpoint(path("both.n3dmm"))).rfind("best epoch ", 0), 0u);
   EXPECT_NE(gan.output.find("start: validation MMD"), std::string::npos) << gan.output;
   EXPECT_NE(gan.output.find("  validation MMD"), std::string::npos) << gan.output;
   EXPECT_NE(gan.output.find("batch 8, 2 critic steps per generator step after 1 critic-only steps"),
@@ -65,7 +65,7 @@ TEST_F(GanCliTest, TrainsBesideAnAutoencoderResumesSamplesAndScores) {
   ASSERT_TRUE(both.autoencoder && both.generator && both.pca);
   EXPECT_EQ(both.generator->training.epoch, 2);
   EXPECT_EQ(both.generator->architecture.latentSize, 8);
-  EXPECT_EQ(kept(both).rfind("best epoch ", 0), 0u) << kept(both);
+  EXPECT_EQ(kept(both), "last epoch 2") << "the default";
   EXPECT_EQ(both.autoencoder->architecture.latentSize, 16);
 
   const Result sample =

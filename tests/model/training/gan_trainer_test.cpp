@@ -304,6 +304,7 @@ TEST_F(GanTrainerTest, ResumingGivesTheSameWeightsAsTrainingStraightThrough) {
   options.generatorLearningRate = 3e-4;
   options.validationSamples = 4;
   options.minibatchGroup = 3;  // batches of 8: groups of 3, 3 and 2
+  options.generatorAverage = 0.5;
   const std::atomic<bool> cancel{false};
   for (const int packing : {1, 2}) {
     SCOPED_TRACE(packing == 1 ? "meshes alone" : "packs of two (groups of 3 packs)");
@@ -330,6 +331,7 @@ TEST_F(GanTrainerTest, ResumingGivesTheSameWeightsAsTrainingStraightThrough) {
     other.learningRate = 1e-3;
     other.minibatchGroup = 0;  // another critic: the resume builds the run's own
     other.packing = 3 - packing;
+    other.generatorAverage = 0;
     GanTrainer second(dataset, tinyArchitecture(), other);
     second.resumeFrom(state);
     EXPECT_EQ(second.options().minibatchGroup, 3);
@@ -339,14 +341,67 @@ TEST_F(GanTrainerTest, ResumingGivesTheSameWeightsAsTrainingStraightThrough) {
     EXPECT_EQ(second.options().gradientPenalty, 10);
     EXPECT_EQ(second.options().learningRate, options.learningRate);
     EXPECT_EQ(second.options().generatorLearningRate, 3e-4);
+    EXPECT_EQ(second.options().generatorAverage, 0.5);
     ASSERT_EQ(second.run(cancel, nullptr), TrainingOutcome::Finished);
 
-    const NamedTensors a = straight.currentWeights(), b = second.currentWeights();
-    ASSERT_EQ(a.size(), b.size());
-    for (size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(torch::equal(a[i].second, b[i].second)) << a[i].first;
+    for (const bool sampled : {true, false}) {
+      SCOPED_TRACE(sampled ? "the averaged generator" : "the trained generator");
+      const NamedTensors a = sampled ? straight.currentWeights() : straight.trainedWeights();
+      const NamedTensors b = sampled ? second.currentWeights() : second.trainedWeights();
+      ASSERT_EQ(a.size(), b.size());
+      for (size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(torch::equal(a[i].second, b[i].second)) << a[i].first;
+    }
     EXPECT_EQ(straight.schedule().trainLossPerEpoch, second.schedule().trainLossPerEpoch);
     EXPECT_EQ(straight.schedule().validationErrorPerEpoch, second.schedule().validationErrorPerEpoch);
   }
+}
+
+TEST_F(GanTrainerTest, TheKeptGeneratorIsTheRunningAverageOfTheTrainedOne) {
+  const Dataset dataset = smallDataset(24, 2, 13);
+  GanOptions options;
+  options.epochs = 6;
+  options.batchSize = 4;
+  options.criticSteps = 2;
+  options.criticWarmupSteps = 2;
+  options.learningRate = 1e-3;
+  options.validationSamples = 4;
+  options.generatorAverage = 0.8;
+  GanTrainer trainer(dataset, tinyArchitecture(), options);
+  // The average by hand: after the n-th generator step it moves towards the trained weights by
+  // 1 - min(0.8, (1 + n) / (10 + n)).
+  std::vector<torch::Tensor> expected;
+  for (const auto& p : trainer.generator()->parameters()) expected.push_back(p.detach().to(torch::kFloat64));
+  int64_t updates = 0;
+  const std::atomic<bool> cancel{false};
+  ASSERT_EQ(trainer.run(cancel,
+                        [&](const TrainingProgress& progress) {
+                          if (progress.epochFinished || !trainer.isGeneratorStep(trainer.schedule().globalStep - 1))
+                            return;
+                          ++updates;
+                          const double decay = std::min(0.8, (1.0 + updates) / (10.0 + updates));
+                          const auto trained = trainer.generator()->parameters();
+                          for (size_t i = 0; i < expected.size(); ++i)
+                            expected[i] = decay * expected[i] + (1 - decay) * trained[i].detach().to(torch::kFloat64);
+                        }),
+            TrainingOutcome::Finished);
+  EXPECT_EQ(updates, (trainer.schedule().globalStep - 2) / 2);
+  ASSERT_GT(updates, 10);
+  const NamedTensors kept = withoutPrefix(trainer.currentWeights(), kGeneratorPrefix);
+  const NamedTensors trained = withoutPrefix(trainer.trainedWeights(), kGeneratorPrefix);
+  ASSERT_EQ(kept.size(), expected.size());
+  double largestStep = 0;
+  for (size_t i = 0; i < kept.size(); ++i) {
+    EXPECT_TRUE(torch::allclose(kept[i].second.to(torch::kFloat64), expected[i], 1e-5, 1e-6)) << kept[i].first;
+    largestStep = std::max(largestStep, (kept[i].second - trained[i].second).abs().max().item<double>());
+  }
+  EXPECT_GT(largestStep, 1e-4) << "the average lags the trained weights";
+  // What is validated and sampled is the average; the file keeps it.
+  const PcaModel pca = fitPcaBaseline(dataset, trainer.normalisation(), 4);
+  const std::vector<float> fromFile =
+      MeshGenerator(exportGenerator(trainer, dataset, nullptr, pca, 0, {}, /*bestEpoch=*/false)).sample(3, 5);
+  const std::vector<float> generated = trainer.generate(3, 5);
+  ASSERT_EQ(fromFile.size(), generated.size());
+  for (size_t i = 0; i < generated.size(); ++i) ASSERT_NEAR(fromFile[i], generated[i], 1e-4) << i;
 }
 
 TEST_F(GanTrainerTest, CancelStopsBetweenStepsAndNonFiniteLossKeepsTheLastGoodWeights) {
