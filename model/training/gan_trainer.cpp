@@ -104,6 +104,13 @@ void setOptionValues(GanOptions& options, const torch::Tensor& values) {
   options.generatorAverage = values.size(0) > 12 ? x[12] : 0.0;
 }
 
+// Copies of the module's parameters, named with the prefix.
+void appendCopies(NamedTensors& weights, const torch::nn::Module& module, const std::string& prefix) {
+  for (const auto& item : module.named_parameters()) {
+    weights.emplace_back(prefix + item.key(), item.value().detach().clone());
+  }
+}
+
 // Parameters of a module excluded from autograd for a scope: the generator step needs the critic's input
 // gradient only, not its weights' (a third of the backward pass).
 class FrozenParameters {
@@ -269,24 +276,15 @@ torch::Tensor GanTrainer::codes(int64_t count, uint64_t stream) const {
 
 NamedTensors GanTrainer::copyOfWeights() const {
   NamedTensors weights;
-  for (const auto& item : generator_->named_parameters()) {
-    weights.emplace_back(kGeneratorPrefix + item.key(), item.value().detach().clone());
-  }
-  for (const auto& item : critic_->named_parameters()) {
-    weights.emplace_back(kCriticPrefix + item.key(), item.value().detach().clone());
-  }
+  appendCopies(weights, *generator_, kGeneratorPrefix);
+  appendCopies(weights, *critic_, kCriticPrefix);
   return weights;
 }
 
 NamedTensors GanTrainer::sampledWeights() const {
-  if (!averaging()) return copyOfWeights();
   NamedTensors weights;
-  for (const auto& item : averagedGenerator_->named_parameters()) {
-    weights.emplace_back(kGeneratorPrefix + item.key(), item.value().detach().clone());
-  }
-  for (const auto& item : critic_->named_parameters()) {
-    weights.emplace_back(kCriticPrefix + item.key(), item.value().detach().clone());
-  }
+  appendCopies(weights, averaging() ? *averagedGenerator_ : *generator_, kGeneratorPrefix);
+  appendCopies(weights, *critic_, kCriticPrefix);
   return weights;
 }
 
@@ -628,10 +626,10 @@ TrainingState GanTrainer::trainingState() {
   torch::serialize::OutputArchive best;
   for (const auto& [name, value] : bestWeights_) best.write(name, value);
   archive.write("best", best);
+  NamedTensors averageWeights;
+  appendCopies(averageWeights, *averagedGenerator_, kGeneratorPrefix);
   torch::serialize::OutputArchive average;
-  for (const auto& item : averagedGenerator_->named_parameters()) {
-    average.write(kGeneratorPrefix + item.key(), item.value().detach());
-  }
+  for (const auto& [name, value] : averageWeights) average.write(name, value);
   archive.write("average", average);
   std::ostringstream stream;
   archive.save_to(stream);
