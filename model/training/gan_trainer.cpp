@@ -626,11 +626,13 @@ TrainingState GanTrainer::trainingState() {
   torch::serialize::OutputArchive best;
   for (const auto& [name, value] : bestWeights_) best.write(name, value);
   archive.write("best", best);
-  NamedTensors averageWeights;
-  appendCopies(averageWeights, *averagedGenerator_, kGeneratorPrefix);
-  torch::serialize::OutputArchive average;
-  for (const auto& [name, value] : averageWeights) average.write(name, value);
-  archive.write("average", average);
+  if (averaging()) {
+    NamedTensors averageWeights;
+    appendCopies(averageWeights, *averagedGenerator_, kGeneratorPrefix);
+    torch::serialize::OutputArchive average;
+    for (const auto& [name, value] : averageWeights) average.write(name, value);
+    archive.write("average", average);
+  }
   std::ostringstream stream;
   archive.save_to(stream);
   TrainingState state = schedule_;
@@ -673,7 +675,7 @@ void GanTrainer::resumeFrom(const TrainingState& state) {
     if (best.try_read(name, bestValue)) bestWeights_.emplace_back(name, bestValue);
   }
   loadWeights(currentWeights);
-  restartAverage();  // runs saved before the average existed, or without one
+  restartAverage();  // runs without an average, or saved before it existed
   torch::serialize::InputArchive average;
   if (archive.try_read("average", average)) {
     NamedTensors averageWeights;

@@ -69,9 +69,9 @@ struct GanOptions {
   // remainder of its shuffled order that would not fill one. 1: off.
   int packing = 1;
   // > 0: the generator that is validated, kept and sampled is the exponential moving average of the trained
-  // one's weights, with this decay per generator step (at most (1 + n) / (10 + n) after n steps, so that
-  // it follows the early steps; Karras et al., Yazici et al.): the trained generator circles between the shapes its critic currently misses, and
-  // the average sits in the middle of the circle. 0: the trained weights themselves.
+  // one's weights (Karras et al., Yazici et al.), which smooths the adversarial game's oscillation, with
+  // this decay per generator step (at most (1 + n) / (10 + n) after n steps, so that it follows the first
+  // steps). Training itself is the same either way. 0: the trained weights themselves.
   double generatorAverage = 0;
   uint64_t seed = 1;
 };
