@@ -111,6 +111,26 @@ void appendCopies(NamedTensors& weights, const torch::nn::Module& module, const 
   }
 }
 
+void writeWeights(torch::serialize::OutputArchive& archive, const std::string& key, const NamedTensors& weights) {
+  torch::serialize::OutputArchive inner;
+  for (const auto& [name, value] : weights) inner.write(name, value);
+  archive.write(key, inner);
+}
+
+// The stored tensors of like's names; throws naming the first one whose shape is not like's.
+NamedTensors readWeights(torch::serialize::InputArchive& stored, const NamedTensors& like, const std::string& what) {
+  NamedTensors weights;
+  for (const auto& [name, value] : like) {
+    torch::Tensor tensor;
+    stored.read(name, tensor);
+    if (tensor.sizes() != value.sizes()) {
+      throw std::runtime_error("GAN resume state: " + what + " '" + name + "' does not fit the architecture");
+    }
+    weights.emplace_back(name, tensor);
+  }
+  return weights;
+}
+
 // Parameters of a module excluded from autograd for a scope: the generator step needs the critic's input
 // gradient only, not its weights' (a third of the backward pass).
 class FrozenParameters {
@@ -285,6 +305,12 @@ NamedTensors GanTrainer::sampledWeights() const {
   NamedTensors weights;
   appendCopies(weights, averaging() ? *averagedGenerator_ : *generator_, kGeneratorPrefix);
   appendCopies(weights, *critic_, kCriticPrefix);
+  return weights;
+}
+
+NamedTensors GanTrainer::averageWeights() const {
+  NamedTensors weights;
+  if (averaging()) appendCopies(weights, *averagedGenerator_, kGeneratorPrefix);
   return weights;
 }
 
@@ -522,7 +548,7 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
   const int64_t stepsPerEpoch = this->stepsPerEpoch();
   const MeshSet& validation = dataset_.validation.count > 0 ? dataset_.validation : dataset_.train;
   auto lastGoodWeights = copyOfWeights();
-  auto lastGoodSampled = sampledWeights();
+  auto lastGoodAverage = averageWeights();
   const auto started = std::chrono::steady_clock::now();
   const double secondsBefore = schedule_.secondsTrained;
   const int64_t stepsBefore = schedule_.globalStep;
@@ -555,7 +581,7 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
       if (finite && isGeneratorStep(schedule_.globalStep)) finite = generatorStep(generatorLoss);
       if (!finite) {
         loadWeights(lastGoodWeights);
-        loadAverage(lastGoodSampled);
+        loadAverage(lastGoodAverage);
         lastError_ = nonFiniteLossMessage(estimate, generatorLoss);
         return TrainingOutcome::NonFinite;
       }
@@ -577,7 +603,7 @@ TrainingOutcome GanTrainer::run(const std::atomic<bool>& cancel,
     const double validationAccuracy =
         endEpoch(validation, estimateCount > 0 ? estimateSum / static_cast<double>(estimateCount) : 0.0);
     lastGoodWeights = copyOfWeights();
-    lastGoodSampled = sampledWeights();
+    lastGoodAverage = averageWeights();
     if (onProgress) {
       progress.epochs = static_cast<int>(runEpochs(options_.epochs, convergence_));
       progress.stepInEpoch = stepsPerEpoch;
@@ -620,19 +646,9 @@ TrainingState GanTrainer::trainingState() {
   writeOptimizer(archive, "generator_optimizer", *generatorOptimizer_);
   writeOptimizer(archive, "critic_optimizer", *criticOptimizer_);
   archive.write("options", torch::tensor(optionValues(options_), torch::kFloat64));
-  torch::serialize::OutputArchive current;
-  for (const auto& [name, value] : copyOfWeights()) current.write(name, value);
-  archive.write("current", current);
-  torch::serialize::OutputArchive best;
-  for (const auto& [name, value] : bestWeights_) best.write(name, value);
-  archive.write("best", best);
-  if (averaging()) {
-    NamedTensors averageWeights;
-    appendCopies(averageWeights, *averagedGenerator_, kGeneratorPrefix);
-    torch::serialize::OutputArchive average;
-    for (const auto& [name, value] : averageWeights) average.write(name, value);
-    archive.write("average", average);
-  }
+  writeWeights(archive, "current", copyOfWeights());
+  writeWeights(archive, "best", bestWeights_);
+  if (averaging()) writeWeights(archive, "average", averageWeights());
   std::ostringstream stream;
   archive.save_to(stream);
   TrainingState state = schedule_;
@@ -662,32 +678,17 @@ void GanTrainer::resumeFrom(const TrainingState& state) {
   archive.read("current", current);
   torch::serialize::InputArchive best;
   archive.read("best", best);
-  NamedTensors currentWeights;
+  const NamedTensors layout = copyOfWeights();
   bestWeights_.clear();
-  for (const auto& [name, value] : copyOfWeights()) {
-    torch::Tensor stored;
-    current.read(name, stored);
-    if (stored.sizes() != value.sizes()) {
-      throw std::runtime_error("GAN resume state: weight '" + name + "' does not fit the architecture");
-    }
-    currentWeights.emplace_back(name, stored);
+  for (const auto& [name, value] : layout) {
     torch::Tensor bestValue;
     if (best.try_read(name, bestValue)) bestWeights_.emplace_back(name, bestValue);
   }
-  loadWeights(currentWeights);
+  loadWeights(readWeights(current, layout, "weight"));
   restartAverage();  // runs without an average, or saved before it existed
   torch::serialize::InputArchive average;
-  if (archive.try_read("average", average)) {
-    NamedTensors averageWeights;
-    for (const auto& [name, value] : withoutPrefix(currentWeights, kGeneratorPrefix)) {
-      torch::Tensor stored;
-      average.read(kGeneratorPrefix + name, stored);
-      if (stored.sizes() != value.sizes()) {
-        throw std::runtime_error("GAN resume state: averaged weight '" + name + "' does not fit the architecture");
-      }
-      averageWeights.emplace_back(kGeneratorPrefix + name, stored);
-    }
-    loadAverage(averageWeights);
+  if (averaging() && archive.try_read("average", average)) {
+    loadAverage(readWeights(average, averageWeights(), "averaged weight"));
   }
   schedule_ = state;
   schedule_.optimizerState.clear();

@@ -173,9 +173,11 @@ class GanTrainer {
   NamedTensors sampledWeights() const;
   void loadWeights(const NamedTensors& weights);
   bool averaging() const { return options_.generatorAverage > 0; }
-  // The average takes the generator weights of sampledWeights(), or restarts at the trained generator's
-  // (a new start, a broadcast, a warm start).
-  void loadAverage(const NamedTensors& sampled);
+  // The averaged generator's weights, prefixed like the generator's; none without an average.
+  NamedTensors averageWeights() const;
+  // The average takes the generator weights of averageWeights() or sampledWeights(), or restarts at the
+  // trained generator's (a new start, a broadcast, a warm start).
+  void loadAverage(const NamedTensors& weights);
   void restartAverage();
   // Moves the average towards the trained generator after generator step number `update` (from 1).
   void updateAverage(int64_t update);
